@@ -1,0 +1,99 @@
+"""Hertzian contact mechanics and contact heat conduction (paper Eqs 3–9).
+
+All functions are pure and vectorised (numpy broadcasting). A flat wall is a sphere of
+infinite radius (``r_n = inf``); a rigid body has an infinite Young's modulus and a
+perfectly conducting one an infinite conductivity.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from analysis.validation import choice
+
+FloatArray = NDArray[np.float64]
+
+
+def reduced_radius(r_m: ArrayLike, r_n: ArrayLike) -> FloatArray:
+    """R^{mn} = [1/R^m + 1/R^n]^{-1} (Eq 4); R^n = inf gives R^m (a flat wall)."""
+    return 1.0 / (1.0 / np.asarray(r_m, dtype=float) + 1.0 / np.asarray(r_n, dtype=float))
+
+
+def reduced_modulus(e_m: ArrayLike, nu_m: ArrayLike, e_n: ArrayLike, nu_n: ArrayLike) -> FloatArray:
+    """E^{mn} = [(1 − ν_m²)/E_m + (1 − ν_n²)/E_n]^{-1} (Eq 5); E_n = inf is a rigid body."""
+    e_m, nu_m, e_n, nu_n = (np.asarray(v, dtype=float) for v in (e_m, nu_m, e_n, nu_n))
+    return 1.0 / ((1.0 - nu_m**2) / e_m + (1.0 - nu_n**2) / e_n)
+
+
+def hertz_force(e_red: ArrayLike, r_red: ArrayLike, overlap: ArrayLike) -> FloatArray:
+    """F^{mn} = (4/3) E^{mn} (R^{mn})^{1/2} (γ^{mn})^{3/2} (Eq 3), zero for γ ≤ 0."""
+    gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
+    return 4.0 / 3.0 * np.asarray(e_red, dtype=float) * np.sqrt(r_red) * gamma**1.5
+
+
+def hertz_overlap(force: ArrayLike, e_red: ArrayLike, r_red: ArrayLike) -> FloatArray:
+    """Inverse of Eq 3: γ = [3F/(4 E^{mn} (R^{mn})^{1/2})]^{2/3}, zero for F ≤ 0."""
+    f = np.maximum(np.asarray(force, dtype=float), 0.0)
+    return (3.0 * f / (4.0 * np.asarray(e_red, dtype=float) * np.sqrt(r_red))) ** (2.0 / 3.0)
+
+
+def contact_radius(overlap: ArrayLike, r_red: ArrayLike) -> FloatArray:
+    """Hertz contact radius a^{mn} = (γ^{mn} R^{mn})^{1/2} (Eq 9), zero for γ ≤ 0."""
+    return np.sqrt(np.maximum(np.asarray(overlap, dtype=float), 0.0) * np.asarray(r_red))
+
+
+def harmonic_conductivity(k_m: ArrayLike, k_n: ArrayLike) -> FloatArray:
+    """k^{mn} = 2 k_m k_n/(k_m + k_n) = 2[1/k_m + 1/k_n]^{-1}; k_n = inf gives 2 k_m."""
+    return 2.0 / (1.0 / np.asarray(k_m, dtype=float) + 1.0 / np.asarray(k_n, dtype=float))
+
+
+def _batchelor_obrien(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """H = 2 a k^{mn}, a from Eq 9, k^{mn} the harmonic mean (Eq 7 with LAMMPS's mixing)."""
+    a = contact_radius(overlap, reduced_radius(r_m, r_n))
+    return 2.0 * a * harmonic_conductivity(k_m, k_n)
+
+
+def _eq8_printed(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """H = 2 a k^{mn} with Eq 8 exactly as printed: k^{mn} = ½[1/k_m + 1/k_n]^{-1}."""
+    a = contact_radius(overlap, reduced_radius(r_m, r_n))
+    return 2.0 * a * 0.25 * harmonic_conductivity(k_m, k_n)
+
+
+def _arithmetic(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """H = 2 a k^{mn} with the arithmetic mean the text names: k^{mn} = (k_m + k_n)/2."""
+    a = contact_radius(overlap, reduced_radius(r_m, r_n))
+    return a * (np.asarray(k_m, dtype=float) + np.asarray(k_n, dtype=float))
+
+
+ConductanceLaw = Callable[..., FloatArray]
+
+#: Named contact-conductance laws H(k_m, k_n, R_m, R_n, γ) [W/K], Q^{mn} = H (T^m − T^n).
+CONDUCTANCE: dict[str, ConductanceLaw] = {
+    "batchelor-obrien": _batchelor_obrien,
+    "eq8-printed": _eq8_printed,
+    "arithmetic": _arithmetic,
+}
+CONDUCTANCE_LAWS: tuple[str, ...] = tuple(CONDUCTANCE)
+
+
+def conductance(
+    law: str,
+    k_m: ArrayLike,
+    k_n: ArrayLike,
+    r_m: ArrayLike,
+    r_n: ArrayLike,
+    overlap: ArrayLike,
+) -> FloatArray:
+    """Contact conductance H^{mn} [W/K] under a named law, so that Q^{mn} = H^{mn}(T^m − T^n).
+
+    ``batchelor-obrien`` (default): H = 2 a^{mn} k^{mn}, k^{mn} = 2 k_m k_n/(k_m + k_n)
+    (Eq 7 with Eq 9; what LAMMPS ``heat radius`` computes). ``eq8-printed``: Eq 8 as
+    printed, k^{mn} = ½[1/k_m + 1/k_n]^{-1} (a quarter of the default for equal k).
+    ``arithmetic``: k^{mn} = (k_m + k_n)/2, the "arithmetic mean" the text names.
+    Walls enter with ``r_n = inf`` and, for a perfectly conducting wall, ``k_n = inf``.
+    """
+    choice("conductance", law, CONDUCTANCE_LAWS)
+    return CONDUCTANCE[law](k_m, k_n, r_m, r_n, overlap)

@@ -1,0 +1,123 @@
+"""One entry point for the three models (PMA, CMA, Improved-CMA) on the same loads."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from analysis.alpha_tilde import ALPHA_TILDE
+from analysis.cma import cma_column
+from analysis.effective_medium import packing_fraction
+from analysis.icma import icma_column
+from analysis.materials import STAINLESS_304, Material
+from analysis.pma import Chain, solve_pma, validate_loads
+from analysis.readings import DEFAULT_READINGS, Readings
+from analysis.validation import choice
+
+FloatArray = NDArray[np.float64]
+
+MODELS: tuple[str, ...] = ("pma", "cma", "icma")
+
+
+@dataclass(frozen=True)
+class ModelResult:
+    """A model's prediction; continuum fields are sampled at the particle sites X_m."""
+
+    model: str
+    force_N: float
+    heat_W: float
+    stress_Pa: float
+    heat_flux_W_m2: float
+    temperatures_K: FloatArray
+    displacements_m: FloatArray
+    initial_positions_m: FloatArray
+    alpha_tilde_per_K: float | None = None
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-serialisable view (SI units in the key names)."""
+        return {
+            "model": self.model,
+            "force_N": self.force_N,
+            "heat_W": self.heat_W,
+            "stress_Pa": self.stress_Pa,
+            "heat_flux_W_m2": self.heat_flux_W_m2,
+            "temperatures_K": self.temperatures_K.tolist(),
+            "displacements_m": self.displacements_m.tolist(),
+            "initial_positions_m": self.initial_positions_m.tolist(),
+            "alpha_tilde_per_K": self.alpha_tilde_per_K,
+        }
+
+
+def solve_model(
+    model: str,
+    strain: float,
+    t_cold: float,
+    t_hot: float,
+    *,
+    n_particles: int = 10,
+    radius: float = 1e-3,
+    material: Material = STAINLESS_304,
+    t_ref: float | None = None,
+    readings: Readings = DEFAULT_READINGS,
+) -> ModelResult:
+    """Solve ``model`` ∈ {pma, cma, icma} for a column of N spheres of radius R_ref.
+
+    The continuum models use L_i = 2 N R_ref and report T(X_m), u(X_m) at the PMA's
+    reference sites X_m = (2m − 1) R_ref. For ``icma`` the reported α̃ is Eq 22 (or 23,
+    per ``readings.alpha_tilde``) at the mean wall temperature and the model's stress.
+    """
+    choice("model", model, MODELS)
+    chain = Chain.uniform(n_particles, radius, material)
+    strain, t_cold, t_hot, t_ref = validate_loads(chain, strain, t_cold, t_hot, t_ref)
+    x = chain.initial_positions
+    area = chain.cross_section
+    if model == "pma":
+        r = solve_pma(
+            chain,
+            strain,
+            t_cold,
+            t_hot,
+            t_ref=t_ref,
+            wall=readings.wall,
+            conductance_law=readings.conductance,
+        )
+        return ModelResult(
+            model,
+            r.force_N,
+            r.heat_W,
+            r.stress_Pa,
+            r.heat_flux_W_m2,
+            r.temperatures_K,
+            r.displacements_m,
+            x,
+        )
+    build = cma_column if model == "cma" else icma_column
+    col = build(strain, t_cold, t_hot, t_ref, material, chain.initial_length, readings)
+    sigma, q = float(col.stress()), float(col.heat_flux())
+    alpha_tilde = None
+    if model == "icma":
+        alpha_tilde = float(
+            ALPHA_TILDE[readings.alpha_tilde](
+                sigma,
+                0.5 * (t_cold + t_hot),
+                t_ref,
+                material.expansion,
+                material.normal_stiffness,
+                packing_fraction(strain, readings.packing_fraction),
+                readings.coordination,
+                readings.strain_ratio,
+            )
+        )
+    return ModelResult(
+        model,
+        sigma * area,
+        q * area,
+        sigma,
+        q,
+        np.asarray(col.temperature(x), dtype=float),
+        np.asarray(col.displacement(x), dtype=float),
+        x,
+        alpha_tilde,
+    )
