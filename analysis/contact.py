@@ -68,6 +68,32 @@ def _arithmetic(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
     return a * (np.asarray(k_m, dtype=float) + np.asarray(k_n, dtype=float))
 
 
+def _liggghts(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """What LIGGGHTS 3.8 ``fix heat/gran/conduction`` (``contact_area overlap``) computes.
+
+    H = 4 k_m k_n/(k_m + k_n) · √A (src/fix_heat_gran_conduction.cpp, post_force_eval;
+    src/fix_wall_gran.cpp, addHeatFlux), i.e. 2 k^{mn} √A with the harmonic k^{mn} above,
+    where A = π a_g² is the area of the circle in which the two undeformed spheres
+    intersect (not the Hertz area π γ R^{mn}). With r = R_m + R_n − γ the engine evaluates
+    A = −π/4 (r − R_m − R_n)(r + R_m − R_n)(r − R_m + R_n)(r + R_m + R_n)/r², which in
+    terms of γ and s = 1/R_n is
+
+        A = π γ (2R_m − γ) (2 − γ s)(2 R_m s + 2 − γ s) / [4 (R_m s + 1 − γ s)²],
+
+    (R_m the smaller radius), and a flat wall (s = 0) gives the engine's wall formula A = π (R_m² − (R_m − γ)²)
+    = π γ (2R_m − γ). The wall conducts with the conductivity of its atom type. For small
+    γ, A ≈ 2π γ R^{mn}, so H ≈ √(2π) × the batchelor-obrien value.
+    """
+    r_m, r_n = np.asarray(r_m, dtype=float), np.asarray(r_n, dtype=float)
+    # A is symmetric in the two bodies: let R_m be the smaller, so a wall is always s = 0
+    small, s = np.minimum(r_m, r_n), 1.0 / np.maximum(r_m, r_n)
+    gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
+    lens = (2.0 - gamma * s) * (2.0 * small * s + 2.0 - gamma * s)
+    lens = lens / (4.0 * (small * s + 1.0 - gamma * s) ** 2)
+    area = np.pi * np.maximum(gamma * (2.0 * small - gamma) * lens, 0.0)
+    return 2.0 * harmonic_conductivity(k_m, k_n) * np.sqrt(area)
+
+
 ConductanceLaw = Callable[..., FloatArray]
 
 #: Named contact-conductance laws H(k_m, k_n, R_m, R_n, γ) [W/K], Q^{mn} = H (T^m − T^n).
@@ -75,6 +101,7 @@ CONDUCTANCE: dict[str, ConductanceLaw] = {
     "batchelor-obrien": _batchelor_obrien,
     "eq8-printed": _eq8_printed,
     "arithmetic": _arithmetic,
+    "liggghts": _liggghts,
 }
 CONDUCTANCE_LAWS: tuple[str, ...] = tuple(CONDUCTANCE)
 
