@@ -81,7 +81,8 @@ def _liggghts(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
         A = π γ (2R_m − γ) (2 − γ s)(2 R_m s + 2 − γ s) / [4 (R_m s + 1 − γ s)²],
 
     (R_m the smaller radius), and a flat wall (s = 0) gives the engine's wall formula A = π (R_m² − (R_m − γ)²)
-    = π γ (2R_m − γ). The wall conducts with the conductivity of its atom type. For small
+    = π γ (2R_m − γ). Between spheres, a centre inside the other sphere (γ > min R)
+    gets A = π min(R)². The wall conducts with the conductivity of its atom type. For small
     γ, A ≈ 2π γ R^{mn}, so H ≈ √(2π) × the batchelor-obrien value.
     """
     r_m, r_n = np.asarray(r_m, dtype=float), np.asarray(r_n, dtype=float)
@@ -91,6 +92,9 @@ def _liggghts(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
     lens = (2.0 - gamma * s) * (2.0 * small * s + 2.0 - gamma * s)
     lens = lens / (4.0 * (small * s + 1.0 - gamma * s) ** 2)
     area = np.pi * np.maximum(gamma * (2.0 * small - gamma) * lens, 0.0)
+    # the engine's branch for a centre inside the other sphere (r < max R): A = π min(R)²
+    inside = (s > 0.0) & (gamma > small)
+    area = np.where(inside, np.pi * small**2, area)
     return 2.0 * harmonic_conductivity(k_m, k_n) * np.sqrt(area)
 
 
