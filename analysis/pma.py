@@ -305,7 +305,8 @@ def solve_pma(
     x = np.cumsum(spacing[:-1])
     residuals = _residuals(t, r, spacing, gap, t_cold, t_hot, e_red, k_a, k_b, conductance_law)
     # temperatures are stored to one ulp, which bounds how well Eq 2 can be checked
-    smallest_step = float(np.min(np.abs(heat / h))) if heat != 0.0 else math.inf
+    finite_h = h[np.isfinite(h)]
+    smallest_step = float(np.min(np.abs(heat / finite_h))) if heat != 0.0 else math.inf
     floor = 16.0 * np.finfo(float).eps * max(t_cold, t_hot) / smallest_step
     residuals["heat_floor"] = floor
     if residuals["force"] > rtol or residuals["closure"] > rtol or residuals["heat"] > rtol + floor:
@@ -352,11 +353,18 @@ def _residuals(
     gamma = np.concatenate(([r[0]], r[:-1] + r[1:], [r[-1]])) - spacing
     f = hertz_force(e_red, r_red, gamma)
     nodes = np.concatenate(([t_cold], t, [t_hot]))
-    q = conductance(law, k_a, k_b, r_a, r_b, gamma) * np.diff(nodes)
+    h = conductance(law, k_a, k_b, r_a, r_b, gamma)
+    # a perfectly conducting contact (H = inf) carries whatever its neighbour carries and
+    # must have no temperature jump; the others must carry the same Q
+    jump = np.diff(nodes)
+    ideal = ~np.isfinite(h)
+    q = np.where(ideal, np.nan, np.where(ideal, 0.0, h) * jump)
+    q = np.where(ideal, np.nanmean(q) if np.any(~ideal) else 0.0, q)
     f_scale = float(np.max(np.abs(f)))
     q_scale = max(float(np.max(np.abs(q))), np.finfo(float).tiny)
+    ideal_jump = float(np.max(np.abs(jump[ideal]))) if np.any(ideal) else 0.0
     return {
         "force": float(np.max(np.abs(np.diff(f))) / f_scale),
-        "heat": float(np.max(np.abs(np.diff(q))) / q_scale),
+        "heat": max(float(np.max(np.abs(np.diff(q))) / q_scale), ideal_jump),
         "closure": abs(np.sum(spacing) - gap) / np.sum(gamma),
     }

@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -53,14 +54,18 @@ def test_single_particle_with_thermal_load_analytic():
     assert res.heat_W == pytest.approx(heat, rel=1e-12)
 
 
-@pytest.mark.parametrize(("strain", "dt"), [(0.005, 0.0), (0.05, 0.0), (0.005, 40.0), (0.05, 1000.0), (0.005, 1000.0)])
+@pytest.mark.parametrize(
+    ("strain", "dt"), [(0.005, 0.0), (0.05, 0.0), (0.005, 40.0), (0.05, 1000.0), (0.005, 1000.0)]
+)
 def test_rigid_wall_results_independent_of_n(strain, dt):
     # exact at ΔT = 0; with a thermal load the discrete temperature profile gives a
     # relative N-dependence below 3e-4 (measured: 2.3e-4 at ε = 0.005, ΔT = 1000 K)
     ref = solve_pma(Chain.uniform(2, 1e-3, STAINLESS_304), strain, 300.0, 300.0 + dt, wall="rigid")
     tol = 1e-12 if dt == 0 else 3e-4
     for n in (5, 10, 40):
-        r = solve_pma(Chain.uniform(n, 1e-3, STAINLESS_304), strain, 300.0, 300.0 + dt, wall="rigid")
+        r = solve_pma(
+            Chain.uniform(n, 1e-3, STAINLESS_304), strain, 300.0, 300.0 + dt, wall="rigid"
+        )
         assert r.stress_Pa == pytest.approx(ref.stress_Pa, rel=tol)
         # q·L_i (conductance per unit area times length) is the N-free heat measure
         assert r.heat_flux_W_m2 * n == pytest.approx(ref.heat_flux_W_m2 * 2, rel=tol, abs=1e-300)
@@ -88,15 +93,19 @@ def _contact_balance(chain, res, wall_cold, wall_hot, t1, t2, law):
     bodies = [(0.0, np.inf, wall_cold, t1)]
     bodies += [(x[i], r[i], Wall(e[i], nu[i], k[i]), res.temperatures_K[i]) for i in range(chain.n)]
     bodies += [(res.gap_m, np.inf, wall_hot, t2)]
-    for (xa, ra, wa, ta), (xb, rb, wb, tb) in zip(bodies[:-1], bodies[1:], strict=True):
+    for (xa, ra, wa, ta), (xb, rb, wb, tb) in itertools.pairwise(bodies):
         gap = xb - xa
         ra_eff = 0.0 if np.isinf(ra) else ra
         rb_eff = 0.0 if np.isinf(rb) else rb
         gamma = ra_eff + rb_eff - gap
-        ered = reduced_modulus(wa.youngs_modulus, wa.poisson_ratio, wb.youngs_modulus, wb.poisson_ratio)
+        ered = reduced_modulus(
+            wa.youngs_modulus, wa.poisson_ratio, wb.youngs_modulus, wb.poisson_ratio
+        )
         rred = reduced_radius(ra, rb)
         forces.append(float(hertz_force(ered, rred, gamma)))
-        heats.append(float(conductance(law, wa.conductivity, wb.conductivity, ra, rb, gamma) * (tb - ta)))
+        heats.append(
+            float(conductance(law, wa.conductivity, wb.conductivity, ra, rb, gamma) * (tb - ta))
+        )
     return np.array(forces), np.array(heats)
 
 
@@ -110,7 +119,8 @@ def test_heterogeneous_chain_balances_every_contact(law):
     f, q = _contact_balance(chain, res, Wall.of(STAINLESS_304), Wall.of(soft), 300.0, 800.0, law)
     np.testing.assert_allclose(f, res.force_N, rtol=1e-9)
     np.testing.assert_allclose(q, res.heat_W, rtol=1e-9)
-    assert res.residuals["force"] < 1e-10 and res.residuals["heat"] < 1e-10
+    assert res.residuals["force"] < 1e-10
+    assert res.residuals["heat"] < 1e-10
 
 
 def test_rigid_wall_balance_with_infinite_properties(chain10):
@@ -129,7 +139,8 @@ def test_explicit_wall_between_same_and_rigid(chain10):
 
 def test_result_fields_and_sign_conventions(chain10):
     r = solve_pma(chain10, 0.005, 300.0, 1300.0)
-    assert r.heat_W > 0 and r.force_N > 0
+    assert r.heat_W > 0
+    assert r.force_N > 0
     assert np.all(np.diff(r.temperatures_K) > 0)
     assert np.all(r.displacements_m < 0)  # compression: every centre moves towards x = 0
     assert r.positions_m[-1] + r.radii_m[-1] - r.overlaps_m[-1] == pytest.approx(r.gap_m)
@@ -238,3 +249,10 @@ def test_more_strain_never_lowers_force(case, factor):
     hi = solve_pma(chain, min(strain * factor, 0.9), ta, tb, t_ref=t_ref)
     assert hi.force_N >= lo.force_N
     assert abs(hi.heat_W) >= abs(lo.heat_W) * (1 - 1e-12)
+
+
+def test_perfectly_conducting_wall_pins_the_first_temperature(chain10):
+    r = solve_pma(chain10, 0.01, 300.0, 800.0, wall="rigid", conductance_law="arithmetic")
+    assert r.temperatures_K[0] == 300.0
+    assert r.temperatures_K[-1] == 800.0
+    assert r.residuals["heat"] < 1e-10
