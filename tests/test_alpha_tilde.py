@@ -14,7 +14,9 @@ S = STAINLESS_304
 
 @given(st.floats(1e-3, 5.0) | st.floats(-0.5, -1e-3))
 def test_helper_matches_definition(x):
-    assert one_minus_cbrt_inverse_over_x(x) == pytest.approx((1 - (1 + x) ** (-1 / 3)) / x, rel=1e-12)
+    assert one_minus_cbrt_inverse_over_x(x) == pytest.approx(
+        (1 - (1 + x) ** (-1 / 3)) / x, rel=1e-12
+    )
 
 
 @given(st.floats(-1e-3, 1e-3))
@@ -31,14 +33,16 @@ def test_eq22_reference_temperature_limit():
     lim = 0.6 * S.expansion + 4 * np.pi / 3 * b * S.expansion
     a = alpha_tilde_eq22(1e8, 300.0, 300.0, S.expansion, S.normal_stiffness, phi)
     assert a == pytest.approx(lim, rel=1e-14)
-    assert alpha_tilde_eq23(1e8, 300.0, 300.0, S.expansion, S.normal_stiffness, phi) == pytest.approx(lim)
+    assert alpha_tilde_eq23(
+        1e8, 300.0, 300.0, S.expansion, S.normal_stiffness, phi
+    ) == pytest.approx(lim)
 
 
 def test_eq22_at_zero_stress_is_three_fifths_alpha():
     phi = packing_fraction(0.01)
-    assert alpha_tilde_eq22(0.0, 800.0, 300.0, S.expansion, S.normal_stiffness, phi) == pytest.approx(
-        0.6 * S.expansion
-    )
+    assert alpha_tilde_eq22(
+        0.0, 800.0, 300.0, S.expansion, S.normal_stiffness, phi
+    ) == pytest.approx(0.6 * S.expansion)
 
 
 @pytest.mark.parametrize("strain", np.geomspace(0.001, 0.05, 6))

@@ -30,7 +30,9 @@ def numerical_1d_law(strain, t1, t2, t_ref, modulus="lambda+2mu", phi_reading="p
 
 
 @pytest.mark.parametrize("strain", [0.001, 0.005, 0.05])
-@pytest.mark.parametrize(("t1", "t2", "t_ref"), [(300, 300, 300), (300, 340, 300), (300, 1300, 300), (400, 900, 300)])
+@pytest.mark.parametrize(
+    ("t1", "t2", "t_ref"), [(300, 300, 300), (300, 340, 300), (300, 1300, 300), (400, 900, 300)]
+)
 @pytest.mark.parametrize("modulus", ["lambda+2mu", "lambda+mu"])
 def test_eq16_equals_direct_numerical_solution(strain, t1, t2, t_ref, modulus):
     readings = Readings(modulus=modulus)

@@ -39,9 +39,7 @@ def test_normal_stiffness_eq12():
     ],
 )
 def test_invalid_material_rejected(field, value, message):
-    kwargs = dict(
-        name="m", youngs_modulus=1e9, poisson_ratio=0.3, conductivity=1.0, expansion=1e-5
-    )
+    kwargs = dict(name="m", youngs_modulus=1e9, poisson_ratio=0.3, conductivity=1.0, expansion=1e-5)
     kwargs[field] = value
     with pytest.raises(ParameterError, match=message):
         Material(**kwargs)
