@@ -1,0 +1,37 @@
+# Two entry points (see README): `make run` and `make test`. Both set everything up first.
+# As root (CI, a fresh machine) the Debian LIGGGHTS package is installed with apt-get;
+# otherwise the LIGGGHTS engine is skipped with a message saying how to install it.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+VENV ?= .venv
+PY := $(VENV)/bin/python
+export PATH := $(abspath $(VENV))/bin:$(PATH)
+CORES ?= 2
+
+.PHONY: setup run test lint
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --upgrade --quiet pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $@
+
+setup: $(VENV)/.installed
+	@if command -v liggghts >/dev/null; then echo "liggghts: $$(command -v liggghts)"; \
+	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq liggghts; \
+	else echo "liggghts not installed (run: sudo apt-get update && sudo apt-get install -y liggghts)"; fi
+
+run: setup
+	snakemake --profile profiles/default --cores $(CORES)
+	snakemake --profile profiles/default --cores $(CORES) --report results/report.html
+
+lint: setup
+	ruff check . && ruff format --check .
+	snakefmt --check Snakefile workflow/rules
+	snakemake --lint
+
+test: setup lint
+	$(PY) -m pytest; status=$$?; \
+	if [ $$status -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; \
+	exit $$status
