@@ -32,6 +32,6 @@ lint: setup
 	snakemake --lint
 
 test: setup lint
-	$(PY) -m pytest; status=$$?; \
+	status=0; $(PY) -m pytest || status=$$?; \
 	if [ $$status -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; \
 	exit $$status
