@@ -6,7 +6,7 @@ local law of Eqs 11/18, divided by 3λ̃ + 2μ̃ = σ/(4πB) (Eq 14), reads
     4πB = r ε(x) + c_T α_eff(σ, T) (T(x) − T_ref),     r = M_ε/(3λ̃ + 2μ̃),
 
 with r = 3/5 for M_ε = λ̃ + 2μ̃ (Eq 13) or 2/5 for λ̃ + μ̃, and c_T = 1 (or ½ for the
-printed Eq 18). The thermal term is α_eff t = a₀ α t + 4πB φ(t): the conventional CMA has
+printed Eq 18, Improved-CMA only). The thermal term is α_eff t = a₀ α t + 4πB φ(t): the conventional CMA has
 a₀ = 1, φ = 0 (bulk α); the Improved-CMA has a₀ = r and φ from Eq 22,
 φ = 1 − (1 + αt)^{-1/3}, or Eq 23, φ = (αt/3)(1 − 2αt/3). Since σ is uniform (div σ = 0)
 and k̃ depends on σ only, T is linear (Eq 24), and the imposed compaction
@@ -83,6 +83,11 @@ class Column:
     def a0(self) -> float:
         return 1.0 if self.expansion == "bulk" else self.readings.strain_ratio
 
+    @property
+    def c_t(self) -> float:
+        """c_T: the Eq 18 reading applies to the Improved-CMA; Eq 16 (CMA) has c_T = 1."""
+        return 1.0 if self.expansion == "bulk" else self.readings.eq18_factor
+
     def phi_integral(self, x: ArrayLike) -> FloatArray:
         """Φ(X) = ∫₀^X φ(t(x)) dx for the column's α̃ form (zero for bulk α)."""
         x = np.asarray(x, dtype=float)
@@ -100,7 +105,7 @@ class Column:
 
     def four_pi_b(self) -> FloatArray:
         """4πB from the compaction constraint (Eq 16 / Eq 26 in the general form)."""
-        r, c = self.readings.strain_ratio, self.readings.eq18_factor
+        r, c = self.readings.strain_ratio, self.c_t
         t_mean = 0.5 * (self.t1 + self.t2) - self.t_ref
         mean_phi = self.phi_integral(self.initial_length) / self.initial_length
         drive = np.maximum(r * self.strain + c * self.a0 * self.alpha * t_mean, 0.0)
@@ -117,7 +122,7 @@ class Column:
 
     def strain_field(self, x: ArrayLike) -> FloatArray:
         """ε(x) = [4πB (1 − c_T φ(t)) − c_T a₀ α t]/r, compression positive."""
-        r, c = self.readings.strain_ratio, self.readings.eq18_factor
+        r, c = self.readings.strain_ratio, self.c_t
         t = self.temperature(x) - self.t_ref
         a = self.alpha
         if self.expansion == "bulk":
@@ -130,7 +135,7 @@ class Column:
 
     def displacement(self, x: ArrayLike) -> FloatArray:
         """u(X) = −∫₀^X ε dx [m], compression negative (Eq 25 for the Improved-CMA)."""
-        r, c = self.readings.strain_ratio, self.readings.eq18_factor
+        r, c = self.readings.strain_ratio, self.c_t
         x = np.asarray(x, dtype=float)
         t1 = self.t1 - self.t_ref
         p1 = x * (t1 + 0.5 * (self.t2 - self.t1) * x / self.initial_length)
