@@ -229,7 +229,6 @@ class ColumnState:
 
     force_N: float
     overlaps_m: FloatArray
-    positions_m: FloatArray
     stiffness_N_m: FloatArray
     conductance_W_K: FloatArray
 
@@ -265,7 +264,6 @@ def column_state(case: DEMCase, radii: FloatArray) -> ColumnState:
         )
     force = (closure / float(np.sum(g))) ** 1.5
     gamma = g * force ** (2.0 / 3.0)
-    spacing = np.concatenate(([r[0]], r[:-1] + r[1:])) - gamma[:-1]
     h = conductance(
         case.conductance,
         np.concatenate(([wall_cold.conductivity], k)),
@@ -274,7 +272,7 @@ def column_state(case: DEMCase, radii: FloatArray) -> ColumnState:
         r_b,
         gamma,
     )
-    return ColumnState(force, gamma, np.cumsum(spacing), 1.5 * force / gamma, h)
+    return ColumnState(force, gamma, 1.5 * force / gamma, h)
 
 
 def _chain_extreme(coupling: FloatArray, inertia: FloatArray, largest: bool) -> float:
@@ -312,8 +310,8 @@ class Numerics:
         window_steps: steps between convergence checks (≥ half the slowest time).
         max_steps: step limit actually used (a multiple of window_steps).
         force_floor_N, heat_floor_W: absolute floors of the relative criteria.
-        initial_x_m: initial x of every particle (mechanical equilibrium of the initial radii).
-        initial_temperature_K: initial temperatures, linear between the walls.
+        initial_temperature_K: initial temperatures, linear in x between the walls at the
+            packing's (affine) positions.
     """
 
     timestep_s: float
@@ -330,13 +328,11 @@ class Numerics:
     max_steps: int
     force_floor_N: float
     heat_floor_W: float
-    initial_x_m: FloatArray = field(repr=False)
     initial_temperature_K: FloatArray = field(repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable view."""
         d = asdict(self)
-        d["initial_x_m"] = self.initial_x_m.tolist()
         d["initial_temperature_K"] = self.initial_temperature_K.tolist()
         return d
 
@@ -346,15 +342,15 @@ def choose_numerics(case: DEMCase) -> Numerics:
 
     Bounds use the stiffest and most conductive state the run can visit: the equal-force
     column with all spheres at the hottest (largest) temperature, and the initial state
-    (linear temperatures, equilibrium positions). The damping and relaxation times use the
+    (linear temperatures, equal-force contacts). The damping and relaxation times use the
     initial state.
     """
     mat = case.material
     n = case.n_particles
     packing = case.packing()
-    x_affine = packing.positions[:n, 0]
-    t0 = case.t_cold + (case.t_hot - case.t_cold) * x_affine / case.gap
-    start = column_state(case, case._radius_at(t0))
+    t_all = case.t_cold + (case.t_hot - case.t_cold) * packing.positions[:, 0] / case.gap
+    t0 = t_all[:n]
+    start = column_state(case, case._radius_at(t0))  # equal-force estimate of the start
     hottest = column_state(case, np.full(n, float(case._radius_at(case._t_max()))))
     mass = mat.density * 4.0 / 3.0 * math.pi * case.radius**3
     masses = np.full(n, mass)
@@ -390,7 +386,6 @@ def choose_numerics(case: DEMCase) -> Numerics:
 
     dtw = case.t_hot - case.t_cold
     heat_est = max(abs(dtw), 1.0) / float(np.sum(1.0 / start.conductance_W_K))
-    x0 = np.tile(start.positions_m, case.n_columns)
     return Numerics(
         timestep_s=dt,
         mass_kg=mass,
@@ -406,8 +401,7 @@ def choose_numerics(case: DEMCase) -> Numerics:
         max_steps=limit,
         force_floor_N=1e-3 * start.force_N,
         heat_floor_W=1e-3 * heat_est,
-        initial_x_m=x0,
-        initial_temperature_K=np.tile(t0, case.n_columns),
+        initial_temperature_K=t_all,
     )
 
 

@@ -195,7 +195,7 @@ def write_case(case: DEMCase, workdir: Path) -> Path:
     for name in (HISTORY_FILE, RESULT_FILE, ATOMS_FILE, RUN_FILE, LOG_FILE, SCREEN_FILE):
         (workdir / name).unlink(missing_ok=True)
     numerics = choose_numerics(case)
-    packing = case.packing().with_x(numerics.initial_x_m)
+    packing = case.packing()
     n = packing.n
     write_lammps_data(
         packing,

@@ -121,21 +121,6 @@ class Packing:
         """Particle indices sorted by (column, layer): reshape to (n_columns, n_layers)."""
         return np.lexsort((self.layers, self.columns))
 
-    def with_x(self, x: ArrayLike) -> Packing:
-        """The same packing with new x coordinates (shape (n,)), e.g. an initial guess."""
-        pos = np.array(self.positions)
-        pos[:, 0] = np.asarray(x, dtype=float)
-        return Packing(
-            pos,
-            self.radii_ref,
-            self.types,
-            self.columns,
-            self.layers,
-            self.box_lo,
-            self.box_hi,
-            self.periodic,
-        )
-
 
 def simple_cubic(
     n: int,
