@@ -1,0 +1,490 @@
+"""The paper's own statements, each checked by computation.
+
+A claim is a function of the column (``Setup``, including its readings) and the loads of
+the paper's figures (``ClaimLoads``). It returns the number found, the number it is
+compared with where the statement is a comparison, the criterion applied and whether it
+holds. ``claims_by_readings`` re-checks every claim under each alternative reading of
+``analysis.readings.ALTERNATIVES`` to show which verdicts depend on a reading.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike, NDArray
+
+from analysis.cma import cma_column, cma_stress_eq16
+from analysis.icma import icma_column, icma_stress_eq26
+from analysis.models import ModelResult
+from analysis.tables import Setup, alternatives, grid
+from analysis.validation import ParameterError
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ClaimLoads:
+    """Loads at which the claims are checked (the paper's figure sweeps).
+
+    Attributes:
+        strains: strain sweep of Figs 4 and 7, each in (0, 1).
+        thermal_loads: ΔT sweep of Figs 5 and 6 [K], each ≥ 0.
+        low_strain, high_strain: ε of Figs 5a/6a/8a and 5b/6b/8b.
+        low_thermal_load, high_thermal_load: ΔT of Figs 4a/7a and 4b/7b/8 [K].
+        map_strains, map_thermal_loads: the ε × ΔT grid of Figs 2 and 3.
+    """
+
+    strains: FloatArray
+    thermal_loads: FloatArray
+    low_strain: float
+    high_strain: float
+    low_thermal_load: float
+    high_thermal_load: float
+    map_strains: FloatArray
+    map_thermal_loads: FloatArray
+
+    def __post_init__(self) -> None:
+        for name in ("strains", "map_strains"):
+            values = np.asarray(getattr(self, name), dtype=float)
+            if values.size < 2 or not np.all((values > 0.0) & (values < 1.0)):
+                raise ParameterError(f"{name} must hold at least 2 strains in (0, 1)")
+            object.__setattr__(self, name, values)
+        for name in ("thermal_loads", "map_thermal_loads"):
+            values = np.asarray(getattr(self, name), dtype=float)
+            if values.size < 2 or not np.all(np.isfinite(values) & (values >= 0.0)):
+                raise ParameterError(f"{name} must hold at least 2 finite thermal loads >= 0 K")
+            object.__setattr__(self, name, values)
+        if not 0.0 < self.low_strain < self.high_strain < 1.0:
+            raise ParameterError("need 0 < low_strain < high_strain < 1")
+        if not 0.0 < self.low_thermal_load < self.high_thermal_load:
+            raise ParameterError("need 0 < low_thermal_load < high_thermal_load [K]")
+
+    @classmethod
+    def from_config(cls, curves: Mapping[str, Any], grid_map: Mapping[str, Any]) -> ClaimLoads:
+        """From the workflow config's ``curves`` and ``map`` sections."""
+        return cls(
+            strains=grid(curves["strain"]),
+            thermal_loads=grid(curves["thermal_load"]),
+            low_strain=min(curves["figure_strains"]),
+            high_strain=max(curves["figure_strains"]),
+            low_thermal_load=min(curves["figure_thermal_loads"]),
+            high_thermal_load=max(curves["figure_thermal_loads"]),
+            map_strains=grid(grid_map["strain"]),
+            map_thermal_loads=grid(grid_map["thermal_load"]),
+        )
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    """One checked statement."""
+
+    claim: str
+    source: str
+    statement: str
+    measure: str
+    found: float
+    compared_to: float
+    criterion: str
+    holds: bool
+
+
+def _relerr(a: ArrayLike, b: ArrayLike) -> FloatArray:
+    return np.abs(np.asarray(a, dtype=float) / np.asarray(b, dtype=float) - 1.0)
+
+
+class Evidence:
+    """Model solutions at the claim loads, each computed once and shared by the claims.
+
+    ``memo`` may be shared between setups that differ only in their readings: a PMA
+    solution is keyed by the two readings the PMA uses (conductance law, wall model), a
+    continuum solution by all readings, so re-checking the claims under an alternative
+    reading only solves what that reading changes.
+    """
+
+    def __init__(
+        self,
+        setup: Setup,
+        loads: ClaimLoads,
+        memo: dict[tuple[object, ...], ModelResult] | None = None,
+    ) -> None:
+        self.setup = setup
+        self.loads = loads
+        self._memo: dict[tuple[object, ...], ModelResult] = {} if memo is None else memo
+
+    def solve(self, model: str, eps: float, dt: float) -> ModelResult:
+        """``Setup.solve`` through the memo."""
+        rd = self.setup.readings
+        key_readings = (rd.conductance, rd.wall) if model == "pma" else rd
+        key = (model, key_readings, float(eps), float(dt))
+        if key not in self._memo:
+            self._memo[key] = self.setup.solve(model, eps, dt)
+        return self._memo[key]
+
+    def strain_sweep(self, model: str, dt: float) -> FloatArray:
+        """(F, Q) of ``model`` along the strain sweep at fixed ΔT, shape (2, n)."""
+        out = [self.solve(model, float(e), dt) for e in self.loads.strains]
+        return np.array([[r.force_N for r in out], [r.heat_W for r in out]])
+
+    def load_sweep(self, model: str, eps: float, loads: FloatArray) -> FloatArray:
+        """(F, Q) of ``model`` along ΔT at fixed ε, shape (2, n)."""
+        out = [self.solve(model, eps, float(dt)) for dt in loads]
+        return np.array([[r.force_N for r in out], [r.heat_W for r in out]])
+
+    def map_ratio(self, quantity: str) -> pd.DataFrame:
+        """CMA/PMA ratio of ``force`` or ``heat`` on the Fig 2/3 grid (strain, delta_T_K, ratio)."""
+        s, lo = self.setup, self.loads
+        e, t = np.meshgrid(lo.map_strains, lo.map_thermal_loads, indexing="ij")
+        col = cma_column(
+            e, s.t_cold, s.t_cold + t, s.t_ref, s.material, s.initial_length, s.readings
+        )
+        cma = (col.stress() if quantity == "force" else col.heat_flux()) * s.cross_section
+        pma = np.array(
+            [
+                self.solve("pma", float(ei), float(ti)).force_N
+                if quantity == "force"
+                else self.solve("pma", float(ei), float(ti)).heat_W
+                for ei, ti in zip(e.ravel(), t.ravel(), strict=True)
+            ]
+        ).reshape(e.shape)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(pma != 0.0, cma / pma, np.nan)
+        return pd.DataFrame({"strain": e.ravel(), "delta_T_K": t.ravel(), "ratio": ratio.ravel()})
+
+
+def eq22_vs_eq23(ev: Evidence) -> ClaimResult:
+    """Sec 3: the continuum solution with Eq 22 and with Eq 23 differ by < 1%."""
+    setup, loads = ev.setup, ev.loads
+    e, t = np.meshgrid(loads.map_strains, loads.map_thermal_loads, indexing="ij")
+    cols = [
+        icma_column(
+            e,
+            setup.t_cold,
+            setup.t_cold + t,
+            setup.t_ref,
+            setup.material,
+            setup.initial_length,
+            setup.readings.with_(alpha_tilde=form),
+        )
+        for form in ("eq22", "eq23")
+    ]
+    d_sigma = np.max(_relerr(cols[1].stress(), cols[0].stress()))
+    heat = t > 0.0
+    d_q = np.max(_relerr(cols[1].heat_flux()[heat], cols[0].heat_flux()[heat]))
+    found = float(max(d_sigma, d_q))
+    return ClaimResult(
+        "eq22_vs_eq23",
+        "Sec 3",
+        "The Improved-CMA solved with Eq 22 and with its first-order form Eq 23 differ by "
+        "less than 1% in stress and heat flux.",
+        "max relative difference of σ and q over the Fig 2/3 grid",
+        found,
+        0.01,
+        "found < 1%",
+        found < 0.01,
+    )
+
+
+def icma_overlaps_cma_low_load(ev: Evidence) -> ClaimResult:
+    """Fig 4a: at ΔT = 40 K the Improved-CMA force overlaps the CMA force."""
+    loads = ev.loads
+    dt = loads.low_thermal_load
+    f_i = ev.strain_sweep("icma", dt)[0]
+    f_c = ev.strain_sweep("cma", dt)[0]
+    f_p = ev.strain_sweep("pma", dt)[0]
+    found = float(np.max(np.abs(f_i - f_c)) / np.max(f_p))
+    return ClaimResult(
+        "icma_overlaps_cma_low_dT",
+        "Fig 4a",
+        f"At ΔT = {dt:g} K the Improved-CMA force curve overlaps the CMA curve.",
+        "max |F_ICMA − F_CMA| over ε, relative to the panel's largest PMA force",
+        found,
+        0.02,
+        "found < 2% (indistinguishable on the figure)",
+        found < 0.02,
+    )
+
+
+def icma_force_better_high_load(ev: Evidence) -> ClaimResult:
+    """Fig 4b: at ΔT = 1000 K and low strain the Improved-CMA force is closer to the PMA."""
+    loads = ev.loads
+    eps, dt = loads.low_strain, loads.high_thermal_load
+    f = {m: ev.solve(m, eps, dt).force_N for m in ("pma", "cma", "icma")}
+    err_i = float(_relerr(f["icma"], f["pma"]))
+    err_c = float(_relerr(f["cma"], f["pma"]))
+    return ClaimResult(
+        "icma_force_better_high_dT_low_eps",
+        "Fig 4b",
+        f"At ΔT = {dt:g} K and low strain (ε = {eps:g}) the Improved-CMA estimates the "
+        "compaction force better than the CMA.",
+        "|F_ICMA/F_PMA − 1| (compared to |F_CMA/F_PMA − 1|)",
+        err_i,
+        err_c,
+        "found < compared_to",
+        err_i < err_c,
+    )
+
+
+def icma_force_improves_fig5a(ev: Evidence) -> ClaimResult:
+    """Fig 5a: at ε = 0.005 α̃ significantly improves the force over the ΔT sweep."""
+    loads = ev.loads
+    eps = loads.low_strain
+    dts = loads.thermal_loads[loads.thermal_loads > 0.0]
+    f_p = ev.load_sweep("pma", eps, dts)[0]
+    err_i = float(np.max(_relerr(ev.load_sweep("icma", eps, dts)[0], f_p)))
+    err_c = float(np.max(_relerr(ev.load_sweep("cma", eps, dts)[0], f_p)))
+    return ClaimResult(
+        "icma_force_improves_fig5a",
+        "Fig 5a",
+        f"At ε = {eps:g} the effective expansion α̃ significantly improves the continuum "
+        "prediction of the compaction force over the thermal-load sweep.",
+        "max over ΔT > 0 of |F_ICMA/F_PMA − 1| (compared to the CMA's)",
+        err_i,
+        err_c,
+        "found ≤ ½ compared_to",
+        err_i <= 0.5 * err_c,
+    )
+
+
+def continuum_differs_zero_load(ev: Evidence) -> ClaimResult:
+    """Sec 4 (Fig 5b): continuum and particle solutions differ at zero thermal load."""
+    f_p = ev.strain_sweep("pma", 0.0)[0]
+    f_c = ev.strain_sweep("cma", 0.0)[0]
+    found = float(np.min(_relerr(f_c, f_p)))
+    return ClaimResult(
+        "continuum_differs_zero_dT",
+        "Sec 4, Fig 5b",
+        "The CMA and the PMA differ at zero thermal load (effective-medium moduli).",
+        "min over ε of |F_CMA/F_PMA − 1| at ΔT = 0",
+        found,
+        0.01,
+        "found > 1% at every strain",
+        found > 0.01,
+    )
+
+
+def _heat_agreement(ev: Evidence, model: str) -> float:
+    loads = ev.loads
+    dts = loads.thermal_loads[loads.thermal_loads > 0.0]
+    errs = [
+        _relerr(ev.load_sweep(model, eps, dts)[1], ev.load_sweep("pma", eps, dts)[1])
+        for eps in (loads.low_strain, loads.high_strain)
+    ]
+    dt = loads.low_thermal_load
+    errs.append(
+        _relerr(
+            ev.strain_sweep(model, dt)[1],
+            ev.strain_sweep("pma", dt)[1],
+        )
+    )
+    return float(max(np.max(e) for e in errs))
+
+
+def heat_agreement(ev: Evidence) -> ClaimResult:
+    """Figs 6a,b and 7a: good agreement of heat between particle and continuum scales."""
+    found = _heat_agreement(ev, "icma")
+    return ClaimResult(
+        "heat_agreement_figs_6_7a",
+        "Figs 6a,b, 7a",
+        "Particle-scale and continuum-scale (Improved-CMA) heat flows agree well in "
+        "Figs 6a, 6b and 7a.",
+        "max |Q_ICMA/Q_PMA − 1| over the three sweeps",
+        found,
+        0.05,
+        "found ≤ 5%",
+        found <= 0.05,
+    )
+
+
+def icma_heat_within_6pct(ev: Evidence) -> ClaimResult:
+    """Fig 7b: the Improved-CMA and PMA heat flux differ by at most 6%."""
+    loads = ev.loads
+    dt = loads.high_thermal_load
+    q_i = ev.strain_sweep("icma", dt)[1]
+    q_p = ev.strain_sweep("pma", dt)[1]
+    found = float(np.max(_relerr(q_i, q_p)))
+    return ClaimResult(
+        "icma_pma_heat_max_6pct",
+        "Fig 7b",
+        f"At ΔT = {dt:g} K the maximum difference between the Improved-CMA and the PMA "
+        "heat flux over the strain sweep is 6%.",
+        "max over ε of |Q_ICMA/Q_PMA − 1|",
+        found,
+        0.06,
+        "found ≤ 6% (rounded to a whole percent: < 6.5%)",
+        found < 0.065,
+    )
+
+
+def _displacement_error(ev: Evidence, model: str, eps: float, dt: float, *, node: bool) -> float:
+    """Largest displacement error of ``model`` against the PMA at one load.
+
+    ``node=True``: max_m |u_m − u_PMA,m|/|u_PMA,m| (per particle); otherwise
+    max_m |u_m − u_PMA,m| / max_m |u_PMA,m| (relative to the profile, as Fig 8 shows it).
+    """
+    u_m = ev.solve(model, eps, dt).displacements_m
+    u_p = ev.solve("pma", eps, dt).displacements_m
+    scale = np.abs(u_p) if node else np.max(np.abs(u_p))
+    return float(np.max(np.abs(u_m - u_p) / scale))
+
+
+def cma_position_40pct(ev: Evidence) -> ClaimResult:
+    """Sec 4: CMA vs PMA nodal positions differ by up to ~40% at high ΔT and low ε."""
+    loads = ev.loads
+    eps, dt = loads.low_strain, loads.high_thermal_load
+    found = _displacement_error(ev, "cma", eps, dt, node=True)
+    return ClaimResult(
+        "cma_pma_position_up_to_40pct",
+        "Sec 4 (from ref. 39)",
+        "Under high thermal and low mechanical load the CMA nodal position differs from "
+        "the PMA particle position by up to about 40%.",
+        f"max over particles of |u_CMA − u_PMA|/|u_PMA| at ε = {eps:g}, ΔT = {dt:g} K",
+        found,
+        0.40,
+        "30% ≤ found ≤ 50%",
+        0.30 <= found <= 0.50,
+    )
+
+
+def icma_displacement_better(ev: Evidence) -> ClaimResult:
+    """Fig 8: α̃ significantly improves the displacement of the individual particles."""
+    loads = ev.loads
+    dt = loads.high_thermal_load
+    strains = (loads.low_strain, loads.high_strain)
+    err_i = max(_displacement_error(ev, "icma", e, dt, node=False) for e in strains)
+    err_c = max(_displacement_error(ev, "cma", e, dt, node=False) for e in strains)
+    return ClaimResult(
+        "icma_displacement_better",
+        "Fig 8a,b",
+        f"At ΔT = {dt:g} K the Improved-CMA predicts the particle displacements "
+        "significantly better than the CMA.",
+        "max over both strains of max |u_ICMA − u_PMA| / max |u_PMA| (the profile's "
+        "scale, as Fig 8 shows it; compared to the CMA's)",
+        err_i,
+        err_c,
+        "found ≤ ½ compared_to",
+        err_i <= 0.5 * err_c,
+    )
+
+
+def _discrepancy_corner(ev: Evidence, quantity: str) -> ClaimResult:
+    loads = ev.loads
+    table = ev.map_ratio(quantity)
+    dev = (table["ratio"] - 1.0).abs()
+    worst = table.loc[dev.idxmax()]
+    corner = bool(
+        worst["delta_T_K"] >= 0.5 * loads.map_thermal_loads.max()
+        and worst["strain"] <= 0.5 * loads.map_strains.max()
+    )
+    name = "force" if quantity == "force" else "heat flow"
+    return ClaimResult(
+        f"discrepancy_{quantity}_high_dT_low_eps",
+        "Fig 2" if quantity == "force" else "Fig 3",
+        f"The CMA/PMA {name} discrepancy is largest at high thermal and low mechanical load.",
+        f"largest |{quantity} CMA/PMA − 1| on the Fig {2 if quantity == 'force' else 3} grid, "
+        f"found at ε = {worst['strain']:g}, ΔT = {worst['delta_T_K']:g} K",
+        float(dev.max()),
+        float("nan"),
+        "largest deviation at ΔT ≥ ½ ΔT_max and ε ≤ ½ ε_max",
+        corner,
+    )
+
+
+def discrepancy_force_corner(ev: Evidence) -> ClaimResult:
+    """Fig 2: the force discrepancy is largest at high ΔT and low ε."""
+    return _discrepancy_corner(ev, "force")
+
+
+def discrepancy_heat_corner(ev: Evidence) -> ClaimResult:
+    """Fig 3: the heat discrepancy is largest at high ΔT and low ε."""
+    return _discrepancy_corner(ev, "heat")
+
+
+def eq26_reduces_to_eq16(ev: Evidence) -> ClaimResult:
+    """Sec 3: without thermal load (T1 = T2 = T_ref) Eq 26 reduces to Eq 16."""
+    setup, loads = ev.setup, ev.loads
+    t = setup.t_ref
+    s26 = icma_stress_eq26(loads.strains, t, t, t, setup.material, setup.readings)
+    s16 = cma_stress_eq16(loads.strains, t, t, t, setup.material, setup.readings)
+    found = float(np.max(_relerr(s26, s16)))
+    return ClaimResult(
+        "eq26_to_eq16",
+        "Sec 3",
+        "Without thermal load the Improved-CMA stress, Eq 26 as printed, approaches the "
+        "conventional CMA stress, Eq 16.",
+        "max over ε of |σ_Eq26/σ_Eq16 − 1| at T1 = T2 = T_ref",
+        found,
+        1e-9,
+        "found < 1e-9",
+        found < 1e-9,
+    )
+
+
+CLAIMS: tuple[Callable[[Evidence], ClaimResult], ...] = (
+    eq22_vs_eq23,
+    eq26_reduces_to_eq16,
+    discrepancy_force_corner,
+    discrepancy_heat_corner,
+    icma_overlaps_cma_low_load,
+    icma_force_better_high_load,
+    icma_force_improves_fig5a,
+    continuum_differs_zero_load,
+    heat_agreement,
+    icma_heat_within_6pct,
+    cma_position_40pct,
+    icma_displacement_better,
+)
+
+
+CLAIMS_MEMO = dict[tuple[object, ...], ModelResult]
+
+
+def claims_table(setup: Setup, loads: ClaimLoads, memo: CLAIMS_MEMO | None = None) -> pd.DataFrame:
+    """Every claim checked under the setup's readings, one row each.
+
+    ``memo`` shares model solutions between calls (see ``Evidence``).
+    """
+    ev = Evidence(setup, loads, memo)
+    return pd.DataFrame([vars(check(ev)) for check in CLAIMS])
+
+
+def claims_by_readings(
+    setup: Setup, loads: ClaimLoads, base: pd.DataFrame | None = None
+) -> pd.DataFrame:
+    """Every claim under the base readings and under each alternative reading.
+
+    Columns: reading (``default`` or ``field=value``), claim, found, holds, and
+    ``verdict_changed`` (holds differs from the base readings' verdict). ``base`` is
+    ``claims_table(setup, loads)`` if already computed.
+    """
+    memo: CLAIMS_MEMO = {}
+    if base is None:
+        base = claims_table(setup, loads, memo)
+    frames = [base.assign(reading="default")]
+    for label, readings in alternatives(setup.readings):
+        table = claims_table(setup.with_readings(readings), loads, memo)
+        frames.append(table.assign(reading=label))
+    table = pd.concat(frames, ignore_index=True)[["reading", "claim", "found", "holds"]]
+    verdict = dict(zip(base["claim"], base["holds"], strict=True))
+    table["verdict_changed"] = table["holds"] != table["claim"].map(verdict)
+    return table
+
+
+def verdict_matrix_markdown(by_readings: pd.DataFrame) -> str:
+    """A Markdown table: claims as rows, readings as columns, ✓/✗ with the number found."""
+    readings = list(dict.fromkeys(by_readings["reading"]))
+    claims = list(dict.fromkeys(by_readings["claim"]))
+    cell = {
+        (r.reading, r.claim): f"{'✓' if r.holds else '✗'} {r.found:.3g}"
+        + (" (changed)" if r.verdict_changed else "")
+        for r in by_readings.itertuples()
+    }
+    lines = [
+        "| claim | " + " | ".join(readings) + " |",
+        "|---|" + "---|" * len(readings),
+    ]
+    lines += [f"| {c} | " + " | ".join(cell[(r, c)] for r in readings) + " |" for c in claims]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,42 @@
+# Default configuration of the alphatilde workflow (the paper's setup, Sec 2.3).
+# Every key is described, with its type, range and default, in
+# workflow/schemas/config.schema.yaml. SI units; ΔT = T2 − T1 with T1 = t_cold fixed.
+material: "304ss"
+n_particles: 10
+radius: 1.0e-3
+t_cold: 300.0
+t_ref: 300.0
+
+readings:
+  conductance: "batchelor-obrien"
+  wall: "same"
+  packing_fraction: "printed"
+  modulus: "lambda+2mu"
+  eq18_temperature: "T-Tref"
+  alpha_tilde: "eq22"
+  continuum_length: "initial"
+  coordination: 6.0
+
+curves:
+  strain: {min: 0.001, max: 0.05, n: 50}
+  thermal_load: {min: 0.0, max: 1000.0, n: 51}
+  figure_thermal_loads: [40.0, 1000.0]
+  figure_strains: [0.005, 0.05]
+  alpha_tilde_thermal_loads: [40.0, 250.0, 500.0, 1000.0]
+
+map:
+  strain: {min: 0.001, max: 0.05, n: 50}
+  thermal_load: {min: 0.0, max: 1000.0, n: 51}
+
+sensitivity_loads: [[0.005, 40.0], [0.005, 1000.0], [0.05, 40.0], [0.05, 1000.0]]
+
+dem:
+  engines: ["lammps", "liggghts"]
+  strains: [0.005, 0.02, 0.05]
+  thermal_loads: [0.0, 40.0, 500.0, 1000.0]
+  columns: [1, 1]
+  wall: "same"
+  conductance: {lammps: "batchelor-obrien", liggghts: "liggghts"}
+  tolerance: 1.0e-6
+  max_steps: 0
+  np: 1

@@ -1,0 +1,159 @@
+# Config loading and validation, DEM case naming, parameter slices and target lists.
+
+from snakemake.utils import min_version, validate
+
+from analysis.claims import ClaimLoads
+from analysis.tables import Setup, dem_case
+
+min_version("8.20")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "../schemas/config.schema.yaml")
+
+
+report: "../report/workflow.rst"
+
+
+RESULTS = "results"
+TABLES = f"{RESULTS}/tables"
+FIGURES = f"{RESULTS}/figures"
+LOGS = f"{RESULTS}/logs"
+DEM_DIR = f"{RESULTS}/dem"
+
+FIGURE_NAMES = (
+    "fig2_force_ratio",
+    "fig3_heat_ratio",
+    "fig4_force_vs_strain",
+    "fig5_force_vs_thermal_load",
+    "fig6_heat_vs_thermal_load",
+    "fig7_heat_vs_strain",
+    "fig8_displacement",
+    "alpha_tilde",
+    "dem_validation",
+    "readings_sensitivity",
+)
+TABLE_NAMES = (
+    "model_curves",
+    "ratio_map",
+    "displacement_profiles",
+    "alpha_tilde",
+    "readings_sensitivity",
+    "claims",
+    "claims_by_readings",
+    "dem_cases",
+    "dem_particles",
+    "validation",
+)
+
+
+class ConfigError(ValueError):
+    """A config value that passes the schema but not a cross-key check."""
+
+
+def setup_params():
+    """The column shared by every model and DEM case (a params slice: reruns on change)."""
+    keys = ("material", "n_particles", "radius", "t_cold", "t_ref", "readings")
+    return {k: config[k] for k in keys}
+
+
+def claim_loads():
+    """The loads of the claims, from the curve sweeps, figure panels and map grid."""
+    return ClaimLoads.from_config(config["curves"], config["map"])
+
+
+def case_id(strain, delta_t):
+    """Directory name of a DEM case, e.g. ``eps0.005_dT1000``."""
+    return f"eps{strain:g}_dT{delta_t:g}"
+
+
+def dem_loads():
+    """{case id: (strain, ΔT)} of the DEM grid."""
+    d = config["dem"]
+    return {case_id(e, t): (e, t) for e in d["strains"] for t in d["thermal_loads"]}
+
+
+def check_config():
+    """Cross-key checks the schema cannot express; each message names its key."""
+    for key in (
+        "curves.strain",
+        "curves.thermal_load",
+        "map.strain",
+        "map.thermal_load",
+    ):
+        section, name = key.split(".")
+        spec = config[section][name]
+        if not spec["min"] < spec["max"]:
+            raise ConfigError(
+                f"{key}: min ({spec['min']}) must be < max ({spec['max']})"
+            )
+    for key in ("figure_strains", "figure_thermal_loads"):
+        low, high = config["curves"][key]
+        if not low < high:
+            raise ConfigError(
+                f"curves.{key}: the low value {low} must be < the high {high}"
+            )
+    d = config["dem"]
+    if len(dem_loads()) != len(d["strains"]) * len(d["thermal_loads"]):
+        raise ConfigError(
+            "dem.strains / dem.thermal_loads: values too close to tell apart in case names"
+        )
+    try:
+        Setup.from_config(setup_params())
+        claim_loads()
+        for engine in config["dem"]["engines"]:
+            for e, t in dem_loads().values():
+                dem_case(dem_case_params(engine, e, t))
+    except ValueError as exc:
+        raise ConfigError(f"invalid config: {exc}") from None
+
+
+def dem_case_params(engine, strain, delta_t):
+    """Typed ``DEMCase`` keyword arguments of one case (material by preset name)."""
+    d = config["dem"]
+    return {
+        "engine": engine,
+        "n_particles": int(config["n_particles"]),
+        "columns": [int(c) for c in d["columns"]],
+        "radius": float(config["radius"]),
+        "material": str(config["material"]),
+        "strain": float(strain),
+        "t_cold": float(config["t_cold"]),
+        "t_hot": float(config["t_cold"]) + float(delta_t),
+        "t_ref": float(config["t_ref"]),
+        "wall": str(d["wall"]),
+        "conductance": str(d["conductance"][engine]),
+        "tolerance": float(d["tolerance"]),
+        "max_steps": int(d["max_steps"]) or None,
+    }
+
+
+def case_params(wildcards):
+    """``dem_case_params`` for a rule's {engine} and {case} wildcards."""
+    strain, delta_t = dem_loads()[wildcards.case]
+    return dem_case_params(wildcards.engine, strain, delta_t)
+
+
+def dem_results():
+    """Every DEM case's parsed result file."""
+    return [
+        f"{DEM_DIR}/{engine}/{case}/result.json"
+        for engine in config["dem"]["engines"]
+        for case in dem_loads()
+    ]
+
+
+def all_outputs():
+    """Targets of ``rule all``: every figure (PNG and SVG) and table."""
+    figures = [f"{FIGURES}/{n}.{ext}" for n in FIGURE_NAMES for ext in ("png", "svg")]
+    return [*figures, *(f"{TABLES}/{n}.csv" for n in TABLE_NAMES)]
+
+
+check_config()
+
+
+wildcard_constraints:
+    engine="lammps|liggghts",
+    case=r"eps[0-9.e+-]+_dT[0-9.e+-]+",

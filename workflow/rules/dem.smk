@@ -1,0 +1,88 @@
+# DEM cases: write each case's input, run the engine, parse, aggregate and validate.
+#
+# The three per-case rules share the group ``dem`` so that a cluster run submits the
+# cases of a connected group together (profiles/slurm sets how many per job).
+
+
+rule dem_write:
+    output:
+        f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
+    log:
+        f"{LOGS}/dem/{{engine}}/{{case}}/write.log",
+    group:
+        "dem"
+    params:
+        case=case_params,
+    script:
+        "../scripts/dem_write.py"
+
+
+rule dem_run:
+    input:
+        f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
+    output:
+        touch(f"{DEM_DIR}/{{engine}}/{{case}}/run.done"),
+    log:
+        f"{LOGS}/dem/{{engine}}/{{case}}/run.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/dem/{{engine}}/{{case}}.tsv"
+    group:
+        "dem"
+    threads: config["dem"]["np"]
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    script:
+        "../scripts/dem_run.py"
+
+
+rule dem_parse:
+    input:
+        case=f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
+        done=f"{DEM_DIR}/{{engine}}/{{case}}/run.done",
+    output:
+        f"{DEM_DIR}/{{engine}}/{{case}}/result.json",
+    log:
+        f"{LOGS}/dem/{{engine}}/{{case}}/parse.log",
+    group:
+        "dem"
+    script:
+        "../scripts/dem_parse.py"
+
+
+rule dem_tables:
+    input:
+        dem_results(),
+    output:
+        cases=report(
+            f"{TABLES}/dem_cases.csv",
+            caption="../report/table_dem_cases.rst",
+            category="Tables",
+        ),
+        particles=report(
+            f"{TABLES}/dem_particles.csv",
+            caption="../report/table_dem_particles.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/dem_tables.log",
+    script:
+        "../scripts/dem_tables.py"
+
+
+rule dem_validation:
+    input:
+        cases=f"{TABLES}/dem_cases.csv",
+        particles=f"{TABLES}/dem_particles.csv",
+    output:
+        report(
+            f"{TABLES}/validation.csv",
+            caption="../report/table_validation.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/dem_validation.log",
+    params:
+        readings=config["readings"],
+    script:
+        "../scripts/dem_validation.py"

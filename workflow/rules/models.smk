@@ -1,0 +1,112 @@
+# Model tables: curves, ratio maps, profiles, α̃, readings sensitivity and claims.
+
+
+rule model_curves:
+    output:
+        report(
+            f"{TABLES}/model_curves.csv",
+            caption="../report/table_model_curves.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/model_curves.log",
+    params:
+        setup=setup_params(),
+        strain=config["curves"]["strain"],
+        thermal_load=config["curves"]["thermal_load"],
+        figure_thermal_loads=config["curves"]["figure_thermal_loads"],
+        figure_strains=config["curves"]["figure_strains"],
+    script:
+        "../scripts/model_curves.py"
+
+
+rule ratio_map:
+    output:
+        report(
+            f"{TABLES}/ratio_map.csv",
+            caption="../report/table_ratio_map.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/ratio_map.log",
+    params:
+        setup=setup_params(),
+        strain=config["map"]["strain"],
+        thermal_load=config["map"]["thermal_load"],
+    script:
+        "../scripts/ratio_map.py"
+
+
+rule displacement_profiles:
+    output:
+        report(
+            f"{TABLES}/displacement_profiles.csv",
+            caption="../report/table_displacement_profiles.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/displacement_profiles.log",
+    params:
+        setup=setup_params(),
+        loads=[
+            [e, max(config["curves"]["figure_thermal_loads"])]
+            for e in config["curves"]["figure_strains"]
+        ],
+    script:
+        "../scripts/displacement_profiles.py"
+
+
+rule alpha_tilde:
+    output:
+        report(
+            f"{TABLES}/alpha_tilde.csv",
+            caption="../report/table_alpha_tilde.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/alpha_tilde.log",
+    params:
+        setup=setup_params(),
+        strain=config["curves"]["strain"],
+        thermal_loads=config["curves"]["alpha_tilde_thermal_loads"],
+    script:
+        "../scripts/alpha_tilde.py"
+
+
+rule readings_sensitivity:
+    output:
+        report(
+            f"{TABLES}/readings_sensitivity.csv",
+            caption="../report/table_readings_sensitivity.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/readings_sensitivity.log",
+    params:
+        setup=setup_params(),
+        loads=config["sensitivity_loads"],
+    script:
+        "../scripts/readings_sensitivity.py"
+
+
+rule claims:
+    output:
+        claims=report(
+            f"{TABLES}/claims.csv",
+            caption="../report/table_claims.rst",
+            category="Claims",
+        ),
+        by_readings=report(
+            f"{TABLES}/claims_by_readings.csv",
+            caption="../report/table_claims_by_readings.rst",
+            category="Claims",
+        ),
+        markdown=f"{TABLES}/claims_by_readings.md",
+    log:
+        f"{LOGS}/claims.log",
+    params:
+        setup=setup_params(),
+        curves=config["curves"],
+        map=config["map"],
+    script:
+        "../scripts/claims.py"

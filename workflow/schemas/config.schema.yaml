@@ -1,0 +1,341 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >-
+  Configuration of the alphatilde workflow. SI units throughout; the thermal load is
+  ΔT = T2 − T1 with the cold wall T1 = t_cold fixed and the hot wall at T2 = T1 + ΔT.
+type: object
+additionalProperties: false
+properties:
+  material:
+    description: Particle material, a preset of analysis.materials.MATERIALS.
+    type: string
+    enum: ["304ss"]
+    default: "304ss"
+  n_particles:
+    description: Spheres per column N (the paper's chain, Fig 1).
+    type: integer
+    minimum: 1
+    maximum: 1000
+    default: 10
+  radius:
+    description: Reference radius R_ref [m] of the spheres at t_ref.
+    type: number
+    exclusiveMinimum: 0
+    maximum: 1.0
+    default: 1.0e-3
+  t_cold:
+    description: Temperature T1 [K] of the cold wall at x = 0.
+    type: number
+    exclusiveMinimum: 0
+    maximum: 5000
+    default: 300.0
+  t_ref:
+    description: Reference temperature T_ref [K] at which the radius equals R_ref.
+    type: number
+    exclusiveMinimum: 0
+    maximum: 5000
+    default: 300.0
+  readings:
+    description: >-
+      How the paper's ambiguous or misprinted equations are read by the models
+      (analysis.readings; docs/assumptions.md gives the reasons for each default).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      conductance:
+        description: Contact conductance law of the PMA (analysis.contact.CONDUCTANCE_LAWS).
+        type: string
+        enum: ["batchelor-obrien", "eq8-printed", "arithmetic", "liggghts"]
+        default: "batchelor-obrien"
+      wall:
+        description: Wall model of the PMA, a flat wall of the particle material or rigid.
+        type: string
+        enum: ["same", "rigid"]
+        default: "same"
+      packing_fraction:
+        description: Reading of the packing fraction "π/6(1 − ε)".
+        type: string
+        enum: ["printed", "compacted", "undeformed"]
+        default: "printed"
+      modulus:
+        description: Modulus multiplying ε in the 1D continuum law.
+        type: string
+        enum: ["lambda+2mu", "lambda+mu"]
+        default: "lambda+2mu"
+      eq18_temperature:
+        description: Temperature term of Eq 18.
+        type: string
+        enum: ["T-Tref", "printed"]
+        default: "T-Tref"
+      alpha_tilde:
+        description: Form of α̃ used by the Improved-CMA, Eq 22 or its first-order form Eq 23.
+        type: string
+        enum: ["eq22", "eq23"]
+        default: "eq22"
+      continuum_length:
+        description: Length over which the continuum heat flux takes the temperature drop.
+        type: string
+        enum: ["initial", "current"]
+        default: "initial"
+      coordination:
+        description: Coordination number Z of the effective-medium properties.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 12
+        default: 6.0
+  curves:
+    description: Sweeps of the model curves (Figs 4–8 and α̃).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      strain:
+        description: Strain sweep of Figs 4 and 7, numpy.linspace(min, max, n).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          min:
+            description: Smallest strain of the sweep.
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.001
+          max:
+            description: Largest strain of the sweep.
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.05
+          n:
+            description: Number of strains in the sweep.
+            type: integer
+            minimum: 2
+            maximum: 2000
+            default: 50
+      thermal_load:
+        description: Thermal-load sweep ΔT [K] of Figs 5 and 6, numpy.linspace(min, max, n).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          min:
+            description: Smallest thermal load ΔT [K].
+            type: number
+            minimum: 0
+            maximum: 5000
+            default: 0.0
+          max:
+            description: Largest thermal load ΔT [K].
+            type: number
+            minimum: 0
+            maximum: 5000
+            default: 1000.0
+          n:
+            description: Number of thermal loads in the sweep.
+            type: integer
+            minimum: 2
+            maximum: 2000
+            default: 51
+      figure_thermal_loads:
+        description: The low and high ΔT [K] of the panels (a) and (b) of Figs 4 and 7; the high one is also Fig 8's.
+        type: array
+        minItems: 2
+        maxItems: 2
+        default: [40.0, 1000.0]
+        items:
+          description: A thermal load ΔT [K].
+          type: number
+          exclusiveMinimum: 0
+          maximum: 5000
+      figure_strains:
+        description: The low and high strains of the panels (a) and (b) of Figs 5, 6 and 8.
+        type: array
+        minItems: 2
+        maxItems: 2
+        default: [0.005, 0.05]
+        items:
+          description: A compaction strain.
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+      alpha_tilde_thermal_loads:
+        description: Thermal loads ΔT [K] of the α̃(σ, T)/α curves.
+        type: array
+        minItems: 1
+        maxItems: 20
+        default: [40.0, 250.0, 500.0, 1000.0]
+        items:
+          description: A thermal load ΔT [K].
+          type: number
+          minimum: 0
+          maximum: 5000
+  map:
+    description: The ε × ΔT grid of the CMA/PMA ratio maps (Figs 2 and 3).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      strain:
+        description: Strains of the grid, numpy.linspace(min, max, n).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          min:
+            description: Smallest strain of the grid.
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.001
+          max:
+            description: Largest strain of the grid.
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.05
+          n:
+            description: Number of strains of the grid.
+            type: integer
+            minimum: 2
+            maximum: 500
+            default: 50
+      thermal_load:
+        description: Thermal loads ΔT [K] of the grid, numpy.linspace(min, max, n).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          min:
+            description: Smallest thermal load ΔT [K] of the grid.
+            type: number
+            minimum: 0
+            maximum: 5000
+            default: 0.0
+          max:
+            description: Largest thermal load ΔT [K] of the grid.
+            type: number
+            minimum: 0
+            maximum: 5000
+            default: 1000.0
+          n:
+            description: Number of thermal loads of the grid.
+            type: integer
+            minimum: 2
+            maximum: 500
+            default: 51
+  sensitivity_loads:
+    description: Loads (ε, ΔT [K]) at which the readings-sensitivity figure compares every alternative reading.
+    type: array
+    minItems: 1
+    maxItems: 8
+    default: [[0.005, 40.0], [0.005, 1000.0], [0.05, 40.0], [0.05, 1000.0]]
+    items:
+      description: One load as [strain, thermal load ΔT in K].
+      type: array
+      minItems: 2
+      maxItems: 2
+      prefixItems:
+        - description: Compaction strain.
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+        - description: Thermal load ΔT [K].
+          type: number
+          minimum: 0
+          maximum: 5000
+  dem:
+    description: >-
+      DEM cases: every engine runs every (strain, thermal load) pair of the grid below on
+      the column above (material, n_particles, radius, t_cold, t_ref).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      engines:
+        description: DEM engines to run (empty for a model-only run).
+        type: array
+        uniqueItems: true
+        minItems: 0
+        maxItems: 2
+        default: ["lammps", "liggghts"]
+        items:
+          description: A DEM engine.
+          type: string
+          enum: ["lammps", "liggghts"]
+      strains:
+        description: Compaction strains of the DEM cases.
+        type: array
+        uniqueItems: true
+        minItems: 1
+        maxItems: 50
+        default: [0.005, 0.02, 0.05]
+        items:
+          description: A compaction strain.
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+      thermal_loads:
+        description: Thermal loads ΔT [K] of the DEM cases.
+        type: array
+        uniqueItems: true
+        minItems: 1
+        maxItems: 50
+        default: [0.0, 40.0, 500.0, 1000.0]
+        items:
+          description: A thermal load ΔT [K].
+          type: number
+          minimum: 0
+          maximum: 5000
+      columns:
+        description: Columns (ny, nz) of the simple cubic bed, periodic laterally.
+        type: array
+        minItems: 2
+        maxItems: 2
+        default: [1, 1]
+        items:
+          description: Columns along one lateral direction.
+          type: integer
+          minimum: 1
+          maximum: 1000
+      wall:
+        description: Wall model of the DEM cases (and of their PMA reference).
+        type: string
+        enum: ["same", "rigid"]
+        default: "same"
+      conductance:
+        description: >-
+          Contact conductance law of each engine's cases (and of their PMA reference):
+          the law the engine implements.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          lammps:
+            description: Conductance law of the LAMMPS cases.
+            type: string
+            enum: ["batchelor-obrien"]
+            default: "batchelor-obrien"
+          liggghts:
+            description: Conductance law of the LIGGGHTS cases.
+            type: string
+            enum: ["liggghts"]
+            default: "liggghts"
+      tolerance:
+        description: Convergence tolerance of the DEM steady state (relative window change and wall imbalances).
+        type: number
+        minimum: 1.0e-12
+        exclusiveMaximum: 1
+        default: 1.0e-6
+      max_steps:
+        description: Step limit of a DEM case; 0 for the automatic limit (200 slowest relaxation times).
+        type: integer
+        minimum: 0
+        maximum: 1000000000
+        default: 0
+      np:
+        description: MPI ranks per DEM case (mpiexec -np); raise for large beds.
+        type: integer
+        minimum: 1
+        maximum: 4096
+        default: 1
