@@ -164,7 +164,7 @@ class DEMCase:
             object.__setattr__(
                 self, "lateral_pitch", positive("lateral_pitch", self.lateral_pitch, "m")
             )
-        closure = 2.0 * self.n_particles * (self._radius_at(self._t_min()) - self.radius) + (
+        closure = 2.0 * self.n_particles * (self.radius_at(self._t_min()) - self.radius) + (
             2.0 * self.n_particles * self.radius * self.strain
         )
         if not closure > 0.0:
@@ -183,7 +183,7 @@ class DEMCase:
         lo, hi = sorted((self.t_cold, self.t_hot))
         return hi if self.material.expansion >= 0.0 else lo
 
-    def _radius_at(self, t: FloatArray | float) -> FloatArray:
+    def radius_at(self, t: FloatArray | float) -> FloatArray:
         """R = R_ref [1 + α (T − T_ref)] (paper, Section 2.1)."""
         return self.radius * (1.0 + self.material.expansion * (np.asarray(t) - self.t_ref))
 
@@ -207,7 +207,7 @@ class DEMCase:
         """The simple cubic bed with affinely compressed positions."""
         pitch = self.lateral_pitch
         if pitch is None:
-            pitch = 2.0 * float(self._radius_at(self._t_max())) * (1.0 + LATERAL_CLEARANCE)
+            pitch = 2.0 * float(self.radius_at(self._t_max())) * (1.0 + LATERAL_CLEARANCE)
             pitch = max(pitch, 2.0 * self.radius * (1.0 + LATERAL_CLEARANCE))
         return simple_cubic(
             self.n_particles, *self.columns, radius=self.radius, strain=self.strain, pitch=pitch
@@ -350,8 +350,8 @@ def choose_numerics(case: DEMCase) -> Numerics:
     packing = case.packing()
     t_all = case.t_cold + (case.t_hot - case.t_cold) * packing.positions[:, 0] / case.gap
     t0 = t_all[:n]
-    start = column_state(case, case._radius_at(t0))  # equal-force estimate of the start
-    hottest = column_state(case, np.full(n, float(case._radius_at(case._t_max()))))
+    start = column_state(case, case.radius_at(t0))  # equal-force estimate of the start
+    hottest = column_state(case, np.full(n, float(case.radius_at(case._t_max()))))
     mass = mat.density * 4.0 / 3.0 * math.pi * case.radius**3
     masses = np.full(n, mass)
 

@@ -170,7 +170,6 @@ def render_input(case: DEMCase, numerics: Numerics) -> str:
         expansion_every=case.expansion_every,
         heat_capacities=[_num(numerics.heat_capacity_J_kgK)],
         damping=_num(numerics.damping_kg_s),
-        damping_scales=[],
         timestep=_num(numerics.timestep_s),
         force_cold_expr=total(1, ""),
         heat_cold_expr=total(2, "-"),
@@ -201,7 +200,7 @@ def write_case(case: DEMCase, workdir: Path) -> Path:
         packing,
         workdir / DATA_FILE,
         densities={1: case.material.density},
-        radii=case._radius_at(numerics.initial_temperature_K),
+        radii=case.radius_at(numerics.initial_temperature_K),
         sections={
             "Reference": np.column_stack((packing.radii_ref, np.full(n, case.material.expansion))),
             "Thermal": np.column_stack((numerics.initial_temperature_K, np.zeros(n))),

@@ -75,7 +75,7 @@ def test_invalid_parameters_are_rejected(kw, match):
 def test_column_state_equals_pma_at_uniform_temperature():
     """With T1 = T2 the steady state is the equal-force column, in closed form."""
     case = _case(t_hot=300.0, t_ref=250.0)
-    radii = np.full(10, float(case._radius_at(300.0)))
+    radii = np.full(10, float(case.radius_at(300.0)))
     state = column_state(case, radii)
     ref = solve_pma(Chain.uniform(10, 1e-3, STAINLESS_304), 0.05, 300.0, 300.0, t_ref=250.0)
     assert state.force_N == pytest.approx(ref.force_N, rel=1e-12)
