@@ -55,7 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--engine", choices=("lammps", "liggghts"), default="lammps")
     _loads(sim)
     sim.add_argument("--columns", type=int, nargs=2, default=(1, 1), metavar=("NY", "NZ"))
-    sim.add_argument("--wall", choices=("same",), default="same")
+    sim.add_argument("--wall", choices=WALL_MODELS, default="same")
+    sim.add_argument(
+        "--conductance",
+        choices=CONDUCTANCE_LAWS,
+        default=None,
+        help="contact conductance law (default: the engine's own)",
+    )
+    sim.add_argument("--tolerance", type=float, default=1e-6, help="steady-state tolerance")
+    sim.add_argument("--max-steps", type=int, default=None, help="step limit (default: auto)")
     sim.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -np K)")
     sim.add_argument("--workdir", default=None, help="case directory (default: a temp dir)")
     return parser
@@ -112,6 +120,9 @@ def _simulate(args: argparse.Namespace) -> dict[str, object]:
         t_hot=args.t_hot,
         t_ref=args.t_ref,
         wall=args.wall,
+        tolerance=args.tolerance,
+        max_steps=args.max_steps,
+        **({} if args.conductance is None else {"conductance": args.conductance}),
     )
     workdir = Path(args.workdir) if args.workdir else None
     return simulate(case, workdir=workdir, np=args.np).to_dict()

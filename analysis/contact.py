@@ -51,7 +51,7 @@ def harmonic_conductivity(k_m: ArrayLike, k_n: ArrayLike) -> FloatArray:
 
 
 def _batchelor_obrien(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
-    """H = 2 a k^{mn}, a from Eq 9, k^{mn} the harmonic mean (Eq 7 with LAMMPS's mixing)."""
+    """H = 2 a k^{mn}, a from Eq 9, k^{mn} the harmonic mean (Eq 7)."""
     a = contact_radius(overlap, reduced_radius(r_m, r_n))
     return 2.0 * a * harmonic_conductivity(k_m, k_n)
 
@@ -121,7 +121,8 @@ def conductance(
     """Contact conductance H^{mn} [W/K] under a named law, so that Q^{mn} = H^{mn}(T^m − T^n).
 
     ``batchelor-obrien`` (default): H = 2 a^{mn} k^{mn}, k^{mn} = 2 k_m k_n/(k_m + k_n)
-    (Eq 7 with Eq 9; what LAMMPS ``heat radius`` computes). ``eq8-printed``: Eq 8 as
+    (Eq 7 with Eq 9; LAMMPS ``heat radius`` computes 2 a k for equal conductivities and
+    mixes unlike types geometrically, so the engine writes every pair coefficient itself). ``eq8-printed``: Eq 8 as
     printed, k^{mn} = ½[1/k_m + 1/k_n]^{-1} (a quarter of the default for equal k).
     ``arithmetic``: k^{mn} = (k_m + k_n)/2, the "arithmetic mean" the text names.
     Walls enter with ``r_n = inf`` and, for a perfectly conducting wall, ``k_n = inf``.

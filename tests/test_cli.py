@@ -112,3 +112,22 @@ def test_console_script_entry_point():
         check=True,
     )
     assert json.loads(out.stdout)["alpha_tilde_per_K"] > 0
+
+
+def test_simulate_rejects_bad_input_before_running(capsys):
+    argv = ["simulate", "--strain", "1.5", "--t-cold", "300", "--t-hot", "400"]
+    assert main(argv) == 2
+    assert "strain must lie in (0, 1), got 1.5" in capsys.readouterr().err
+
+
+@pytest.mark.engine
+def test_simulate_json_runs_lammps(tmp_path, capsys):
+    argv = ["simulate", "--engine", "lammps", "--strain", "0.05", "--t-cold", "300"]
+    argv += ["--t-hot", "340", "--particles", "4", "--workdir", str(tmp_path), "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("force_N", "heat_W", "temperatures_K", "positions_m", "steps", "wall_time_s"):
+        assert key in out
+    assert out["converged"] is True
+    assert out["heat_capacity_scale"] > 0
+    assert (tmp_path / "case.json").exists()
