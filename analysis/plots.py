@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from matplotlib.colors import TwoSlopeNorm
+from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
 
 MODEL_STYLE: dict[str, dict[str, object]] = {
@@ -42,6 +42,15 @@ def save(fig: Figure, png: Path | str, svg: Path | str) -> None:
     fig.savefig(png, dpi=150)
     fig.savefig(svg)
     plt.close(fig)
+
+
+def _legend(fig: Figure, ax: plt.Axes) -> None:
+    """One legend in ``ax`` with the entries of every panel of ``fig`` (first label wins)."""
+    entries: dict[str, object] = {}
+    for other in fig.axes:
+        for handle, label in zip(*other.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    ax.legend(list(entries.values()), list(entries), loc="best", fontsize=9)
 
 
 def _near(values: pd.Series, target: float) -> pd.Series:
@@ -95,7 +104,7 @@ def _sweep_figure(
         ax.grid(alpha=0.3)
         ax.set_xlim(left=0.0)
         ax.set_ylim(bottom=0.0)
-    axes[0][0].legend(loc="best", fontsize=9)
+    _legend(fig, axes[0][0])
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -150,7 +159,8 @@ def fig_ratio_map(ratio: pd.DataFrame, validation: pd.DataFrame, quantity: str) 
     z = table.to_numpy(dtype=float)
     finite = z[np.isfinite(z)]
     lo, hi = float(finite.min()), float(finite.max())
-    norm = TwoSlopeNorm(vcenter=1.0, vmin=min(lo, 0.999), vmax=max(hi, 1.001))
+    half = max(abs(lo - 1.0), abs(hi - 1.0), 1e-3)
+    norm = Normalize(vmin=1.0 - half, vmax=1.0 + half)
     fig, ax = plt.subplots(figsize=(6.6, 5.0))
     mesh = ax.pcolormesh(eps, dts, z, cmap="RdBu_r", norm=norm, shading="auto")
     levels = np.unique(np.round(np.linspace(lo, hi, 9), 2))
@@ -228,15 +238,19 @@ def fig_displacement(
         ax.set_xlabel("initial position X [mm]")
         ax.set_ylabel("displacement u [µm] (compression < 0)")
         ax.grid(alpha=0.3)
-    axes[0][0].legend(loc="best", fontsize=9)
+    _legend(fig, axes[0][0])
     fig.suptitle("Fig 8 — displacement profile")
     fig.tight_layout()
     return fig
 
 
 def fig_alpha_tilde(alpha: pd.DataFrame) -> Figure:
-    """α̃(σ, T)/α along the Improved-CMA states, Eq 22 (solid) and Eq 23 (dashed)."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
+    """α̃(σ, T)/α along the Improved-CMA states, Eq 22 (solid) and Eq 23 (dashed).
+
+    (a) against the stress σ, (b) against the strain ε that produced it, (c) the
+    first-order error Eq 23/Eq 22 − 1 in parts per million.
+    """
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(15, 4.2))
     loads = sorted(alpha["delta_T_K"].unique())
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(loads)))
     for dt, color in zip(loads, colors, strict=True):
@@ -245,25 +259,29 @@ def fig_alpha_tilde(alpha: pd.DataFrame) -> Figure:
         e23 = rows[rows["form"] == "eq23"].sort_values("strain")
         t_mean = float(e22["temperature_K"].iloc[0])
         label = f"ΔT = {dt:g} K (T = {t_mean:g} K)"
-        ax.plot(e22["stress_Pa"] / 1e6, e22["alpha_ratio"], color=color, label=label)
-        ax.plot(e23["stress_Pa"] / 1e6, e23["alpha_ratio"], color=color, linestyle="--")
-        bx.plot(
+        for axis, x in ((ax, e22["stress_Pa"] / 1e6), (bx, e22["strain"] * 100.0)):
+            axis.plot(x, e22["alpha_ratio"], color=color, label=label)
+            axis.plot(x, e23["alpha_ratio"].to_numpy(), color=color, linestyle="--")
+        cx.plot(
             e22["stress_Pa"] / 1e6,
-            (e23["alpha_ratio"].to_numpy() / e22["alpha_ratio"].to_numpy() - 1.0) * 100.0,
+            (e23["alpha_ratio"].to_numpy() / e22["alpha_ratio"].to_numpy() - 1.0) * 1e6,
             color=color,
             label=label,
         )
     ax.set_xscale("log")
     ax.set_xlabel("stress σ [MPa]")
-    ax.set_ylabel("α̃ / α")
-    ax.set_title("(a) α̃/α: Eq 22 (solid), Eq 23 (dashed)")
-    ax.grid(alpha=0.3, which="both")
+    ax.set_title("(a) α̃/α vs stress: Eq 22 (solid), Eq 23 (dashed)")
+    bx.set_xlabel("compaction strain ε [%]")
+    bx.set_title("(b) α̃/α vs strain")
+    cx.set_xscale("log")
+    cx.set_xlabel("stress σ [MPa]")
+    cx.set_ylabel("Eq 23 / Eq 22 − 1 [ppm]")
+    cx.set_title("(c) first-order error of Eq 23")
+    for axis in (ax, bx):
+        axis.set_ylabel("α̃ / α")
+    for axis in (ax, bx, cx):
+        axis.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    bx.set_xscale("log")
-    bx.set_xlabel("stress σ [MPa]")
-    bx.set_ylabel("Eq 23 / Eq 22 − 1 [%]")
-    bx.set_title("(b) first-order error of Eq 23")
-    bx.grid(alpha=0.3, which="both")
     fig.suptitle("Effective thermal expansion coefficient α̃(σ, T)")
     fig.tight_layout()
     return fig
@@ -275,6 +293,8 @@ ERRORS: dict[str, str] = {
     "err_temperature": "temperatures T (scaled by ΔT)",
     "err_position": "displacements u (scaled by max |u|)",
 }
+#: Errors below this are drawn on it (as ▽): exact agreement has no place on a log axis.
+ERROR_FLOOR = 1e-12
 
 
 def fig_dem_validation(validation: pd.DataFrame) -> Figure:
@@ -294,30 +314,39 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
     labels = [f"ε={r.strain:g}\nΔT={r.delta_T_K:g}" for r in cases.itertuples()]
     index = {(r.strain, r.delta_T_K): i for i, r in enumerate(cases.itertuples())}
     engines = sorted(validation["engine"].unique())
-    width = 0.8 / max(len(engines), 1)
+    shift = 0.3 / max(len(engines), 1)
+    tol = float(validation["tolerance"].max())
     for ax, (column, title) in zip(axes.flat, ERRORS.items(), strict=True):
         for j, engine in enumerate(engines):
             rows = validation[validation["engine"] == engine]
             x = np.array([index[(r.strain, r.delta_T_K)] for r in rows.itertuples()], dtype=float)
+            x += (j - 0.5 * (len(engines) - 1)) * shift
             y = rows[column].to_numpy(dtype=float)
             style = ENGINE_STYLE.get(str(engine), {"label": str(engine), "marker": "^"})
-            ok = np.isfinite(y)
-            ax.bar(
-                x[ok] + (j - 0.5 * (len(engines) - 1)) * width,
-                np.maximum(y[ok], 1e-16),
-                width=width,
+            above = np.isfinite(y) & (y >= ERROR_FLOOR)
+            below = np.isfinite(y) & (y < ERROR_FLOOR)
+            ax.plot(x[above], y[above], linestyle="none", markersize=7, **style)
+            ax.plot(
+                x[below],
+                np.full(int(below.sum()), ERROR_FLOOR),
+                linestyle="none",
+                marker="v",
+                markersize=7,
                 color=style.get("color"),
-                label=style["label"],
+                markerfacecolor="none",
+                label=f"{style['label']}: < {ERROR_FLOOR:g}",
             )
-        tol = validation["tolerance"].max()
         ax.axhline(tol, color="k", linestyle=":", linewidth=1, label=f"DEM tolerance {tol:g}")
         ax.set_yscale("log")
+        ax.set_ylim(ERROR_FLOOR / 3.0, max(10.0 * tol, 1e-3))
         ax.set_title(f"relative error of {title}")
-        ax.grid(alpha=0.3, axis="y", which="both")
+        ax.grid(alpha=0.3, axis="y", which="major")
         ax.set_xticks(range(len(labels)))
         ax.set_xticklabels(labels, fontsize=7)
-    axes[0][0].legend(fontsize=8)
-    fig.suptitle("DEM vs PMA (same conductance law and wall model as each engine)")
+    _legend(fig, axes[0][0])
+    fig.suptitle(
+        "DEM vs PMA (each engine against the PMA with its own conductance law and wall model)"
+    )
     fig.tight_layout()
     return fig
 
@@ -327,14 +356,20 @@ def fig_readings_sensitivity(sensitivity: pd.DataFrame) -> Figure:
     loads = sensitivity[["strain", "delta_T_K"]].drop_duplicates().to_numpy()
     readings = list(dict.fromkeys(sensitivity["reading"]))
     columns = [(m, q) for m in MODEL_STYLE for q in ("force", "heat")]
+    short = {"pma": "PMA", "cma": "CMA", "icma": "ICMA"}
     ncols = 2 if len(loads) > 1 else 1
     nrows = int(np.ceil(len(loads) / ncols))
     fig, axes = plt.subplots(
-        nrows, ncols, figsize=(7.5 * ncols, 0.42 * len(readings) * nrows + 1.8), squeeze=False
+        nrows,
+        ncols,
+        figsize=(4.0 + 4.6 * ncols, 0.36 * len(readings) * nrows + 1.6),
+        squeeze=False,
+        sharey=True,
+        layout="constrained",
     )
     norm = TwoSlopeNorm(vcenter=0.0, vmin=-50.0, vmax=50.0)
     mesh = None
-    for ax, (eps, dt) in zip(axes.flat, loads, strict=False):
+    for k, (ax, (eps, dt)) in enumerate(zip(axes.flat, loads, strict=False)):
         rows = sensitivity[_near(sensitivity["strain"], eps) & _near(sensitivity["delta_T_K"], dt)]
         z = np.full((len(readings), len(columns)), np.nan)
         for r in rows.itertuples():
@@ -343,21 +378,22 @@ def fig_readings_sensitivity(sensitivity: pd.DataFrame) -> Figure:
                     z[readings.index(r.reading), j] = 100.0 * getattr(r, f"{q}_change")
         mesh = ax.imshow(np.clip(z, -50, 50), cmap="RdBu_r", norm=norm, aspect="auto")
         for (i, j), v in np.ndenumerate(z):
-            text = "n/a" if not np.isfinite(v) else f"{v:+.1f}"
-            ax.text(j, i, text, ha="center", va="center", fontsize=7)
+            text = "n/a" if not np.isfinite(v) else ("0" if abs(v) < 0.05 else f"{v:+.1f}")
+            dark = np.isfinite(v) and abs(v) > 30.0
+            ax.text(j, i, text, ha="center", va="center", fontsize=7, color="w" if dark else "k")
         ax.set_xticks(range(len(columns)))
         ax.set_xticklabels(
-            [f"{MODEL_STYLE[m]['label']}\n{'F' if q == 'force' else 'Q'}" for m, q in columns],
-            fontsize=8,
+            [f"{short[m]} {'F' if q == 'force' else 'Q'}" for m, q in columns], fontsize=8
         )
         ax.set_yticks(range(len(readings)))
-        ax.set_yticklabels(readings, fontsize=8)
-        ax.set_title(f"ε = {eps:g}, ΔT = {dt:g} K")
+        if k % ncols == 0:
+            ax.set_yticklabels(readings, fontsize=8)
+        ax.set_title(f"ε = {eps:g}, ΔT = {dt:g} K", fontsize=10)
     for ax in list(axes.flat)[len(loads) :]:
         ax.set_axis_off()
     if mesh is not None:
-        fig.colorbar(mesh, ax=axes, label="change vs chosen readings [%] (colour clipped ±50%)")
-    fig.suptitle("How much each alternative reading of the paper moves the results")
+        fig.colorbar(mesh, ax=axes, label="change vs chosen readings [%] (colour clipped at ±50%)")
+    fig.suptitle("How much each alternative reading of the paper moves F and Q")
     return fig
 
 

@@ -139,7 +139,7 @@ def case_params(wildcards):
 def dem_results():
     """Every DEM case's parsed result file."""
     return [
-        f"{DEM_DIR}/{engine}/{case}/result.json"
+        f"{DEM_DIR}/{engine}/{case}/record.json"
         for engine in config["dem"]["engines"]
         for case in dem_loads()
     ]

@@ -41,7 +41,7 @@ rule dem_parse:
         case=f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
         done=f"{DEM_DIR}/{{engine}}/{{case}}/run.done",
     output:
-        f"{DEM_DIR}/{{engine}}/{{case}}/result.json",
+        f"{DEM_DIR}/{{engine}}/{{case}}/record.json",
     log:
         f"{LOGS}/dem/{{engine}}/{{case}}/parse.log",
     group:

@@ -1,16 +1,16 @@
 """Model curves of Figs 4–7 (analysis.tables.model_curves)."""
 
-import sys
+from script_log import logged
 
 from analysis.tables import Setup, grid, model_curves
 
-sys.stderr = open(snakemake.log[0], "w")
-p = snakemake.params
-table = model_curves(
-    Setup.from_config(p.setup),
-    grid(p.strain),
-    grid(p.thermal_load),
-    p.figure_thermal_loads,
-    p.figure_strains,
-)
-table.to_csv(snakemake.output[0], index=False)
+with logged(snakemake.log[0]):
+    p = snakemake.params
+    table = model_curves(
+        Setup.from_config(p.setup),
+        grid(p.strain),
+        grid(p.thermal_load),
+        p.figure_thermal_loads,
+        p.figure_strains,
+    )
+    table.to_csv(snakemake.output[0], index=False)

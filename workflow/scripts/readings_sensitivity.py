@@ -1,10 +1,10 @@
 """Effect of every alternative paper reading (analysis.tables.readings_sensitivity)."""
 
-import sys
+from script_log import logged
 
 from analysis.tables import Setup, readings_sensitivity
 
-sys.stderr = open(snakemake.log[0], "w")
-p = snakemake.params
-table = readings_sensitivity(Setup.from_config(p.setup), [tuple(load) for load in p.loads])
-table.to_csv(snakemake.output[0], index=False)
+with logged(snakemake.log[0]):
+    p = snakemake.params
+    table = readings_sensitivity(Setup.from_config(p.setup), [tuple(load) for load in p.loads])
+    table.to_csv(snakemake.output[0], index=False)
