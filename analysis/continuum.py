@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from analysis.effective_medium import effective_conductivity, packing_fraction, stress_from_b
 from analysis.materials import Material
 from analysis.readings import Readings
-from analysis.validation import choice
+from analysis.validation import ParameterError, choice, positive
 
 FloatArray = NDArray[np.float64]
 
@@ -66,21 +66,40 @@ class Column:
 
     def __post_init__(self) -> None:
         choice("expansion", self.expansion, EXPANSIONS)
+        if not isinstance(self.material, Material) or not isinstance(self.readings, Readings):
+            raise ParameterError("material must be a Material and readings a Readings")
+        checks = (
+            ("strain", self.strain, lambda v: (v > 0) & (v < 1), "in (0, 1)"),
+            ("t1", self.t1, lambda v: v > 0, "> 0 K"),
+            ("t2", self.t2, lambda v: v > 0, "> 0 K"),
+            ("t_ref", self.t_ref, lambda v: v > 0, "> 0 K"),
+        )
+        for name, value, ok, allowed in checks:
+            if not np.all(np.isfinite(value)) or not np.all(ok(value)):
+                raise ParameterError(f"{name} must be finite and {allowed}, got {value!r}")
+        for name, t in (("t1", self.t1), ("t2", self.t2)):
+            if not np.all(1.0 + self.alpha * (t - self.t_ref) > 0.0):
+                raise ParameterError(f"{name}: alpha*(T - T_ref) must be > -1")
+        positive("initial_length", self.initial_length, "m")
 
     @property
     def alpha(self) -> float:
+        """Bulk thermal expansion coefficient α [1/K]."""
         return self.material.expansion
 
     @property
     def c_n(self) -> float:
+        """C_n = 2E/(1 − ν²) [Pa] (Eq 12)."""
         return self.material.normal_stiffness
 
     @property
     def phi_s(self) -> FloatArray:
+        """Packing fraction φ_s under the chosen reading."""
         return packing_fraction(self.strain, self.readings.packing_fraction)
 
     @property
     def a0(self) -> float:
+        """Coefficient of α t in α_eff t: 1 for bulk α, r (Eq 22's 3/5) for α̃."""
         return 1.0 if self.expansion == "bulk" else self.readings.strain_ratio
 
     @property

@@ -11,13 +11,6 @@ from analysis.validation import choice
 FloatArray = NDArray[np.float64]
 
 
-def normal_stiffness(youngs_modulus: ArrayLike, poisson_ratio: ArrayLike) -> FloatArray:
-    """C_n = 4μ/(1 − ν) = 2E/(1 − ν²) (Eq 12)."""
-    e = np.asarray(youngs_modulus, dtype=float)
-    nu = np.asarray(poisson_ratio, dtype=float)
-    return 2.0 * e / (1.0 - nu**2)
-
-
 def packing_fraction(strain: ArrayLike, reading: str = "printed") -> FloatArray:
     """Solid fraction φ_s of the compacted simple-cubic bed.
 

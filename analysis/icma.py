@@ -9,8 +9,19 @@ from analysis.continuum import Column, column, mean_cbrt_inverse
 from analysis.effective_medium import packing_fraction
 from analysis.materials import Material
 from analysis.readings import DEFAULT_READINGS, Readings
+from analysis.validation import ParameterError
 
 FloatArray = NDArray[np.float64]
+
+
+def _require_printed_readings(readings: Readings) -> None:
+    """Eqs 25–26 are printed for (λ̃ + 2μ̃), α̃ (T − T_ref) in Eq 18 and α̃ from Eq 22."""
+    for name in ("modulus", "eq18_temperature", "alpha_tilde"):
+        if getattr(readings, name) != getattr(DEFAULT_READINGS, name):
+            raise ParameterError(
+                f"Eqs 25-26 are printed for {name}={getattr(DEFAULT_READINGS, name)!r}, got "
+                f"{getattr(readings, name)!r}; use icma_column for other readings"
+            )
 
 
 def icma_stress_eq26(
@@ -26,8 +37,10 @@ def icma_stress_eq26(
     D = [1 + α(T2 − T_ref)]^{2/3} − [1 + α(T1 − T_ref)]^{2/3}. Eq 26 is 0/0 at ΔT = 0;
     writing αΔT/D = (3/2)(1 + αt₁)^{1/3}/g(y) with y = αΔT/(1 + αt₁) and
     g(y) = [(1 + y)^{2/3} − 1]/((2/3)y) removes the singularity (g(0) = 1). Only the
-    default readings' form is printed; ``Column`` covers the others.
+    default readings' form is printed; ``icma_column`` covers the others, and asking Eq 26
+    for another modulus, Eq 18 or α̃ reading is an error rather than a silent default.
     """
+    _require_printed_readings(readings)
     a = material.expansion
     eps = np.asarray(strain, dtype=float)
     t1 = np.asarray(t1, dtype=float) - np.asarray(t_ref, dtype=float)
@@ -57,6 +70,7 @@ def icma_displacement_eq25(
     B = [σ/(C_n φ_s Z (6π)^{1/2})]^{2/3} with σ from Eq 26, t(x) = T(x) − T_ref from Eq 24.
     The brace over αΔT is evaluated as (2/3)(x/L_i)(1 + αt₁)^{-1/3} g(y_x), exact at ΔT = 0.
     """
+    _require_printed_readings(readings)
     a = material.expansion
     x = np.asarray(x, dtype=float)
     t1c = np.asarray(t1, dtype=float) - np.asarray(t_ref, dtype=float)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from analysis.validation import ParameterError, finite, in_open_interval, positive
@@ -58,10 +57,6 @@ class Material:
     def shear_modulus(self) -> float:
         """μ = E/(2(1 + ν)) [Pa]."""
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
-
-    def is_physical_at(self, t: float, t_ref: float) -> bool:
-        """True when the radius factor 1 + α(T − T_ref) stays positive."""
-        return math.isfinite(t) and 1.0 + self.expansion * (t - t_ref) > 0.0
 
 
 #: 304 stainless steel, the paper's material (Section 2.3). Density and heat capacity

@@ -14,7 +14,7 @@ from analysis.icma import icma_column
 from analysis.materials import STAINLESS_304, Material
 from analysis.pma import Chain, solve_pma, validate_loads
 from analysis.readings import DEFAULT_READINGS, Readings
-from analysis.validation import choice
+from analysis.validation import ParameterError, choice
 
 FloatArray = NDArray[np.float64]
 
@@ -69,6 +69,10 @@ def solve_model(
     per ``readings.alpha_tilde``) at the mean wall temperature and the model's stress.
     """
     choice("model", model, MODELS)
+    if not isinstance(readings, Readings):
+        raise ParameterError(f"readings must be a Readings instance, got {readings!r}")
+    if not isinstance(material, Material):
+        raise ParameterError(f"material must be a Material instance, got {material!r}")
     chain = Chain.uniform(n_particles, radius, material)
     strain, t_cold, t_hot, t_ref = validate_loads(chain, strain, t_cold, t_hot, t_ref)
     x = chain.initial_positions

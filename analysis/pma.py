@@ -38,6 +38,7 @@ from analysis.validation import (
     in_open_interval,
     integer_at_least,
     positive,
+    real,
     temperature,
 )
 
@@ -56,6 +57,10 @@ class ContactLostError(RuntimeError):
     """The particles do not fill the gap: no compressive steady state exists."""
 
 
+class OverlapTooLargeError(RuntimeError):
+    """An overlap reaches a sphere's centre: outside the small-strain Hertz model."""
+
+
 @dataclass(frozen=True)
 class Wall:
     """Explicit flat-wall properties; ``inf`` modulus is rigid, ``inf`` conductivity is ideal."""
@@ -66,8 +71,8 @@ class Wall:
 
     def __post_init__(self) -> None:
         for name in ("youngs_modulus", "conductivity"):
-            value = float(getattr(self, name))
-            if math.isnan(value) or value <= 0.0:
+            value = real(f"wall {name}", getattr(self, name))
+            if value <= 0.0:
                 raise ParameterError(f"wall {name} must be > 0 (inf allowed), got {value!r}")
             object.__setattr__(self, name, value)
         object.__setattr__(
@@ -103,9 +108,14 @@ class Chain:
 
     def __post_init__(self) -> None:
         radii = np.array(self.radii_ref, dtype=float, ndmin=1)
-        index = np.array(self.material_index, dtype=np.intp, ndmin=1)
-        if radii.ndim != 1 or radii.size < 1:
-            raise ParameterError(f"particles (N) must be an integer >= 1, got {radii.size}")
+        index = np.array(self.material_index, ndmin=1)
+        if radii.ndim != 1:
+            raise ParameterError(f"radii_ref must be one-dimensional, got shape {radii.shape}")
+        if radii.size < 1:
+            raise ParameterError("particles (N) must be an integer >= 1, got 0")
+        if index.dtype.kind not in "iu":
+            raise ParameterError(f"material_index must hold integers, got dtype {index.dtype}")
+        index = index.astype(np.intp)
         if not np.all(np.isfinite(radii)) or not np.all(radii > 0.0):
             raise ParameterError("radius must be finite and > 0 m for every particle")
         if not self.materials or not all(isinstance(m, Material) for m in self.materials):
@@ -189,7 +199,8 @@ def _walls(wall: str | Wall, chain: Chain) -> tuple[Wall, Wall]:
     choice("wall", wall, WALL_MODELS)
     if wall == "rigid":
         return RIGID_WALL, RIGID_WALL
-    return Wall.of(chain.materials[0]), Wall.of(chain.materials[-1])
+    first, last = chain.material_index[0], chain.material_index[-1]
+    return Wall.of(chain.materials[first]), Wall.of(chain.materials[last])
 
 
 def validate_loads(
@@ -260,61 +271,82 @@ def solve_pma(
     gap = chain.initial_length * (1.0 - strain)
     x0 = chain.initial_positions
     dt_walls = t_hot - t_cold
+    t_offset = t_cold - t_ref
 
-    def radii(t: FloatArray) -> FloatArray:
-        return r_ref * (1.0 + alpha * (t - t_ref))
+    # temperatures are carried as offsets θ = T − T1 so that small drops keep their digits
+    def radii(theta: FloatArray) -> FloatArray:
+        return r_ref * (1.0 + alpha * (theta + t_offset))
 
-    def state(t: FloatArray) -> tuple[float, float, FloatArray, FloatArray, FloatArray]:
-        r = radii(t)
+    def closure(theta: FloatArray) -> float:
+        # 2ΣR − L = 2Σ R_ref [ε + α(T − T_ref)], evaluated without cancellation
+        return 2.0 * float(np.sum(r_ref * (strain + alpha * (theta + t_offset))))
+
+    def geometry(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        r = radii(theta)
         r_a, r_b = np.concatenate((inf, r)), np.concatenate((r, inf))
-        r_red = reduced_radius(r_a, r_b)
+        return r_a, r_b, reduced_radius(r_a, r_b)
+
+    def state(theta: FloatArray) -> tuple[float, float, FloatArray, FloatArray]:
+        """F, Q, overlaps γ_c and temperature drops δ_c implied by the radii at θ."""
+        r_a, r_b, r_red = geometry(theta)
         g = (3.0 / (4.0 * e_red * np.sqrt(r_red))) ** (2.0 / 3.0)
-        closure = 2.0 * np.sum(r) - gap
-        if not closure > 0.0:
+        fill = closure(theta)
+        if not fill > 0.0:
             raise ContactLostError(
-                f"the particles no longer fill the gap (2ΣR − L = {closure:.3e} m): "
-                "thermal contraction below T_ref opens the chain; raise the strain or T_ref"
+                f"the particles no longer fill the gap (2ΣR − L = {fill:.3e} m): their radii "
+                "fall below R_ref (1 − ε); raise the strain or lower T_ref"
             )
-        force = (closure / np.sum(g)) ** 1.5
+        force = (fill / np.sum(g)) ** 1.5
         gamma = g * force ** (2.0 / 3.0)
-        h = conductance(conductance_law, k_a, k_b, r_a, r_b, gamma)
-        # running sum of the series resistances; its own last element is the total, so the
-        # round-off of the sum cannot pile up on the last contact
-        resist = np.cumsum(1.0 / h)
-        heat = dt_walls / resist[-1]
-        t_new = t_cold + dt_walls * (resist[:-1] / resist[-1])
-        return force, heat, gamma, h, t_new
+        _check_overlaps(gamma, r_a, r_b)
+        resist = 1.0 / conductance(conductance_law, k_a, k_b, r_a, r_b, gamma)
+        total = float(np.sum(resist))
+        if total == 0.0:
+            raise ParameterError(
+                "every contact is perfectly conducting (infinite conductance): the heat flow is "
+                "undefined; give the walls a finite conductivity or use another conductance law"
+            )
+        return force, dt_walls / total, gamma, dt_walls * (resist / total)
 
-    t = t_cold + dt_walls * x0 / chain.initial_length
-    previous = math.inf
-    for iteration in range(1, max_iter + 1):
-        force, heat, gamma, h, t_new = state(t)
-        change = float(np.max(np.abs(t_new - t)))
-        t = t_new
-        # stop well below the smallest temperature step across a contact, or once the
-        # iteration stagnates at the round-off level of the stored temperatures
-        target = 1e-3 * rtol * float(np.min(np.abs(heat / h))) if heat != 0.0 else 0.0
-        if change <= target or change == 0.0 or (iteration > 2 and change >= previous):
+    theta = dt_walls * x0 / chain.initial_length
+    force, heat, gamma, drops = state(theta)
+    best, stalled, iteration = math.inf, 0, 0
+    while True:
+        iteration += 1
+        theta = np.cumsum(drops)[:-1]
+        residuals = _residuals(
+            radii(theta),
+            closure(theta),
+            force,
+            heat,
+            gamma,
+            drops,
+            e_red,
+            k_a,
+            k_b,
+            conductance_law,
+        )
+        worst = max(residuals.values())
+        # stop when converged, at the iteration limit, or when round-off stalls progress
+        stalled = stalled + 1 if worst >= best else 0
+        best = min(best, worst)
+        if worst <= rtol or iteration >= max_iter or stalled >= 3:
             break
-        previous = change
-    force, heat, gamma, h, _ = state(t)
-
-    r = radii(t)
-    # centre-to-centre (and wall-to-centre) distances; positions are their running sum
-    spacing = np.concatenate(([r[0]], r[:-1] + r[1:], [r[-1]])) - gamma
-    x = np.cumsum(spacing[:-1])
-    residuals = _residuals(t, r, spacing, gap, t_cold, t_hot, e_red, k_a, k_b, conductance_law)
-    # temperatures are stored to one ulp, which bounds how well Eq 2 can be checked
-    finite_h = h[np.isfinite(h)]
-    smallest_step = float(np.min(np.abs(heat / finite_h))) if heat != 0.0 else math.inf
-    floor = 16.0 * np.finfo(float).eps * max(t_cold, t_hot) / smallest_step
-    residuals["heat_floor"] = floor
-    if residuals["force"] > rtol or residuals["closure"] > rtol or residuals["heat"] > rtol + floor:
+        force, heat, gamma, drops = state(theta)
+    if worst > rtol:
         raise PMAConvergenceError(
             f"PMA did not converge to rtol={rtol:g} in {iteration} iterations: "
             f"force residual {residuals['force']:.2e}, heat residual {residuals['heat']:.2e}, "
             f"closure residual {residuals['closure']:.2e}"
         )
+
+    r = radii(theta)
+    # centre-to-centre (and wall-to-centre) distances; positions are their running sum
+    spacing = np.concatenate(([r[0]], r[:-1] + r[1:], [r[-1]])) - gamma
+    x = np.cumsum(spacing[:-1])
+    r_a, r_b, _ = geometry(theta)
+    h = conductance(conductance_law, k_a, k_b, r_a, r_b, gamma)
+    t = t_cold + theta
     area = chain.cross_section
     return PMAResult(
         force_N=float(force),
@@ -334,37 +366,46 @@ def solve_pma(
     )
 
 
+def _check_overlaps(gamma: FloatArray, r_a: FloatArray, r_b: FloatArray) -> None:
+    """Hertz (Eqs 3–6) is a small-strain law: an overlap may not reach a sphere's centre."""
+    limit = np.minimum(r_a, r_b)
+    bad = np.flatnonzero(gamma >= limit)
+    if bad.size:
+        c = int(bad[0])
+        raise OverlapTooLargeError(
+            f"contact {c} overlaps by {gamma[c] / limit[c]:.3g} of the radius: the strain is "
+            "too large for Hertzian contact (Eq 10 assumes γ ≪ R); reduce the strain"
+        )
+
+
 def _residuals(
-    t: FloatArray,
     r: FloatArray,
-    spacing: FloatArray,
-    gap: float,
-    t_cold: float,
-    t_hot: float,
+    fill: float,
+    force: float,
+    heat: float,
+    gamma: FloatArray,
+    drops: FloatArray,
     e_red: FloatArray,
     k_a: FloatArray,
     k_b: FloatArray,
     law: str,
 ) -> dict[str, float]:
-    """Relative residuals of Eqs 1, 2 and 6 recomputed from the final T, R and spacings alone."""
+    """Relative residuals of Eqs 1, 2 and 6 at radii r, overlaps γ_c and temperature drops δ_c.
+
+    force: max_c |F(γ_c, R_c) − F|/F (Eq 3 per contact, Eq 1 balance); heat:
+    max_c |H_c δ_c − Q|/|Q| (Eq 7 per contact, Eq 2 balance; a perfectly conducting contact
+    must have δ_c = 0); closure: |Σγ_c − (2ΣR − L)|/(2ΣR − L) (Eq 6 summed).
+    """
     inf = np.array([np.inf])
     r_a, r_b = np.concatenate((inf, r)), np.concatenate((r, inf))
-    r_red = reduced_radius(r_a, r_b)
-    gamma = np.concatenate(([r[0]], r[:-1] + r[1:], [r[-1]])) - spacing
-    f = hertz_force(e_red, r_red, gamma)
-    nodes = np.concatenate(([t_cold], t, [t_hot]))
+    f = hertz_force(e_red, reduced_radius(r_a, r_b), gamma)
     h = conductance(law, k_a, k_b, r_a, r_b, gamma)
-    # a perfectly conducting contact (H = inf) carries whatever its neighbour carries and
-    # must have no temperature jump; the others must carry the same Q
-    jump = np.diff(nodes)
     ideal = ~np.isfinite(h)
-    q = np.where(ideal, np.nan, np.where(ideal, 0.0, h) * jump)
-    q = np.where(ideal, np.nanmean(q) if np.any(~ideal) else 0.0, q)
-    f_scale = float(np.max(np.abs(f)))
-    q_scale = max(float(np.max(np.abs(q))), np.finfo(float).tiny)
-    ideal_jump = float(np.max(np.abs(jump[ideal]))) if np.any(ideal) else 0.0
+    q = np.where(ideal, heat, np.where(ideal, 0.0, h) * drops)
+    heat_scale = abs(heat) if heat != 0.0 else 1.0
+    ideal_jump = float(np.max(np.abs(drops[ideal]))) if np.any(ideal) else 0.0
     return {
-        "force": float(np.max(np.abs(np.diff(f))) / f_scale),
-        "heat": max(float(np.max(np.abs(np.diff(q))) / q_scale), ideal_jump),
-        "closure": abs(np.sum(spacing) - gap) / np.sum(gamma),
+        "force": float(np.max(np.abs(f - force)) / force),
+        "heat": max(float(np.max(np.abs(q - heat))) / heat_scale, ideal_jump),
+        "closure": float(abs(np.sum(gamma) - fill) / fill),
     }

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable
 
 import numpy as np
@@ -12,12 +13,19 @@ class ParameterError(ValueError):
     """A parameter is outside its allowed range (raised before any work is done)."""
 
 
+def real(name: str, value: float) -> float:
+    """Return ``value`` as a float; only real numbers (not bools or strings) are accepted."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} must be a real number, got {value!r}")
+    x = float(value)
+    if math.isnan(x):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    return x
+
+
 def finite(name: str, value: float) -> float:
     """Return ``value`` as a float, rejecting NaN, ±inf and non-numbers."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a real number, got {value!r}") from None
+    x = real(name, value)
     if not math.isfinite(x):
         raise ParameterError(f"{name} must be finite, got {value!r}")
     return x

@@ -60,3 +60,25 @@ def test_eq22_and_eq23_agree_within_one_percent(strain, dt):
     assert np.max(np.abs(a23 / a22 - 1)) < 0.01
     assert abs(col23.stress() / sigma - 1) < 0.01
     assert abs(col23.heat_flux() / col22.heat_flux() - 1) < 0.01 if dt else True
+
+
+@pytest.mark.parametrize("t", [50.0, 300.0, 1000.0])
+def test_eq23_is_the_first_order_expansion_of_eq22(t):
+    # [1 − (1 + x)^{-1/3}]/x = 1/3 − (2/9)x + (14/81)x² − …, so Eq 22 − Eq 23 = 4πBα(14/81)x²
+    phi = packing_fraction(0.01)
+    sigma = 5e7
+    b = (sigma / (S.normal_stiffness * phi * 6 * np.sqrt(6 * np.pi))) ** (2 / 3)
+    x = S.expansion * t
+    a22 = alpha_tilde_eq22(sigma, 300.0 + t, 300.0, S.expansion, S.normal_stiffness, phi)
+    a23 = alpha_tilde_eq23(sigma, 300.0 + t, 300.0, S.expansion, S.normal_stiffness, phi)
+    assert (a22 - a23) / (4 * np.pi * b * S.expansion * x**2) == pytest.approx(14 / 81, rel=0.02)
+
+
+def test_eq22_hand_value():
+    # Eq 22 written out directly: (3/5)α + 4π/t (σ/(C_n φ Z √(6π)))^{2/3} [1 − (1 + αt)^{-1/3}]
+    sigma, t, phi = 9.5e7, 500.0, np.pi / 6 * 0.995
+    expected = 0.6 * S.expansion + 4 * np.pi / t * (
+        sigma / (S.normal_stiffness * phi * 6 * np.sqrt(6 * np.pi))
+    ) ** (2 / 3) * (1 - (1 + S.expansion * t) ** (-1 / 3))
+    got = alpha_tilde_eq22(sigma, 800.0, 300.0, S.expansion, S.normal_stiffness, phi)
+    assert got == pytest.approx(expected, rel=1e-12)

@@ -6,6 +6,7 @@ import subprocess
 import pytest
 
 from analysis.cli import main
+from analysis.models import solve_model
 
 
 @pytest.mark.parametrize("model", ["pma", "cma", "icma"])
@@ -39,6 +40,10 @@ def test_solve_json(model, capsys):
         assert key in out
     assert len(out["temperatures_K"]) == 10
     assert (out["alpha_tilde_per_K"] is not None) == (model == "icma")
+    expected = solve_model(model, 0.005, 300.0, 1300.0).to_dict()
+    for key in ("force_N", "heat_W", "stress_Pa", "heat_flux_W_m2", "alpha_tilde_per_K"):
+        assert out[key] == expected[key]
+    assert out["displacements_m"] == expected["displacements_m"]
 
 
 def test_solve_table(capsys):

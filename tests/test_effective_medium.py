@@ -5,7 +5,6 @@ from analysis.effective_medium import (
     b_from_stress,
     effective_conductivity,
     lame_constants,
-    normal_stiffness,
     p_wave_modulus,
     packing_fraction,
     stress_from_b,
@@ -16,10 +15,6 @@ from analysis.pma import Chain, solve_pma
 from analysis.validation import ParameterError
 
 CN = STAINLESS_304.normal_stiffness
-
-
-def test_normal_stiffness_eq12():
-    assert normal_stiffness(193e9, 0.29) == pytest.approx(2 * 193e9 / (1 - 0.29**2))
 
 
 def test_packing_fraction_readings():

@@ -94,3 +94,49 @@ def test_icma_improves_force_at_high_thermal_low_mechanical_load():
     cma = solve_model("cma", 0.005, 300, 1300).force_N
     icma = solve_model("icma", 0.005, 300, 1300).force_N
     assert abs(icma / pma - 1) < abs(cma / pma - 1)
+
+
+def test_printed_closed_forms_refuse_other_readings():
+    from analysis.validation import ParameterError
+
+    for change in (
+        {"modulus": "lambda+mu"},
+        {"eq18_temperature": "printed"},
+        {"alpha_tilde": "eq23"},
+    ):
+        with pytest.raises(ParameterError, match="use icma_column for other readings"):
+            icma_stress_eq26(0.01, 300, 400, 300, S, Readings(**change))
+    # packing fraction is allowed: Eq 26 carries φ_s explicitly
+    col = icma_column(0.01, 300, 400, 300, S, LI, Readings(packing_fraction="compacted"))
+    assert icma_stress_eq26(0.01, 300, 400, 300, S, Readings(packing_fraction="compacted")) == (
+        pytest.approx(col.stress(), rel=1e-12)
+    )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"strain": 1.5}, r"strain must be finite and in \(0, 1\)"),
+        ({"t1": -1.0}, "t1 must be finite and > 0 K"),
+        ({"initial_length": -1.0}, "initial_length must be > 0 m"),
+    ],
+)
+def test_column_validates_its_inputs(kwargs, message):
+    from analysis.validation import ParameterError
+
+    args = {"strain": 0.01, "t1": 300.0, "t2": 400.0, "t_ref": 300.0, "initial_length": LI} | kwargs
+    with pytest.raises(ParameterError, match=message):
+        icma_column(
+            args["strain"], args["t1"], args["t2"], args["t_ref"], S, args["initial_length"]
+        )
+
+
+@pytest.mark.parametrize("model", ["cma", "icma"])
+def test_continuum_scale_free_in_reference_radius(model):
+    from analysis.models import solve_model
+
+    a = solve_model(model, 0.02, 300.0, 900.0, radius=1e-3)
+    b = solve_model(model, 0.02, 300.0, 900.0, radius=0.37)
+    assert b.stress_Pa == pytest.approx(a.stress_Pa, rel=1e-13)
+    assert b.heat_flux_W_m2 * 370 == pytest.approx(a.heat_flux_W_m2, rel=1e-13)
+    np.testing.assert_allclose(b.displacements_m / 370, a.displacements_m, rtol=1e-12)

@@ -36,6 +36,8 @@ def test_normal_stiffness_eq12():
         ("density", 0.0, "density must be > 0"),
         ("heat_capacity", 0.0, "heat_capacity must be > 0"),
         ("name", "bad name;", "material name"),
+        ("youngs_modulus", True, "youngs_modulus must be a real number"),
+        ("youngs_modulus", "1e9", "youngs_modulus must be a real number"),
     ],
 )
 def test_invalid_material_rejected(field, value, message):

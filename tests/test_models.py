@@ -36,3 +36,26 @@ def test_unknown_model_and_bad_loads():
         solve_model("cma", -0.1, 300.0, 400.0)
     with pytest.raises(ParameterError, match=r"particles \(N\) must be an integer >= 1"):
         solve_model("icma", 0.01, 300.0, 400.0, n_particles=0)
+
+
+def test_icma_alpha_tilde_reference_value():
+    # Eq 22 at the mean wall temperature (800 K) and the Improved-CMA stress
+    from analysis.alpha_tilde import alpha_tilde_eq22
+    from analysis.effective_medium import packing_fraction
+    from analysis.materials import STAINLESS_304 as S
+
+    r = solve_model("icma", 0.005, 300.0, 1300.0)
+    at_mean = alpha_tilde_eq22(
+        r.stress_Pa, 800.0, 300.0, S.expansion, S.normal_stiffness, packing_fraction(0.005)
+    )
+    at_hot = alpha_tilde_eq22(
+        r.stress_Pa, 1300.0, 300.0, S.expansion, S.normal_stiffness, packing_fraction(0.005)
+    )
+    assert r.alpha_tilde_per_K == pytest.approx(at_mean, rel=1e-14)
+    # α̃ varies only weakly along the column (2.6e-5 between 800 K and 1300 K here)
+    assert abs(r.alpha_tilde_per_K / at_hot - 1) > 1e-5
+
+
+def test_models_reject_wrong_types():
+    with pytest.raises(ParameterError, match="readings must be a Readings instance"):
+        solve_model("cma", 0.01, 300.0, 400.0, readings={})

@@ -12,6 +12,7 @@ from analysis.pma import (
     RIGID_WALL,
     Chain,
     ContactLostError,
+    OverlapTooLargeError,
     PMAConvergenceError,
     Wall,
     solve_pma,
@@ -246,7 +247,7 @@ def test_more_strain_never_lowers_force(case, factor):
     chain = Chain.uniform(n, 1e-3, STAINLESS_304)
     t_ref = min(ta, tb)
     lo = solve_pma(chain, strain, ta, tb, t_ref=t_ref)
-    hi = solve_pma(chain, min(strain * factor, 0.9), ta, tb, t_ref=t_ref)
+    hi = solve_pma(chain, min(strain * factor, 0.3), ta, tb, t_ref=t_ref)
     assert hi.force_N >= lo.force_N
     assert abs(hi.heat_W) >= abs(lo.heat_W) * (1 - 1e-12)
 
@@ -256,3 +257,95 @@ def test_perfectly_conducting_wall_pins_the_first_temperature(chain10):
     assert r.temperatures_K[0] == 300.0
     assert r.temperatures_K[-1] == 800.0
     assert r.residuals["heat"] < 1e-10
+
+
+def test_same_wall_uses_the_end_particles_materials():
+    # A-B-A chain: the hot wall is made of A (the last particle), not of the last new material
+    soft = Material("soft", 70e9, 0.33, 200.0, 23e-6)
+    chain = Chain.of([1e-3, 1e-3, 1e-3], [STAINLESS_304, soft, STAINLESS_304])
+    res = solve_pma(chain, 0.01, 300.0, 800.0, wall="same")
+    wall = Wall.of(STAINLESS_304)
+    f, q = _contact_balance(chain, res, wall, wall, 300.0, 800.0, "batchelor-obrien")
+    np.testing.assert_allclose(f, res.force_N, rtol=1e-9)
+    np.testing.assert_allclose(q, res.heat_W, rtol=1e-9)
+    # symmetric chain and walls: the mirror image of the solution
+    flipped = solve_pma(chain, 0.01, 800.0, 300.0, t_ref=300.0)
+    again = solve_pma(chain, 0.01, 300.0, 800.0, t_ref=300.0)
+    assert flipped.force_N == pytest.approx(again.force_N, rel=1e-12)
+
+
+def test_eq8_printed_hand_value_for_unequal_conductivities():
+    # two spheres, k = 10 and 40 W/mK, rigid walls: the middle contact has k^{mn} = ½[1/10+1/40]^{-1} = 4
+    a = Material("a", 193e9, 0.29, 10.0, 0.0)
+    b = Material("b", 193e9, 0.29, 40.0, 0.0)
+    chain = Chain.of([1e-3, 1e-3], [a, b])
+    res = solve_pma(chain, 0.01, 300.0, 400.0, wall="rigid", conductance_law="eq8-printed")
+    radius_mid = np.sqrt(res.overlaps_m[1] * 0.5e-3)
+    assert res.conductances_W_K[1] == pytest.approx(2 * radius_mid * 4.0, rel=1e-12)
+    # rigid, perfectly conducting wall: ½[1/k + 0]^{-1} = k/2
+    radius_wall = np.sqrt(res.overlaps_m[0] * 1e-3)
+    assert res.conductances_W_K[0] == pytest.approx(2 * radius_wall * 5.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("strain", [1e-9, 1e-7, 1e-6])
+@pytest.mark.parametrize("n", [10, 1000])
+def test_tiny_strains_converge_without_cancellation(strain, n):
+    r = solve_pma(Chain.uniform(n, 1e-3, STAINLESS_304), strain, 300.0, 300.0, wall="rigid")
+    assert r.stress_Pa == pytest.approx(CN / 6 * strain**1.5, rel=1e-12)
+
+
+@pytest.mark.parametrize(("n", "dt"), [(10, 1e-12), (10_000, 1e-9), (200_000, 1000.0)])
+def test_heat_residual_is_checked_at_every_scale(n, dt):
+    r = solve_pma(Chain.uniform(n, 1e-3, STAINLESS_304), 0.005, 300.0, 300.0 + dt)
+    assert max(r.residuals.values()) <= 1e-10
+    # the drops sum to the wall temperature difference
+    assert r.temperatures_K[-1] < 300.0 + dt
+
+
+def test_overlap_beyond_small_strain_is_refused(chain10):
+    with pytest.raises(OverlapTooLargeError, match="too large for Hertzian contact"):
+        solve_pma(chain10, 0.9, 300.0, 300.0)
+
+
+def test_all_ideal_contacts_is_ill_posed():
+    chain = Chain.uniform(1, 1e-3, STAINLESS_304)
+    with pytest.raises(ParameterError, match="every contact is perfectly conducting"):
+        solve_pma(chain, 0.01, 300.0, 400.0, wall="rigid", conductance_law="arithmetic")
+
+
+@pytest.mark.parametrize("bad", [True, "0.01", None, np.bool_(True)])
+def test_non_numbers_are_rejected(chain10, bad):
+    with pytest.raises(ParameterError, match="strain must be a real number"):
+        solve_pma(chain10, bad, 300.0, 400.0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"t_ref": 0.0}, "t_ref must be > 0 K"),
+        ({"t_hot": math.nan}, "t_hot must be finite"),
+        ({"t_hot": math.inf}, "t_hot must be finite"),
+        ({"t_cold": True}, "t_cold must be a real number"),
+    ],
+)
+def test_more_invalid_loads(chain10, kwargs, message):
+    args = {"strain": 0.005, "t_cold": 300.0, "t_hot": 400.0} | kwargs
+    with pytest.raises(ParameterError, match=message):
+        solve_pma(chain10, **args)
+
+
+def test_expansion_limit_checked_on_hot_side_and_per_material():
+    shrinking = Material("shrinking", 1e9, 0.3, 1.0, -0.002)
+    with pytest.raises(ParameterError, match=r"t_hot for material shrinking: alpha\*\(T - T_ref\)"):
+        solve_pma(Chain.of([1e-3, 1e-3], [STAINLESS_304, shrinking]), 0.1, 300.0, 900.0)
+
+
+def test_invalid_walls_and_chains():
+    with pytest.raises(ParameterError, match="wall conductivity must be > 0"):
+        Wall(1e9, 0.3, 0.0)
+    with pytest.raises(ParameterError, match="wall youngs_modulus must be a real number"):
+        Wall("abc", 0.3, 1.0)
+    with pytest.raises(ParameterError, match="material_index must hold integers"):
+        Chain(np.array([1e-3, 1e-3]), np.array([0.9, 0.2]), (STAINLESS_304,))
+    with pytest.raises(ParameterError, match="radii_ref must be one-dimensional"):
+        Chain(np.ones((2, 2)) * 1e-3, np.zeros((2, 2), dtype=int), (STAINLESS_304,))
