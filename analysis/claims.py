@@ -18,7 +18,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from analysis.cma import cma_column, cma_stress_eq16
-from analysis.icma import icma_column, icma_stress_eq26
+from analysis.icma import icma_column
 from analysis.models import ModelResult
 from analysis.tables import Setup, alternatives, grid
 from analysis.validation import ParameterError
@@ -404,18 +404,22 @@ def discrepancy_heat_corner(ev: Evidence) -> ClaimResult:
 
 
 def eq26_reduces_to_eq16(ev: Evidence) -> ClaimResult:
-    """Sec 3: without thermal load (T1 = T2 = T_ref) Eq 26 reduces to Eq 16."""
+    """Sec 3: without thermal load (T1 = T2 = T_ref) Eq 26 reduces to Eq 16.
+
+    The Improved-CMA stress is the column solution (Eq 26 under the printed readings,
+    its general form under the others), compared with Eq 16 under the same readings.
+    """
     setup, loads = ev.setup, ev.loads
     t = setup.t_ref
-    s26 = icma_stress_eq26(loads.strains, t, t, t, setup.material, setup.readings)
+    col = icma_column(loads.strains, t, t, t, setup.material, setup.initial_length, setup.readings)
     s16 = cma_stress_eq16(loads.strains, t, t, t, setup.material, setup.readings)
-    found = float(np.max(_relerr(s26, s16)))
+    found = float(np.max(_relerr(col.stress(), s16)))
     return ClaimResult(
         "eq26_to_eq16",
         "Sec 3",
-        "Without thermal load the Improved-CMA stress, Eq 26 as printed, approaches the "
-        "conventional CMA stress, Eq 16.",
-        "max over ε of |σ_Eq26/σ_Eq16 − 1| at T1 = T2 = T_ref",
+        "Without thermal load the Improved-CMA stress, Eq 26, approaches the conventional "
+        "CMA stress, Eq 16.",
+        "max over ε of |σ_ICMA/σ_Eq16 − 1| at T1 = T2 = T_ref",
         found,
         1e-9,
         "found < 1e-9",

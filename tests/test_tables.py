@@ -1,0 +1,225 @@
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23
+from analysis.dem import DEMCase
+from analysis.effective_medium import packing_fraction
+from analysis.materials import STAINLESS_304
+from analysis.models import MODELS, solve_model
+from analysis.readings import ALTERNATIVES, Readings
+from analysis.tables import (
+    VALIDATION_COLUMNS,
+    Setup,
+    alpha_tilde_table,
+    alternatives,
+    dem_case,
+    dem_tables,
+    dem_validation,
+    displacement_profiles,
+    grid,
+    model_curves,
+    ratio_map,
+    readings_sensitivity,
+)
+from analysis.validation import ParameterError
+
+
+@pytest.fixture
+def setup(steel):
+    return Setup(steel, 6, 1e-3, 300.0, 300.0)
+
+
+def test_setup_validates_and_names_the_parameter(steel):
+    with pytest.raises(ParameterError, match="radius must be > 0 m"):
+        Setup(steel, 10, -1e-3, 300.0, 300.0)
+    with pytest.raises(ParameterError, match="t_cold must be > 0 K"):
+        Setup(steel, 10, 1e-3, -5.0, 300.0)
+    with pytest.raises(ParameterError, match="n_particles must be an integer >= 1"):
+        Setup(steel, 0, 1e-3, 300.0, 300.0)
+
+
+def test_setup_from_config():
+    s = Setup.from_config(
+        {
+            "material": "304ss",
+            "n_particles": 4,
+            "radius": 2e-3,
+            "t_cold": 310.0,
+            "t_ref": 290.0,
+            "readings": {"modulus": "lambda+mu", "coordination": 5.0},
+        }
+    )
+    assert s.material is STAINLESS_304
+    assert (s.n_particles, s.radius, s.t_cold, s.t_ref) == (4, 2e-3, 310.0, 290.0)
+    assert s.readings == Readings(modulus="lambda+mu", coordination=5.0)
+    assert s.initial_length == pytest.approx(16e-3)
+    assert s.cross_section == pytest.approx(16e-6)
+    with pytest.raises(ParameterError, match="unknown modulus"):
+        Setup.from_config({**s.__dict__, "material": "304ss", "readings": {"modulus": "x"}})
+
+
+def test_grid():
+    np.testing.assert_array_equal(grid({"min": 0.0, "max": 1.0, "n": 3}), [0.0, 0.5, 1.0])
+    with pytest.raises(ParameterError, match="n must be an integer >= 1"):
+        grid({"min": 0.0, "max": 1.0, "n": 0})
+
+
+def test_model_curves_are_solve_model_values(setup):
+    strains, loads = [0.005, 0.02, 0.05], [0.0, 300.0, 1000.0]
+    table = model_curves(setup, strains, loads, [40.0, 1000.0], [0.005, 0.05])
+    assert len(table) == 3 * (2 * 3 + 2 * 3)
+    assert set(table["sweep"]) == {"strain", "thermal_load"}
+    for row in table.sample(12, random_state=1).itertuples():
+        r = solve_model(
+            row.model,
+            row.strain,
+            300.0,
+            300.0 + row.delta_T_K,
+            n_particles=6,
+            radius=1e-3,
+            t_ref=300.0,
+        )
+        assert row.force_N == r.force_N
+        assert row.heat_W == r.heat_W
+        assert row.stress_Pa == r.stress_Pa
+        assert row.t_hot_K == row.t_cold_K + row.delta_T_K
+
+
+def test_ratio_map_matches_point_solutions(setup):
+    table = ratio_map(setup, [0.004, 0.03], [0.0, 200.0, 1000.0])
+    assert len(table) == 6
+    for row in table.itertuples():
+        sol = {m: setup.solve(m, row.strain, row.delta_T_K) for m in MODELS}
+        assert row.force_pma_N == sol["pma"].force_N
+        assert row.force_cma_N == pytest.approx(sol["cma"].force_N, rel=1e-12)
+        assert row.force_icma_N == pytest.approx(sol["icma"].force_N, rel=1e-12)
+        assert row.heat_cma_W == pytest.approx(sol["cma"].heat_W, rel=1e-12, abs=0.0)
+        assert row.force_ratio_cma == pytest.approx(sol["cma"].force_N / sol["pma"].force_N)
+        if row.delta_T_K == 0.0:
+            assert np.isnan(row.heat_ratio_cma)
+            assert np.isnan(row.heat_ratio_icma)
+        else:
+            assert row.heat_ratio_icma == pytest.approx(sol["icma"].heat_W / sol["pma"].heat_W)
+
+
+def test_displacement_profiles(setup):
+    table = displacement_profiles(setup, [(0.005, 1000.0)])
+    assert len(table) == 3 * setup.n_particles
+    pma = setup.solve("pma", 0.005, 1000.0)
+    rows = table[table["model"] == "pma"].sort_values("particle")
+    np.testing.assert_array_equal(rows["displacement_m"], pma.displacements_m)
+    np.testing.assert_allclose(rows["initial_position_m"], (2 * np.arange(1, 7) - 1) * 1e-3)
+    assert (rows["displacement_m"] < 0).all()
+
+
+def test_alpha_tilde_table_uses_eq22_and_eq23(setup, steel):
+    eps = np.array([0.001, 0.01, 0.05])
+    table = alpha_tilde_table(setup, eps, [40.0, 1000.0])
+    assert set(table["form"]) == {"eq22", "eq23"}
+    row = table[(table["form"] == "eq23") & (table["delta_T_K"] == 1000.0)].iloc[-1]
+    expected = alpha_tilde_eq23(
+        row.stress_Pa,
+        800.0,
+        300.0,
+        steel.expansion,
+        steel.normal_stiffness,
+        packing_fraction(0.05),
+    )
+    assert row.alpha_tilde_per_K == pytest.approx(float(expected), rel=1e-14)
+    e22 = table[table["form"] == "eq22"]
+    assert np.all(e22["alpha_ratio"] > 0.6)  # (3/5)α plus a positive stress term
+    lowest = alpha_tilde_eq22(0.0, 320.0, 300.0, steel.expansion, steel.normal_stiffness, 0.5)
+    assert float(lowest) / steel.expansion == pytest.approx(0.6)
+    # Eq 23 is the first-order form of Eq 22: they agree closely along these states
+    e23 = table[table["form"] == "eq23"]
+    np.testing.assert_allclose(e23["alpha_ratio"], e22["alpha_ratio"], rtol=1e-5)
+
+
+def test_alternatives_skip_the_current_reading():
+    base = Readings()
+    labels = [label for label, _ in alternatives(base)]
+    assert len(labels) == len(ALTERNATIVES)
+    rigid = Readings(wall="rigid")
+    labels = dict(alternatives(rigid))
+    assert "wall=rigid" not in labels
+    assert labels["modulus=lambda+mu"] == Readings(wall="rigid", modulus="lambda+mu")
+
+
+def test_readings_sensitivity_changes_only_what_a_reading_touches(setup):
+    table = readings_sensitivity(setup, [(0.005, 1000.0), (0.05, 0.0)])
+    assert len(table) == len(ALTERNATIVES) * 3 * 2
+    pf = table[table["reading"] == "packing_fraction=compacted"]
+    assert (pf[pf["model"] == "pma"]["force_change"] == 0.0).all()
+    assert (pf[pf["model"] == "cma"]["force_change"] > 0.0).all()
+    cond = table[(table["reading"] == "conductance=eq8-printed") & (table["delta_T_K"] > 0)]
+    # Eq 8 as printed quarters the contact conductance of every contact
+    assert cond[cond["model"] == "pma"]["heat_change"].iloc[0] == pytest.approx(-0.75)
+    assert (cond[cond["model"] != "pma"]["heat_change"] == 0.0).all()
+    assert table[table["delta_T_K"] == 0.0]["heat_change"].isna().all()
+
+
+def test_dem_case_from_typed_params(steel):
+    case = dem_case(
+        {
+            "engine": "lammps",
+            "n_particles": 4,
+            "columns": [2, 1],
+            "radius": 1e-3,
+            "material": "304ss",
+            "strain": 0.01,
+            "t_cold": 300.0,
+            "t_hot": 400.0,
+            "t_ref": 300.0,
+            "wall": "same",
+            "conductance": "batchelor-obrien",
+            "tolerance": 1e-6,
+            "max_steps": None,
+        }
+    )
+    assert isinstance(case, DEMCase)
+    assert case.material is steel
+    assert case.columns == (2, 1)
+    with pytest.raises(ParameterError, match="unknown material"):
+        dem_case({"material": "unobtainium"})
+
+
+def test_empty_dem_tables_have_headers():
+    cases, particles = dem_tables([])
+    assert cases.empty
+    assert particles.empty
+    assert list(cases.columns[:4]) == ["engine", "case", "strain", "delta_T_K"]
+    table = dem_validation(cases, particles, Readings())
+    assert table.empty
+    assert list(table.columns) == list(VALIDATION_COLUMNS)
+
+
+@pytest.mark.engine
+def test_dem_tables_and_validation_from_a_real_lammps_run(tmp_path: Path):
+    from analysis.dem import simulate
+
+    case = DEMCase(engine="lammps", n_particles=4, strain=0.01, t_cold=300.0, t_hot=800.0)
+    result = simulate(case, tmp_path / "case")
+    record = json.loads(
+        json.dumps({"case_id": "eps0.01_dT500", "case": case.to_dict(), "result": result.to_dict()})
+    )
+    cases, particles = dem_tables([record])
+    assert len(cases) == 1
+    assert len(particles) == 4
+    row = cases.iloc[0]
+    assert row["delta_T_K"] == 500.0
+    assert row["stress_Pa"] == pytest.approx(result.force_N / 4e-6)
+    assert bool(row["converged"])
+    # the CSV round trip the workflow uses keeps every value
+    tmp = tmp_path / "c.csv"
+    cases.to_csv(tmp, index=False)
+    pd.testing.assert_frame_equal(pd.read_csv(tmp), cases)
+    table = dem_validation(cases, particles, Readings())
+    v = table.iloc[0]
+    assert v["conductance"] == "batchelor-obrien"
+    for col in ("err_force", "err_heat", "err_temperature", "err_position"):
+        assert v[col] < 1e-4, col
+    assert v["force_ratio_cma_dem"] == pytest.approx(v["force_cma_N"] / v["force_dem_N"])
