@@ -1,11 +1,20 @@
 # Config loading and validation, DEM case naming, parameter slices and target lists.
 
+import os
+
 from snakemake.utils import min_version, validate
 
 from analysis.claims import ClaimLoads
 from analysis.tables import Setup, dem_case
 
 min_version("8.20")
+
+# the rules' scripts import this repository's `analysis` package, installed or not
+os.environ.update(
+    PYTHONPATH=os.pathsep.join(
+        p for p in (workflow.basedir, os.environ.get("PYTHONPATH")) if p
+    )
+)
 
 
 configfile: "config/config.yaml"
@@ -17,6 +26,8 @@ validate(config, "../schemas/config.schema.yaml")
 report: "../report/workflow.rst"
 
 
+#: Software of every rule (for --sdm conda), relative to the rule files.
+ENV = "../envs/alphatilde.yaml"
 RESULTS = "results"
 TABLES = f"{RESULTS}/tables"
 FIGURES = f"{RESULTS}/figures"
@@ -146,7 +157,7 @@ def dem_results():
 
 
 def all_outputs():
-    """Targets of ``rule all``: every figure (PNG and SVG) and table."""
+    """Targets of the default target: every figure (PNG and SVG) and table."""
     figures = [f"{FIGURES}/{n}.{ext}" for n in FIGURE_NAMES for ext in ("png", "svg")]
     return [*figures, *(f"{TABLES}/{n}.csv" for n in TABLE_NAMES)]
 

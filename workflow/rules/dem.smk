@@ -11,6 +11,8 @@ rule dem_write:
         f"{LOGS}/dem/{{engine}}/{{case}}/write.log",
     group:
         "dem"
+    conda:
+        ENV
     params:
         case=case_params,
     script:
@@ -28,6 +30,8 @@ rule dem_run:
         f"{RESULTS}/benchmarks/dem/{{engine}}/{{case}}.tsv"
     group:
         "dem"
+    conda:
+        ENV
     threads: config["dem"]["np"]
     resources:
         mem_mb=1000,
@@ -46,6 +50,8 @@ rule dem_parse:
         f"{LOGS}/dem/{{engine}}/{{case}}/parse.log",
     group:
         "dem"
+    conda:
+        ENV
     script:
         "../scripts/dem_parse.py"
 
@@ -66,6 +72,8 @@ rule dem_tables:
         ),
     log:
         f"{LOGS}/dem_tables.log",
+    conda:
+        ENV
     script:
         "../scripts/dem_tables.py"
 
@@ -82,6 +90,8 @@ rule dem_validation:
         ),
     log:
         f"{LOGS}/dem_validation.log",
+    conda:
+        ENV
     params:
         readings=config["readings"],
     script:

@@ -17,6 +17,8 @@ rule plot_fig2_force_ratio:
         svg=f"{FIGURES}/fig2_force_ratio.svg",
     log:
         f"{LOGS}/figures/fig2_force_ratio.log",
+    conda:
+        ENV
     params:
         figure="fig2_force_ratio",
         options={},
@@ -37,6 +39,8 @@ rule plot_fig3_heat_ratio:
         svg=f"{FIGURES}/fig3_heat_ratio.svg",
     log:
         f"{LOGS}/figures/fig3_heat_ratio.log",
+    conda:
+        ENV
     params:
         figure="fig3_heat_ratio",
         options={},
@@ -57,6 +61,8 @@ rule plot_fig4_force_vs_strain:
         svg=f"{FIGURES}/fig4_force_vs_strain.svg",
     log:
         f"{LOGS}/figures/fig4_force_vs_strain.log",
+    conda:
+        ENV
     params:
         figure="fig4_force_vs_strain",
         options={"thermal_loads": config["curves"]["figure_thermal_loads"]},
@@ -77,6 +83,8 @@ rule plot_fig5_force_vs_thermal_load:
         svg=f"{FIGURES}/fig5_force_vs_thermal_load.svg",
     log:
         f"{LOGS}/figures/fig5_force_vs_thermal_load.log",
+    conda:
+        ENV
     params:
         figure="fig5_force_vs_thermal_load",
         options={"strains": config["curves"]["figure_strains"]},
@@ -97,6 +105,8 @@ rule plot_fig6_heat_vs_thermal_load:
         svg=f"{FIGURES}/fig6_heat_vs_thermal_load.svg",
     log:
         f"{LOGS}/figures/fig6_heat_vs_thermal_load.log",
+    conda:
+        ENV
     params:
         figure="fig6_heat_vs_thermal_load",
         options={"strains": config["curves"]["figure_strains"]},
@@ -117,6 +127,8 @@ rule plot_fig7_heat_vs_strain:
         svg=f"{FIGURES}/fig7_heat_vs_strain.svg",
     log:
         f"{LOGS}/figures/fig7_heat_vs_strain.log",
+    conda:
+        ENV
     params:
         figure="fig7_heat_vs_strain",
         options={"thermal_loads": config["curves"]["figure_thermal_loads"]},
@@ -137,6 +149,8 @@ rule plot_fig8_displacement:
         svg=f"{FIGURES}/fig8_displacement.svg",
     log:
         f"{LOGS}/figures/fig8_displacement.log",
+    conda:
+        ENV
     params:
         figure="fig8_displacement",
         options={"loads": rules.displacement_profiles.params.loads},
@@ -156,6 +170,8 @@ rule plot_alpha_tilde:
         svg=f"{FIGURES}/alpha_tilde.svg",
     log:
         f"{LOGS}/figures/alpha_tilde.log",
+    conda:
+        ENV
     params:
         figure="alpha_tilde",
         options={},
@@ -175,6 +191,8 @@ rule plot_dem_validation:
         svg=f"{FIGURES}/dem_validation.svg",
     log:
         f"{LOGS}/figures/dem_validation.log",
+    conda:
+        ENV
     params:
         figure="dem_validation",
         options={},
@@ -194,6 +212,8 @@ rule plot_readings_sensitivity:
         svg=f"{FIGURES}/readings_sensitivity.svg",
     log:
         f"{LOGS}/figures/readings_sensitivity.log",
+    conda:
+        ENV
     params:
         figure="readings_sensitivity",
         options={},

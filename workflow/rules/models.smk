@@ -10,6 +10,8 @@ rule model_curves:
         ),
     log:
         f"{LOGS}/model_curves.log",
+    conda:
+        ENV
     params:
         setup=setup_params(),
         strain=config["curves"]["strain"],
@@ -29,6 +31,8 @@ rule ratio_map:
         ),
     log:
         f"{LOGS}/ratio_map.log",
+    conda:
+        ENV
     params:
         setup=setup_params(),
         strain=config["map"]["strain"],
@@ -46,6 +50,8 @@ rule displacement_profiles:
         ),
     log:
         f"{LOGS}/displacement_profiles.log",
+    conda:
+        ENV
     params:
         setup=setup_params(),
         loads=[
@@ -65,6 +71,8 @@ rule alpha_tilde:
         ),
     log:
         f"{LOGS}/alpha_tilde.log",
+    conda:
+        ENV
     params:
         setup=setup_params(),
         strain=config["curves"]["strain"],
@@ -82,6 +90,8 @@ rule readings_sensitivity:
         ),
     log:
         f"{LOGS}/readings_sensitivity.log",
+    conda:
+        ENV
     params:
         setup=setup_params(),
         loads=config["sensitivity_loads"],
@@ -104,6 +114,8 @@ rule claims:
         markdown=f"{TABLES}/claims_by_readings.md",
     log:
         f"{LOGS}/claims.log",
+    conda:
+        ENV
     params:
         setup=setup_params(),
         curves=config["curves"],
