@@ -194,7 +194,11 @@ def fig_ratio_map(ratio: pd.DataFrame, validation: pd.DataFrame, quantity: str) 
                 fontsize=7,
             )
         if not dem.empty:
-            ax.legend(loc="lower right", fontsize=8)
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
+    # room for the DEM markers and labels at the edges of the grid
+    for setter, values in ((ax.set_xlim, eps), (ax.set_ylim, dts)):
+        span = float(values.max() - values.min())
+        setter(values.min() - 0.04 * span, values.max() + 0.08 * span)
     ax.set_xlabel("compaction strain ε [%]")
     ax.set_ylabel("thermal load T₂ − T₁ [K]")
     fig_no = 2 if quantity == "force" else 3

@@ -1,0 +1,303 @@
+"""The Snakemake pipeline, run for real on config/test.yaml with both DEM engines."""
+
+import importlib.util
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from snakemake.utils import validate
+
+from analysis.models import solve_model
+from analysis.plots import FIGURES
+
+pytestmark = pytest.mark.workflow
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEFILE = ROOT / "Snakefile"
+SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+TEST_CONFIG = ROOT / "config" / "test.yaml"
+TABLES = (
+    "model_curves",
+    "ratio_map",
+    "displacement_profiles",
+    "alpha_tilde",
+    "readings_sensitivity",
+    "claims",
+    "claims_by_readings",
+    "dem_cases",
+    "dem_particles",
+    "validation",
+)
+
+
+def snakemake_cmd(workdir: Path, *args: str) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "--snakefile",
+        str(SNAKEFILE),
+        "--directory",
+        str(workdir),
+        *args,
+    ]
+
+
+def snakemake(workdir: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        snakemake_cmd(workdir, *args),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
+def run_ok(workdir: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    proc = snakemake(workdir, *args, timeout=timeout)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-5000:]
+    return proc
+
+
+def test_config_defaults_are_the_default_config():
+    """config/config.yaml spells out the schema defaults (runs from anywhere agree)."""
+    filled: dict = {}
+    validate(filled, str(SCHEMA))
+    assert filled == yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    test = yaml.safe_load(TEST_CONFIG.read_text())
+    validate(test, str(SCHEMA))
+    assert test["dem"]["engines"] == ["lammps", "liggghts"]
+
+
+def _walk(schema: dict, path: str):
+    yield path, schema
+    for name, sub in schema.get("properties", {}).items():
+        yield from _walk(sub, f"{path}.{name}")
+    if "items" in schema:
+        yield from _walk(schema["items"], f"{path}[]")
+    for i, sub in enumerate(schema.get("prefixItems", [])):
+        yield from _walk(sub, f"{path}[{i}]")
+
+
+def test_schema_documents_every_key():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    for path, node in _walk(schema, "config"):
+        assert node.get("description"), path
+        assert "type" in node, path
+        kind = node["type"]
+        if kind == "object":
+            assert node.get("additionalProperties") is False, path
+        if kind in ("number", "integer"):
+            assert {"minimum", "exclusiveMinimum"} & set(node), path
+            assert {"maximum", "exclusiveMaximum"} & set(node), path
+        if kind == "string":
+            assert node.get("enum"), path
+        if kind == "array":
+            assert "minItems" in node, path
+            assert "maxItems" in node, path
+        is_item = path.endswith("]")
+        if path != "config" and not is_item:
+            assert "default" in node, path
+
+
+@pytest.mark.parametrize(
+    ("config", "key"),
+    [
+        ({"foo": 1}, "'foo' was unexpected"),
+        ({"dem": {"tolerence": 1e-6}}, "'tolerence' was unexpected"),
+        ({"dem": {"strains": [0.01, 1.5]}}, "['dem']['strains'][1]"),
+        ({"curves": {"figure_strains": [0.005, 1.5]}}, "['curves']['figure_strains'][1]"),
+        ({"t_cold": -20.0}, "['t_cold']"),
+        ({"t_ref": -1.0}, "['t_ref']"),
+        ({"dem": {"engines": ["gromacs"]}}, "['dem']['engines'][0]"),
+        ({"curves": {"strain": {"min": 0.05, "max": 0.01, "n": 5}}}, "curves.strain: min"),
+    ],
+)
+def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, config, key):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    proc = snakemake(tmp_path, "--cores", "1", "--configfile", str(TEST_CONFIG), str(bad))
+    assert proc.returncode != 0
+    out = proc.stdout + proc.stderr
+    assert key in out, out[-3000:]
+    assert not (tmp_path / "results").exists()
+
+
+def test_lint_and_format_are_clean():
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--lint"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "in a good condition" in proc.stdout + proc.stderr
+    fmt = subprocess.run(
+        ["snakefmt", "--check", "Snakefile", "workflow/rules"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert fmt.returncode == 0, fmt.stdout + fmt.stderr
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("snakemake_executor_plugin_slurm") is None,
+    reason="optional extra alphatilde[slurm] not installed",
+)
+def test_slurm_profile_resolves_the_dag(tmp_path: Path):
+    proc = snakemake(
+        tmp_path,
+        "-n",
+        "--profile",
+        str(ROOT / "profiles" / "slurm"),
+        "--configfile",
+        str(TEST_CONFIG),
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert "Group job dem" in proc.stdout + proc.stderr
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory) -> Path:
+    """One uninterrupted end-to-end run of the test config (both engines)."""
+    workdir = tmp_path_factory.mktemp("full")
+    start = time.perf_counter()
+    run_ok(workdir, "--cores", "2", "--configfile", str(TEST_CONFIG))
+    (workdir / "elapsed_s").write_text(f"{time.perf_counter() - start:.1f}")
+    return workdir
+
+
+def tables(workdir: Path) -> dict[str, pd.DataFrame]:
+    return {n: pd.read_csv(workdir / "results" / "tables" / f"{n}.csv") for n in TABLES}
+
+
+def test_every_figure_and_table_is_produced(full_run: Path):
+    for name in FIGURES:
+        for ext in ("png", "svg"):
+            path = full_run / "results" / "figures" / f"{name}.{ext}"
+            assert path.stat().st_size > 10_000, path
+    for name, table in tables(full_run).items():
+        assert len(table) > 0, name
+    for log in (full_run / "results" / "logs").rglob("*.log"):
+        assert "Traceback" not in log.read_text(), log
+
+
+def test_model_curves_equal_solve_model(full_run: Path):
+    config = yaml.safe_load(TEST_CONFIG.read_text())
+    curves = tables(full_run)["model_curves"]
+    assert set(curves["model"]) == {"pma", "cma", "icma"}
+    assert len(curves) == 3 * (2 * 8 + 2 * 6)
+    for row in curves.sample(15, random_state=0).itertuples():
+        r = solve_model(
+            row.model,
+            row.strain,
+            row.t_cold_K,
+            row.t_hot_K,
+            n_particles=config["n_particles"],
+            t_ref=300.0,
+        )
+        assert row.force_N == pytest.approx(r.force_N, rel=1e-15)
+        assert row.heat_W == pytest.approx(r.heat_W, rel=1e-15, abs=0.0)
+
+
+def test_dem_cases_reproduce_the_pma(full_run: Path):
+    t = tables(full_run)
+    cases, validation = t["dem_cases"], t["validation"]
+    assert sorted(set(cases["engine"])) == ["lammps", "liggghts"]
+    assert len(cases) == 2 * 4
+    assert cases["converged"].all()
+    assert set(cases.groupby("engine")["conductance"].first()) == {"batchelor-obrien", "liggghts"}
+    assert len(validation) == len(cases)
+    for column in ("err_force", "err_temperature", "err_position"):
+        assert validation[column].max() < 1e-4, column
+    heated = validation[validation["delta_T_K"] > 0]
+    assert heated["err_heat"].max() < 1e-4
+    assert validation[validation["delta_T_K"] == 0]["err_heat"].isna().all()
+    # the CMA overlay of Figs 2/3 is the CMA at the DEM loads
+    row = validation.iloc[0]
+    cma = solve_model("cma", row.strain, 300.0, 300.0 + row.delta_T_K, n_particles=5)
+    assert row.force_cma_N == pytest.approx(cma.force_N, rel=1e-12)
+    particles = t["dem_particles"]
+    assert len(particles) == len(cases) * 5
+    profile = particles[(particles["engine"] == "lammps") & (particles["case"] == "eps0.05_dT1000")]
+    assert (np.diff(profile["displacement_m"]) < 0).all()  # compression grows from x = 0
+
+
+def test_claims_table(full_run: Path):
+    t = tables(full_run)
+    claims = t["claims"].set_index("claim")
+    assert claims.loc["eq26_to_eq16", "holds"]
+    assert claims.loc["eq26_to_eq16", "found"] < 1e-12
+    assert claims.loc["eq22_vs_eq23", "found"] < 0.01
+    assert claims["holds"].dtype == bool
+    by = t["claims_by_readings"]
+    assert set(by["claim"]) == set(claims.index)
+    assert (by[by["reading"] == "default"].set_index("claim")["found"] == claims["found"]).all()
+    markdown = (full_run / "results" / "tables" / "claims_by_readings.md").read_text()
+    assert markdown.startswith("| claim | default |")
+
+
+def test_report_has_every_figure_and_table(full_run: Path):
+    report = full_run / "report.html"
+    run_ok(full_run, "--cores", "1", "--configfile", str(TEST_CONFIG), "--report", str(report))
+    html = report.read_text()
+    assert report.stat().st_size > 100_000
+    for name in (*FIGURES, *TABLES):
+        assert name in html, name
+    for caption in ("Fig 2", "Fig 8", "DEM vs PMA", "alternative reading"):
+        assert caption in html, caption
+
+
+def _records(workdir: Path) -> list[Path]:
+    return sorted((workdir / "results" / "dem").glob("*/*/record.json"))
+
+
+def test_interrupted_run_resumes_without_redoing_cases(full_run: Path, tmp_path: Path):
+    total = 2 * 4
+    log = (tmp_path / "interrupted.log").open("w")
+    proc = subprocess.Popen(
+        snakemake_cmd(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG)),
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 240
+    while len(_records(tmp_path)) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)  # a hard kill of snakemake and its running jobs
+    proc.wait()
+    log.close()
+    assert 2 <= len(_records(tmp_path)) < total
+
+    run_ok(tmp_path, "--unlock")
+    dry = run_ok(tmp_path, "-n", "--cores", "2", "--configfile", str(TEST_CONFIG))
+    planned = {
+        p for p in _records(tmp_path) if str(p.relative_to(tmp_path)) in dry.stdout + dry.stderr
+    }
+    done = {p: p.stat().st_mtime_ns for p in _records(tmp_path) if p not in planned}
+    assert done, "no case completed before the kill"
+    runs_planned = (dry.stdout + dry.stderr).count("rule dem_run:")
+
+    rerun = run_ok(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG))
+    out = rerun.stdout + rerun.stderr
+    assert out.count("rule dem_run:") == runs_planned <= total - len(done)
+    for path, mtime in done.items():
+        assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
+    assert len(_records(tmp_path)) == total
+    for name in TABLES:
+        a = (full_run / "results" / "tables" / f"{name}.csv").read_bytes()
+        b = (tmp_path / "results" / "tables" / f"{name}.csv").read_bytes()
+        assert a == b, name
+    record = json.loads(next(iter(done)).read_text())
+    assert record["result"]["converged"]
