@@ -3,6 +3,7 @@
 import importlib.util
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -259,6 +260,18 @@ def test_report_has_every_figure_and_table(full_run: Path):
         assert caption in html, caption
 
 
+def _job_outputs(log: str, rule: str) -> list[str]:
+    """Outputs of the ``rule`` jobs listed in a Snakemake (dry-)run log."""
+    blocks = re.split(r"^\s*(?:local)?rule ", log, flags=re.M)[1:]
+    return [
+        m.group(1)
+        for b in blocks
+        if b.startswith(f"{rule}:")
+        for m in [re.search(r"^\s+output: (\S+)$", b, flags=re.M)]
+        if m
+    ]
+
+
 def _records(workdir: Path) -> list[Path]:
     return sorted((workdir / "results" / "dem").glob("*/*/record.json"))
 
@@ -280,18 +293,16 @@ def test_interrupted_run_resumes_without_redoing_cases(full_run: Path, tmp_path:
     log.close()
     assert 2 <= len(_records(tmp_path)) < total
 
-    run_ok(tmp_path, "--unlock")
+    run_ok(tmp_path, "--unlock", "--configfile", str(TEST_CONFIG))
     dry = run_ok(tmp_path, "-n", "--cores", "2", "--configfile", str(TEST_CONFIG))
-    planned = {
-        p for p in _records(tmp_path) if str(p.relative_to(tmp_path)) in dry.stdout + dry.stderr
-    }
+    planned = {tmp_path / p for p in _job_outputs(dry.stdout + dry.stderr, "dem_parse")}
     done = {p: p.stat().st_mtime_ns for p in _records(tmp_path) if p not in planned}
     assert done, "no case completed before the kill"
-    runs_planned = (dry.stdout + dry.stderr).count("rule dem_run:")
+    runs_planned = len(_job_outputs(dry.stdout + dry.stderr, "dem_run"))
 
     rerun = run_ok(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG))
-    out = rerun.stdout + rerun.stderr
-    assert out.count("rule dem_run:") == runs_planned <= total - len(done)
+    assert len(_job_outputs(rerun.stdout + rerun.stderr, "dem_run")) == runs_planned
+    assert runs_planned <= total - len(done)
     for path, mtime in done.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
     assert len(_records(tmp_path)) == total
