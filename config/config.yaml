@@ -32,7 +32,7 @@ sensitivity_loads: [[0.005, 40.0], [0.005, 1000.0], [0.05, 40.0], [0.05, 1000.0]
 
 dem:
   engines: ["lammps", "liggghts"]
-  strains: [0.005, 0.02, 0.05]
+  strains: [0.002, 0.005, 0.02, 0.05]
   thermal_loads: [0.0, 40.0, 500.0, 1000.0]
   columns: [1, 1]
   wall: "same"

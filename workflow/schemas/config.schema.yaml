@@ -269,7 +269,7 @@ properties:
         uniqueItems: true
         minItems: 1
         maxItems: 50
-        default: [0.005, 0.02, 0.05]
+        default: [0.002, 0.005, 0.02, 0.05]
         items:
           description: A compaction strain.
           type: number
