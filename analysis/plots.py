@@ -87,8 +87,11 @@ def _sweep_figure(
     sweep: str,
     values: Sequence[float],
     title: str,
+    conductance: str | None = None,
 ) -> Figure:
     column, ylabel, scale = QUANTITY[quantity]
+    if conductance is not None and not dem.empty:
+        dem = dem[dem["conductance"] == conductance]
     fixed = "delta_T_K" if sweep == "strain" else "strain"
     x = "strain" if sweep == "strain" else "delta_T_K"
     fig, axes = plt.subplots(1, len(values), figsize=(5.2 * len(values), 4.2), squeeze=False)
@@ -129,28 +132,61 @@ def fig_force_vs_thermal_load(
 
 
 def fig_heat_vs_thermal_load(
-    curves: pd.DataFrame, dem: pd.DataFrame, strains: Sequence[float]
+    curves: pd.DataFrame,
+    dem: pd.DataFrame,
+    strains: Sequence[float],
+    conductance: str | None = None,
 ) -> Figure:
-    """Fig 6: heat flux vs ΔT at each ε of ``strains``."""
+    """Fig 6: heat flux vs ΔT at each ε of ``strains``.
+
+    DEM cases are drawn if their engine's conductance law is ``conductance`` (the PMA's
+    law in the curves), all of them if it is None.
+    """
     return _sweep_figure(
-        curves, dem, "heat_flux", "thermal_load", strains, "Fig 6 — heat flux vs thermal load"
+        curves,
+        dem,
+        "heat_flux",
+        "thermal_load",
+        strains,
+        "Fig 6 — heat flux vs thermal load",
+        conductance,
     )
 
 
 def fig_heat_vs_strain(
-    curves: pd.DataFrame, dem: pd.DataFrame, thermal_loads: Sequence[float]
+    curves: pd.DataFrame,
+    dem: pd.DataFrame,
+    thermal_loads: Sequence[float],
+    conductance: str | None = None,
 ) -> Figure:
-    """Fig 7: heat flux vs ε at each ΔT of ``thermal_loads``."""
+    """Fig 7: heat flux vs ε at each ΔT of ``thermal_loads``.
+
+    DEM cases are drawn if their engine's conductance law is ``conductance`` (the PMA's
+    law in the curves), all of them if it is None.
+    """
     return _sweep_figure(
-        curves, dem, "heat_flux", "strain", thermal_loads, "Fig 7 — heat flux vs strain"
+        curves,
+        dem,
+        "heat_flux",
+        "strain",
+        thermal_loads,
+        "Fig 7 — heat flux vs strain",
+        conductance,
     )
 
 
-def fig_ratio_map(ratio: pd.DataFrame, validation: pd.DataFrame, quantity: str) -> Figure:
+def fig_ratio_map(
+    ratio: pd.DataFrame,
+    validation: pd.DataFrame,
+    quantity: str,
+    conductance: str | None = None,
+) -> Figure:
     """Figs 2 and 3: CMA/PMA ratio of the force (``force``) or heat (``heat``) over ε × ΔT.
 
     DEM cases are drawn at their loads, filled with the colour of CMA/DEM on the same
-    scale and labelled with that ratio.
+    scale and labelled with that ratio (the first engine's, drawn largest). For the heat,
+    only engines whose conductance law is the map's PMA law ``conductance`` are drawn:
+    another law is another heat flow, not a check of this map.
     """
     column = f"{quantity}_ratio_cma"
     table = ratio.pivot(index="delta_T_K", columns="strain", values=column)
@@ -169,9 +205,12 @@ def fig_ratio_map(ratio: pd.DataFrame, validation: pd.DataFrame, quantity: str) 
         ax.clabel(lines, fontsize=7, fmt="%.2f")
     name = "force" if quantity == "force" else "heat flow"
     fig.colorbar(mesh, ax=ax, label=f"{name} ratio CMA / PMA")
-    if not validation.empty:
-        dem = validation[np.isfinite(validation[f"{quantity}_ratio_cma_dem"])]
-        for engine, rows in dem.groupby("engine", sort=True):
+    measured = pd.to_numeric(validation[f"{quantity}_ratio_cma_dem"], errors="coerce")
+    dem = validation[np.isfinite(measured.to_numpy(dtype=float))]
+    if quantity == "heat" and conductance is not None:
+        dem = dem[dem["conductance"] == conductance]
+    if not dem.empty:
+        for k, (engine, rows) in enumerate(dem.groupby("engine", sort=True)):
             style = ENGINE_STYLE.get(str(engine), {"label": f"DEM ({engine})", "marker": "^"})
             ax.scatter(
                 rows["strain"] * 100.0,
@@ -181,7 +220,7 @@ def fig_ratio_map(ratio: pd.DataFrame, validation: pd.DataFrame, quantity: str) 
                 norm=norm,
                 marker=style["marker"],
                 edgecolors="k",
-                s=70,
+                s=110 if k == 0 else 45,
                 label=f"CMA / {style['label']}",
                 zorder=3,
             )
@@ -193,8 +232,7 @@ def fig_ratio_map(ratio: pd.DataFrame, validation: pd.DataFrame, quantity: str) 
                 xytext=(6, 6),
                 fontsize=7,
             )
-        if not dem.empty:
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
     # room for the DEM markers and labels at the edges of the grid
     for setter, values in ((ax.set_xlim, eps), (ax.set_ylim, dts)):
         span = float(values.max() - values.min())
@@ -303,7 +341,7 @@ ERROR_FLOOR = 1e-12
 
 def fig_dem_validation(validation: pd.DataFrame) -> Figure:
     """Relative DEM-vs-PMA error of F, Q, T and x for every case and engine (log scale)."""
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7.5), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), sharex=True)
     if validation.empty:
         for ax in axes.flat:
             ax.text(0.5, 0.5, "no DEM cases configured", ha="center", va="center")
@@ -315,7 +353,7 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
         .sort_values(["strain", "delta_T_K"])
         .reset_index(drop=True)
     )
-    labels = [f"ε={r.strain:g}\nΔT={r.delta_T_K:g}" for r in cases.itertuples()]
+    labels = [f"ε={r.strain:g}, ΔT={r.delta_T_K:g}" for r in cases.itertuples()]
     index = {(r.strain, r.delta_T_K): i for i, r in enumerate(cases.itertuples())}
     engines = sorted(validation["engine"].unique())
     shift = 0.3 / max(len(engines), 1)
@@ -330,6 +368,8 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
             above = np.isfinite(y) & (y >= ERROR_FLOOR)
             below = np.isfinite(y) & (y < ERROR_FLOOR)
             ax.plot(x[above], y[above], linestyle="none", markersize=7, **style)
+            if not below.any():
+                continue
             ax.plot(
                 x[below],
                 np.full(int(below.sum()), ERROR_FLOOR),
@@ -346,7 +386,7 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
         ax.set_title(f"relative error of {title}")
         ax.grid(alpha=0.3, axis="y", which="major")
         ax.set_xticks(range(len(labels)))
-        ax.set_xticklabels(labels, fontsize=7)
+        ax.set_xticklabels(labels, fontsize=7, rotation=90)
     _legend(fig, axes[0][0])
     fig.suptitle(
         "DEM vs PMA (each engine against the PMA with its own conductance law and wall model)"
@@ -404,7 +444,9 @@ def fig_readings_sensitivity(sensitivity: pd.DataFrame) -> Figure:
 #: Figure name → plotting function (the workflow's figure rules use these names).
 FIGURES: dict[str, Callable[..., Figure]] = {
     "fig2_force_ratio": lambda ratio, validation: fig_ratio_map(ratio, validation, "force"),
-    "fig3_heat_ratio": lambda ratio, validation: fig_ratio_map(ratio, validation, "heat"),
+    "fig3_heat_ratio": lambda ratio, validation, conductance: fig_ratio_map(
+        ratio, validation, "heat", conductance
+    ),
     "fig4_force_vs_strain": fig_force_vs_strain,
     "fig5_force_vs_thermal_load": fig_force_vs_thermal_load,
     "fig6_heat_vs_thermal_load": fig_heat_vs_thermal_load,

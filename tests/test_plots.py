@@ -57,7 +57,11 @@ def test_every_figure_draws_without_dem(model_tables, empty_dem, tmp_path: Path)
     cases, particles, validation = empty_dem
     inputs = {
         "fig2_force_ratio": {"ratio": model_tables["ratio"], "validation": validation},
-        "fig3_heat_ratio": {"ratio": model_tables["ratio"], "validation": validation},
+        "fig3_heat_ratio": {
+            "ratio": model_tables["ratio"],
+            "validation": validation,
+            "conductance": "batchelor-obrien",
+        },
         "fig4_force_vs_strain": {
             "curves": model_tables["curves"],
             "dem": cases,

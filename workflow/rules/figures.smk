@@ -43,7 +43,7 @@ rule plot_fig3_heat_ratio:
         ENV
     params:
         figure="fig3_heat_ratio",
-        options={},
+        options={"conductance": config["readings"]["conductance"]},
     script:
         "../scripts/figure.py"
 
@@ -109,7 +109,10 @@ rule plot_fig6_heat_vs_thermal_load:
         ENV
     params:
         figure="fig6_heat_vs_thermal_load",
-        options={"strains": config["curves"]["figure_strains"]},
+        options={
+            "strains": config["curves"]["figure_strains"],
+            "conductance": config["readings"]["conductance"],
+        },
     script:
         "../scripts/figure.py"
 
@@ -131,7 +134,10 @@ rule plot_fig7_heat_vs_strain:
         ENV
     params:
         figure="fig7_heat_vs_strain",
-        options={"thermal_loads": config["curves"]["figure_thermal_loads"]},
+        options={
+            "thermal_loads": config["curves"]["figure_thermal_loads"],
+            "conductance": config["readings"]["conductance"],
+        },
     script:
         "../scripts/figure.py"
 
