@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.dem import DEMCase, simulate
+from analysis.dem import ENGINE_LAWS, DEMCase, simulate
 from analysis.materials import STAINLESS_304, Material
 from analysis.pma import Chain, solve_pma
 
@@ -34,7 +34,6 @@ VALIDATION_CASES: tuple[tuple[float, float], ...] = (
 )
 
 #: The conductance law each engine computes.
-ENGINE_LAWS: dict[str, str] = {"lammps": "batchelor-obrien", "liggghts": "liggghts"}
 
 EXPLANATION = (
     "same Hertz mechanics in both engines; LIGGGHTS conducts through the square root of "

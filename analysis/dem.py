@@ -49,6 +49,8 @@ from analysis.validation import (
 FloatArray = NDArray[np.float64]
 
 ENGINES: tuple[str, ...] = ("lammps", "liggghts")
+#: The contact-conductance law each engine computes natively (its default).
+ENGINE_LAWS: dict[str, str] = {"lammps": "batchelor-obrien", "liggghts": "liggghts"}
 
 #: Name of the parameter file every case directory holds (read by ``run_case``/``parse_case``).
 CASE_FILE = "case.json"
@@ -89,7 +91,8 @@ class DEMCase:
         t_hot: T2 [K] of the wall at x = L.
         t_ref: T_ref [K] at which radii equal R_ref (default T1).
         wall: wall model, ``same`` (the particle's material) or ``rigid``.
-        conductance: contact conductance law (``analysis.contact.CONDUCTANCE_LAWS``).
+        conductance: contact conductance law (``analysis.contact.CONDUCTANCE_LAWS``);
+            default: the engine's own (``ENGINE_LAWS``).
         tolerance: convergence tolerance on the relative window change of wall force and
             heat flow and on the force and heat imbalances between the walls, in (0, 1).
         max_steps: step limit (default: 200 slowest relaxation times).
@@ -113,7 +116,7 @@ class DEMCase:
     t_hot: float
     t_ref: float | None = None
     wall: str = "same"
-    conductance: str = "batchelor-obrien"
+    conductance: str | None = None
     tolerance: float = 1e-6
     max_steps: int | None = None
     expansion_every: int = 10
@@ -144,6 +147,8 @@ class DEMCase:
         for name in ("t_cold", "t_hot"):
             expansion_factor(self.material.expansion, getattr(self, name), t_ref, name=name)
         choice("wall", self.wall, WALL_MODELS)
+        if self.conductance is None:
+            object.__setattr__(self, "conductance", ENGINE_LAWS[self.engine])
         choice("conductance", self.conductance, CONDUCTANCE_LAWS)
         tol = in_open_interval("tolerance", self.tolerance, 0.0, 1.0)
         if tol < 1e-12:

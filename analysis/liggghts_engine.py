@@ -27,7 +27,6 @@ docs/engine-liggghts.md for the derivation):
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import os
@@ -98,8 +97,8 @@ def _int(x: int) -> str:
 def engine_case(case: DEMCase) -> DEMCase:
     """The case as LIGGGHTS runs it, or ``ParameterError`` if LIGGGHTS cannot run it.
 
-    LIGGGHTS has one conductance law, ``liggghts``; the ``DEMCase`` default law stands for
-    "the engine's own law" and is replaced by it, any other explicit law is rejected. The
+    LIGGGHTS has one conductance law, ``liggghts`` (the ``DEMCase`` default for this engine);
+    any other law is rejected. The
     walls are flat bodies of the particles' atom type (``same``): LIGGGHTS takes a wall's
     modulus and conductivity from a finite per-type property, and the packing has one
     type, so the ``rigid`` wall is not represented. Each particle stores one wall
@@ -107,8 +106,7 @@ def engine_case(case: DEMCase) -> DEMCase:
     """
     if case.engine != "liggghts":
         raise ParameterError(f"liggghts_engine cannot run a case for engine {case.engine!r}")
-    default = next(f.default for f in dataclasses.fields(DEMCase) if f.name == "conductance")
-    if case.conductance not in (LAW, default):
+    if case.conductance != LAW:
         raise ParameterError(
             f"LIGGGHTS computes only the {LAW!r} conductance law (fix heat/gran/conduction), "
             f"not {case.conductance!r}"
@@ -123,7 +121,7 @@ def engine_case(case: DEMCase) -> DEMCase:
             "LIGGGHTS needs n_particles >= 2: a particle touching both walls would have "
             "its two wall conductances stored in one per-particle slot"
         )
-    return dataclasses.replace(case, conductance=LAW)
+    return case
 
 
 def render_input(case: DEMCase, numerics: Numerics) -> str:

@@ -170,3 +170,12 @@ def test_convergence_metrics():
 def test_parse_requires_a_case_directory(tmp_path):
     with pytest.raises(DEMError, match="not a case"):
         parse_case(tmp_path)
+
+
+def test_default_conductance_is_the_engines_own():
+    assert DEMCase(engine="lammps", strain=0.01, t_cold=300.0, t_hot=400.0).conductance == (
+        "batchelor-obrien"
+    )
+    assert DEMCase(engine="liggghts", strain=0.01, t_cold=300.0, t_hot=400.0).conductance == (
+        "liggghts"
+    )

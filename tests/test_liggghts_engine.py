@@ -347,3 +347,15 @@ def test_cross_engine_table(tmp_path):
         assert 2.4 < row["heat_ratio"] < math.sqrt(2.0 * math.pi)
         assert abs(row["heat_ratio_unexplained"]) <= 1e-5
         assert abs(row["force_ratio_unexplained"]) <= 1e-5
+
+
+def test_an_explicit_foreign_conductance_law_is_refused():
+    from analysis.liggghts_engine import engine_case
+
+    case = DEMCase(
+        engine="liggghts", strain=0.01, t_cold=300.0, t_hot=400.0, conductance="batchelor-obrien"
+    )
+    with pytest.raises(
+        ParameterError, match="LIGGGHTS computes only the 'liggghts' conductance law"
+    ):
+        engine_case(case)
