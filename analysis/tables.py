@@ -20,6 +20,7 @@ from analysis.cma import cma_column
 from analysis.dem import DEMCase
 from analysis.effective_medium import packing_fraction
 from analysis.icma import icma_column
+from analysis.liggghts_engine import engine_case
 from analysis.materials import Material, get_material
 from analysis.models import MODELS, ModelResult, solve_model
 from analysis.pma import Chain
@@ -27,9 +28,6 @@ from analysis.readings import ALTERNATIVES, DEFAULT_READINGS, Readings
 from analysis.validation import ParameterError, integer_at_least, positive, temperature
 
 FloatArray = NDArray[np.float64]
-
-#: Conductance law each DEM engine implements, used for its PMA reference solution.
-ENGINE_CONDUCTANCE: dict[str, str] = {"lammps": "batchelor-obrien", "liggghts": "liggghts"}
 
 
 @dataclass(frozen=True)
@@ -475,8 +473,15 @@ def dem_validation(
 
 
 def dem_case(params: Mapping[str, Any]) -> DEMCase:
-    """A ``DEMCase`` from typed keyword arguments with the material given by preset name."""
+    """A ``DEMCase`` from typed keyword arguments with the material given by preset name.
+
+    Raises ``ParameterError`` (before any engine runs) if the case is invalid or its engine
+    cannot run it (LIGGGHTS: only flat walls of the particle material, N ≥ 2).
+    """
     values = dict(params)
     values["material"] = get_material(str(values["material"]))
     values["columns"] = tuple(values["columns"])
-    return DEMCase(**values)
+    case = DEMCase(**values)
+    if case.engine == "liggghts":
+        engine_case(case)
+    return case

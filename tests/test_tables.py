@@ -163,28 +163,31 @@ def test_readings_sensitivity_changes_only_what_a_reading_touches(setup):
 
 
 def test_dem_case_from_typed_params(steel):
-    case = dem_case(
-        {
-            "engine": "lammps",
-            "n_particles": 4,
-            "columns": [2, 1],
-            "radius": 1e-3,
-            "material": "304ss",
-            "strain": 0.01,
-            "t_cold": 300.0,
-            "t_hot": 400.0,
-            "t_ref": 300.0,
-            "wall": "same",
-            "conductance": "batchelor-obrien",
-            "tolerance": 1e-6,
-            "max_steps": None,
-        }
-    )
+    params = {
+        "engine": "lammps",
+        "n_particles": 4,
+        "columns": [2, 1],
+        "radius": 1e-3,
+        "material": "304ss",
+        "strain": 0.01,
+        "t_cold": 300.0,
+        "t_hot": 400.0,
+        "t_ref": 300.0,
+        "wall": "same",
+        "conductance": "batchelor-obrien",
+        "tolerance": 1e-6,
+        "max_steps": None,
+    }
+    case = dem_case(params)
     assert isinstance(case, DEMCase)
     assert case.material is steel
     assert case.columns == (2, 1)
     with pytest.raises(ParameterError, match="unknown material"):
         dem_case({"material": "unobtainium"})
+    liggghts = {**params, "engine": "liggghts", "conductance": "liggghts"}
+    assert dem_case(liggghts).engine == "liggghts"
+    with pytest.raises(ParameterError, match="wall 'rigid' is not supported"):
+        dem_case({**liggghts, "wall": "rigid"})
 
 
 def test_empty_dem_tables_have_headers():

@@ -120,6 +120,7 @@ def test_schema_documents_every_key():
         ({"t_ref": -1.0}, "['t_ref']"),
         ({"dem": {"engines": ["gromacs"]}}, "['dem']['engines'][0]"),
         ({"curves": {"strain": {"min": 0.05, "max": 0.01, "n": 5}}}, "curves.strain: min"),
+        ({"dem": {"wall": "rigid"}}, "dem (liggghts case eps0.005_dT0): LIGGGHTS walls"),
     ],
 )
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, config, key):

@@ -114,11 +114,14 @@ def check_config():
     try:
         Setup.from_config(setup_params())
         claim_loads()
-        for engine in config["dem"]["engines"]:
-            for e, t in dem_loads().values():
-                dem_case(dem_case_params(engine, e, t))
     except ValueError as exc:
         raise ConfigError(f"invalid config: {exc}") from None
+    for engine in d["engines"]:
+        for cid, (e, t) in dem_loads().items():
+            try:
+                dem_case(dem_case_params(engine, e, t))
+            except ValueError as exc:
+                raise ConfigError(f"dem ({engine} case {cid}): {exc}") from None
 
 
 def dem_case_params(engine, strain, delta_t):
