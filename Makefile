@@ -23,8 +23,7 @@ setup: $(VENV)/.installed
 	else echo "liggghts not installed (run: sudo apt-get update && sudo apt-get install -y liggghts)"; fi
 
 run: setup
-	snakemake --profile profiles/default --cores $(CORES)
-	snakemake --profile profiles/default --cores $(CORES) --report results/report.html
+	snakemake --cores $(CORES) --report results/report.html --report-after-run
 
 lint: setup
 	ruff check . && ruff format --check .

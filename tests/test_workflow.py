@@ -36,6 +36,7 @@ TABLES = (
     "dem_cases",
     "dem_particles",
     "validation",
+    "cross_engine",
 )
 
 
@@ -234,6 +235,17 @@ def test_dem_cases_reproduce_the_pma(full_run: Path):
     assert len(particles) == len(cases) * 5
     profile = particles[(particles["engine"] == "lammps") & (particles["case"] == "eps0.05_dT1000")]
     assert (np.diff(profile["displacement_m"]) < 0).all()  # compression grows from x = 0
+
+
+def test_cross_engine_table_explains_the_engines_by_their_laws(full_run: Path):
+    cross = tables(full_run)["cross_engine"]
+    assert len(cross) == 4
+    for engine in ("lammps", "liggghts"):
+        assert cross[f"{engine}_force_vs_pma"].abs().max() < 1e-5
+    heated = cross[cross["delta_T_K"] > 0]
+    assert heated["heat_ratio"].between(2.4, 2.51).all()  # ≈ √(2π): LIGGGHTS's area law
+    assert cross["force_ratio_unexplained"].abs().max() < 1e-5
+    assert heated["heat_ratio_unexplained"].abs().max() < 1e-5
 
 
 def test_claims_table(full_run: Path):

@@ -159,10 +159,16 @@ def dem_results():
     ]
 
 
+def table_names():
+    """Every table; the cross-engine comparison needs both engines in ``dem.engines``."""
+    both = {"lammps", "liggghts"} <= set(config["dem"]["engines"])
+    return (*TABLE_NAMES, "cross_engine") if both else TABLE_NAMES
+
+
 def all_outputs():
     """Targets of the default target: every figure (PNG and SVG) and table."""
     figures = [f"{FIGURES}/{n}.{ext}" for n in FIGURE_NAMES for ext in ("png", "svg")]
-    return [*figures, *(f"{TABLES}/{n}.csv" for n in TABLE_NAMES)]
+    return [*figures, *(f"{TABLES}/{n}.csv" for n in table_names())]
 
 
 check_config()

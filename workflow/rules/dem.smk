@@ -96,3 +96,20 @@ rule dem_validation:
         readings=config["readings"],
     script:
         "../scripts/dem_validation.py"
+
+
+rule cross_engine:
+    input:
+        f"{TABLES}/dem_cases.csv",
+    output:
+        report(
+            f"{TABLES}/cross_engine.csv",
+            caption="../report/table_cross_engine.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/cross_engine.log",
+    conda:
+        ENV
+    script:
+        "../scripts/cross_engine.py"
