@@ -495,6 +495,85 @@ class DEMResult:
         }
 
 
+#: Run record written next to every case by the engine runners.
+RUN_FILE = "run.json"
+
+
+def _spread(a: FloatArray) -> float:
+    """(max − min)/max|a|: the relative spread of per-column values."""
+    scale = max(float(np.max(np.abs(a))), np.finfo(float).tiny)
+    return float((np.max(a) - np.min(a)) / scale)
+
+
+def assemble_result(
+    engine: str,
+    workdir: Path,
+    meta: dict[str, Any],
+    info: dict[str, Any],
+    history: pd.DataFrame,
+    layers: dict[str, FloatArray],
+    column_force: FloatArray,
+    column_heat: FloatArray,
+) -> DEMResult:
+    """A ``DEMResult`` from an engine's parsed output, after re-checking convergence.
+
+    ``info`` is the engine's final record (wall forces and heats, steps, numerics),
+    ``history`` its per-window convergence history, ``layers`` the (column, layer) grids
+    of ``temperature``, ``x`` and ``radius``. The criterion of ``convergence_metrics`` is
+    re-evaluated on the last two windows; a run that does not meet the case tolerance is
+    refused.
+    """
+    if len(history) < 2:
+        raise DEMError(f"{workdir}: {len(history)} convergence windows, at least 2 expected")
+    last, prev = history.iloc[-1], history.iloc[-2]
+    num = meta["numerics"]
+    check = convergence_metrics(
+        float(last["force_cold_N"]),
+        float(last["force_hot_N"]),
+        float(last["heat_cold_W"]),
+        float(last["heat_hot_W"]),
+        0.5 * float(prev["force_cold_N"] + prev["force_hot_N"]),
+        0.5 * float(prev["heat_cold_W"] + prev["heat_hot_W"]),
+        float(num["force_floor_N"]),
+        float(num["heat_floor_W"]),
+    )
+    tol = float(meta["case"]["tolerance"])
+    if max(check.values()) >= tol:
+        raise DEMError(f"history of {workdir} does not meet the tolerance {tol:g}: {check}")
+    run_path = Path(workdir) / RUN_FILE
+    run = json.loads(run_path.read_text()) if run_path.exists() else {}
+    n_cols = int(meta["packing"]["n_columns"])
+    temps, xs, radii = layers["temperature"], layers["x"], layers["radius"]
+    return DEMResult(
+        engine=engine,
+        force_N=0.5 * (info["force_cold_N"] + info["force_hot_N"]) / n_cols,
+        heat_W=0.5 * (info["heat_cold_W"] + info["heat_hot_W"]) / n_cols,
+        force_cold_N=info["force_cold_N"] / n_cols,
+        force_hot_N=info["force_hot_N"] / n_cols,
+        heat_cold_W=info["heat_cold_W"] / n_cols,
+        heat_hot_W=info["heat_hot_W"] / n_cols,
+        temperatures_K=temps.mean(axis=0),
+        positions_m=xs.mean(axis=0),
+        radii_m=radii.mean(axis=0),
+        column_force_N=column_force,
+        column_heat_W=column_heat,
+        column_spread={
+            "force": _spread(column_force),
+            "heat": _spread(column_heat),
+            "temperature_K": float(np.max(np.ptp(temps, axis=0))),
+            "position_m": float(np.max(np.ptp(xs, axis=0))),
+        },
+        steps=int(info["steps"]),
+        wall_time_s=float(run.get("wall_time_s", math.nan)),
+        converged=True,
+        heat_capacity_scale=float(info["heat_capacity_scale"]),
+        timestep_s=float(info["timestep_s"]),
+        n_ranks=int(run.get("np", 1)),
+        convergence={k: float(info[k]) for k in check},
+        history=history,
+    )
+
+
 def _backend(engine: str) -> Any:
     choice("engine", engine, ENGINES)
     try:

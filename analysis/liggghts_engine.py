@@ -27,20 +27,14 @@ docs/engine-liggghts.md for the derivation):
 
 from __future__ import annotations
 
-import json
-import math
 import os
 import shutil
-import subprocess
-import time
 from pathlib import Path
 
-import jinja2
 import numpy as np
 import pandas as pd
 
 from analysis.dem import (
-    CASE_FILE,
     DEMCase,
     DEMError,
     DEMResult,
@@ -48,14 +42,27 @@ from analysis.dem import (
     EngineNotFoundError,
     Numerics,
     UnconvergedError,
-    choose_numerics,
-    convergence_metrics,
+    assemble_result,
 )
-from analysis.packing import write_lammps_data
+from analysis.engine_io import (
+    LOST_ATOMS,
+    NON_NUMERIC,
+    CaseFiles,
+    check_ranks,
+    common_values,
+    error_lines,
+    find_executable,
+    input_count,
+    input_number,
+    launch,
+    read_converged,
+    render,
+    write_case_dir,
+)
 from analysis.parsing import OutputFormatError, read_history, read_result
 from analysis.validation import ParameterError
 
-TEMPLATE_DIR = Path(__file__).resolve().parent.parent / "lammps_inputs" / "liggghts"
+DIALECT = "liggghts"
 TEMPLATE = "steady_state.in.j2"
 INPUT_FILE = "in.liggghts"
 DATA_FILE = "data.liggghts"
@@ -64,7 +71,9 @@ SCREEN_FILE = "screen.txt"
 HISTORY_FILE = "history.jsonl"
 RESULT_FILE = "result.json"
 ATOMS_FILE = "particles.jsonl"
-RUN_FILE = "run.json"
+FILES = CaseFiles(
+    INPUT_FILE, DATA_FILE, LOG_FILE, HISTORY_FILE, RESULT_FILE, ATOMS_FILE, SCREEN_FILE
+)
 
 #: Environment variable naming a ``liggghts`` executable to use instead of the one on PATH.
 LIGGGHTS_ENV = "ALPHATILDE_LIGGGHTS"
@@ -76,22 +85,6 @@ LAW = "liggghts"
 
 #: Largest relative deviation of a reported mass from the reference sphere's mass.
 MASS_RTOL = 1e-12
-
-
-def _num(x: float) -> str:
-    """A finite float as the shortest text that reads back exactly (nothing else passes)."""
-    if isinstance(x, bool) or not isinstance(x, int | float | np.floating | np.integer):
-        raise ParameterError(f"engine input values must be numbers, got {x!r}")
-    v = float(x)
-    if not math.isfinite(v):
-        raise ParameterError(f"engine input values must be finite, got {x!r}")
-    return repr(v)
-
-
-def _int(x: int) -> str:
-    if isinstance(x, bool) or not isinstance(x, int | np.integer):
-        raise ParameterError(f"engine input counts must be integers, got {x!r}")
-    return str(int(x))
 
 
 def engine_case(case: DEMCase) -> DEMCase:
@@ -130,102 +123,34 @@ def render_input(case: DEMCase, numerics: Numerics) -> str:
     mat = case.material
     packing = case.packing()
     temperatures = [
-        {"id": _int(i + 1), "value": _num(t)} for i, t in enumerate(numerics.initial_temperature_K)
+        {"id": input_count(i + 1), "value": input_number(t)}
+        for i, t in enumerate(numerics.initial_temperature_K)
     ]
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATE_DIR),
-        undefined=jinja2.StrictUndefined,
-        autoescape=False,
-        keep_trailing_newline=True,
-    )
-    return env.get_template(TEMPLATE).render(
-        n_columns=_int(case.n_columns),
-        n_layers=_int(case.n_particles),
-        n_atoms=_int(packing.n),
-        gap=_num(case.gap),
-        mid=_num(0.5 * case.gap),
-        t_cold=_num(case.t_cold),
-        t_hot=_num(case.t_hot),
-        t_ref=_num(case.t_ref),
-        r_ref=_num(case.radius),
-        alpha=_num(mat.expansion),
-        mass=_num(numerics.mass_kg),
-        youngs_modulus=_num(mat.youngs_modulus),
-        poisson_ratio=_num(mat.poisson_ratio),
-        conductivity=_num(mat.conductivity),
-        heat_capacity=_num(numerics.heat_capacity_J_kgK),
-        heat_capacity_scale=_num(numerics.heat_capacity_scale),
-        boundary=" ".join("p" if p else "f" for p in packing.periodic),
-        x_lo=_num(packing.box_lo[0]),
-        x_hi=_num(packing.box_hi[0]),
-        input_name=INPUT_FILE,
-        data_file=DATA_FILE,
-        history_file=HISTORY_FILE,
-        result_file=RESULT_FILE,
-        atoms_file=ATOMS_FILE,
-        skin=_num(0.1 * case.radius),
-        expansion_every=case.expansion_every,
+    return render(
+        DIALECT,
+        TEMPLATE,
+        **common_values(case, numerics, FILES),
+        n_atoms=input_count(packing.n),
+        mid=input_number(0.5 * case.gap),
+        r_ref=input_number(case.radius),
+        alpha=input_number(mat.expansion),
+        mass=input_number(numerics.mass_kg),
+        youngs_modulus=input_number(mat.youngs_modulus),
+        poisson_ratio=input_number(mat.poisson_ratio),
+        conductivity=input_number(mat.conductivity),
+        heat_capacity=input_number(numerics.heat_capacity_J_kgK),
         temperatures=temperatures,
-        damping=_num(numerics.damping_kg_s),
-        timestep=_num(numerics.timestep_s),
-        force_floor=_num(numerics.force_floor_N),
-        heat_floor=_num(numerics.heat_floor_W),
-        tolerance=_num(case.tolerance),
-        window_steps=_int(numerics.window_steps),
-        max_windows=_int(numerics.max_steps // numerics.window_steps),
-        max_steps=_int(numerics.max_steps),
     )
 
 
 def write_case(case: DEMCase, workdir: Path) -> Path:
     """Write data file, input and ``case.json`` into ``workdir``; returns the input path."""
-    case = engine_case(case)
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    for name in (HISTORY_FILE, RESULT_FILE, ATOMS_FILE, RUN_FILE, LOG_FILE, SCREEN_FILE):
-        (workdir / name).unlink(missing_ok=True)
-    numerics = choose_numerics(case)
-    packing = case.packing()
-    write_lammps_data(
-        packing,
-        workdir / DATA_FILE,
-        densities={1: case.material.density},
-        radii=case.radius_at(numerics.initial_temperature_K),
-        title=f"alphatilde {case.n_columns} x {case.n_particles} simple cubic, strain {case.strain!r}",
-    )
-    path = workdir / INPUT_FILE
-    path.write_text(render_input(case, numerics))
-    meta = {
-        "case": case.to_dict(),
-        "numerics": numerics.to_dict(),
-        "packing": {
-            "n": packing.n,
-            "n_columns": packing.n_columns,
-            "n_layers": packing.n_layers,
-            "columns": packing.columns.tolist(),
-            "layers": packing.layers.tolist(),
-        },
-        "files": {"input": INPUT_FILE, "data": DATA_FILE},
-    }
-    (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))
-    return path
+    return write_case_dir(engine_case(case), workdir, FILES, render_input)
 
 
 def find_liggghts() -> Path:
     """The ``liggghts`` executable: $ALPHATILDE_LIGGGHTS, else the one on PATH."""
-    override = os.environ.get(LIGGGHTS_ENV)
-    if override is not None:
-        path = Path(override)
-        if path.is_file() and os.access(path, os.X_OK):
-            return path
-        raise EngineNotFoundError(
-            f"{LIGGGHTS_ENV}={override} is not an executable; LIGGGHTS 3.8 is needed, "
-            f"{INSTALL_HINT}"
-        )
-    found = shutil.which("liggghts")
-    if found is None:
-        raise EngineNotFoundError(f"LIGGGHTS executable `liggghts` not found; {INSTALL_HINT}")
-    return Path(found)
+    return find_executable("liggghts", LIGGGHTS_ENV, f"LIGGGHTS 3.8 is needed, {INSTALL_HINT}")
 
 
 def find_mpirun() -> Path:
@@ -240,24 +165,12 @@ def find_mpirun() -> Path:
     )
 
 
-def _error_lines(workdir: Path) -> list[str]:
-    lines: list[str] = []
-    for name in (SCREEN_FILE, LOG_FILE):
-        path = workdir / name
-        if path.exists():
-            lines += [ln.strip() for ln in path.read_text(errors="replace").splitlines()]
-    return list(dict.fromkeys(ln for ln in lines if ln.startswith("ERROR")))
-
-
 def _explain(errors: list[str]) -> str:
     text = " ".join(errors)
     if "Lost atoms" in text or "Out of range atoms" in text:
-        return (
-            "particles left the box between the walls: the case is mechanically unstable "
-            "(overlaps too large for the strain, or the time step too large)"
-        )
+        return LOST_ATOMS
     if "nan" in text.lower() or "inf" in text.lower() or "Invalid" in text:
-        return "non-numeric values (NaN/inf): the run became numerically unstable"
+        return NON_NUMERIC
     return "LIGGGHTS stopped with an error"
 
 
@@ -269,12 +182,7 @@ def run_case(workdir: Path, *, np: int = 1) -> None:
     at the step limit.
     """
     workdir = Path(workdir)
-    if not (workdir / INPUT_FILE).exists():
-        raise DEMError(f"{workdir / INPUT_FILE} does not exist; call write_case first")
-    if isinstance(np, bool) or not isinstance(np, int) or np < 1:
-        raise ParameterError(f"np (MPI ranks) must be an integer >= 1, got {np!r}")
-    for name in (HISTORY_FILE, RESULT_FILE, ATOMS_FILE, RUN_FILE):
-        (workdir / name).unlink(missing_ok=True)
+    check_ranks(np)
     cmd = [str(find_liggghts()), "-in", INPUT_FILE, "-log", LOG_FILE, "-echo", "none"]
     if np > 1:
         cmd = [str(find_mpirun()), "-np", str(np), *cmd]
@@ -287,25 +195,11 @@ def run_case(workdir: Path, *, np: int = 1) -> None:
     )
     # a serial run writes unbuffered, so an ERROR line survives the engine's MPI_Abort
     # (under mpirun an unbuffered stdout deadlocks Open MPI's output forwarding)
-    launch = cmd
-    if np == 1 and shutil.which("stdbuf") is not None:
-        launch = ["stdbuf", "-o0", "-e0", *cmd]
-    start = time.perf_counter()
-    with (workdir / SCREEN_FILE).open("w") as screen:
-        proc = subprocess.run(
-            launch,
-            cwd=workdir,
-            stdout=screen,
-            stderr=subprocess.STDOUT,
-            env=env,
-            check=False,
-        )
-    wall = time.perf_counter() - start
-    (workdir / RUN_FILE).write_text(
-        json.dumps({"command": cmd, "returncode": proc.returncode, "wall_time_s": wall, "np": np})
-    )
+    unbuffered = np == 1 and shutil.which("stdbuf") is not None
+    prefix = ["stdbuf", "-o0", "-e0"] if unbuffered else []
+    status = launch(cmd, workdir, FILES, np, env, prefix)
     result = workdir / RESULT_FILE
-    if proc.returncode == 0 and result.exists():
+    if status == 0 and result.exists():
         info = read_result(result)
         if info.get("converged") is True:
             return
@@ -314,8 +208,8 @@ def run_case(workdir: Path, *, np: int = 1) -> None:
             f"(max_steps {info['max_steps']}): worst relative residual {info['worst']:.3e} "
             f"> tolerance {info['tolerance']:g}; raise max_steps or check the case"
         )
-    errors = _error_lines(workdir)
-    detail = "; ".join(errors) if errors else f"exit status {proc.returncode}, no ERROR line"
+    errors = error_lines(workdir, FILES)
+    detail = "; ".join(errors) if errors else f"exit status {status}, no ERROR line"
     raise EngineFailedError(f"LIGGGHTS failed in {workdir}: {_explain(errors)} ({detail})")
 
 
@@ -350,13 +244,7 @@ def _read_jsonl(path: Path, what: str) -> pd.DataFrame:
 def parse_case(workdir: Path) -> DEMResult:
     """Read a converged case's output into a ``DEMResult`` (raises unless converged)."""
     workdir = Path(workdir)
-    meta = json.loads((workdir / CASE_FILE).read_text())
-    result_path = workdir / RESULT_FILE
-    if not result_path.exists():
-        raise DEMError(f"{result_path} missing: the case has not run (or failed)")
-    info = read_result(result_path)
-    if info.get("converged") is not True:
-        raise UnconvergedError(f"LIGGGHTS case in {workdir} is not converged: {info}")
+    meta, info = read_converged(workdir, FILES, "LIGGGHTS")
     history = _read_jsonl(workdir / HISTORY_FILE, "history")
     atoms = _read_jsonl(workdir / ATOMS_FILE, "particle output")
     pk = meta["packing"]
@@ -383,52 +271,5 @@ def parse_case(workdir: Path) -> DEMResult:
     col_force = 0.5 * (by_column["force_cold_N"].sum() - by_column["force_hot_N"].sum())
     col_heat = 0.5 * (by_column["heat_cold_W"].sum() + by_column["heat_hot_W"].sum())
     col_force, col_heat = col_force.to_numpy(), col_heat.to_numpy()
-    temps, xs, radii = grid("temperature"), grid("x"), grid("radius")
-    last, prev = history.iloc[-1], history.iloc[-2]
-    check = convergence_metrics(
-        float(last["force_cold_N"]),
-        float(last["force_hot_N"]),
-        float(last["heat_cold_W"]),
-        float(last["heat_hot_W"]),
-        0.5 * float(prev["force_cold_N"] + prev["force_hot_N"]),
-        0.5 * float(prev["heat_cold_W"] + prev["heat_hot_W"]),
-        float(num["force_floor_N"]),
-        float(num["heat_floor_W"]),
-    )
-    tol = float(meta["case"]["tolerance"])
-    if max(check.values()) >= tol:
-        raise DEMError(f"history of {workdir} does not meet the tolerance {tol:g}: {check}")
-    run = json.loads((workdir / RUN_FILE).read_text()) if (workdir / RUN_FILE).exists() else {}
-
-    def spread(a: np.ndarray) -> float:
-        scale = max(float(np.max(np.abs(a))), np.finfo(float).tiny)
-        return float((np.max(a) - np.min(a)) / scale)
-
-    return DEMResult(
-        engine="liggghts",
-        force_N=0.5 * (info["force_cold_N"] + info["force_hot_N"]) / n_cols,
-        heat_W=0.5 * (info["heat_cold_W"] + info["heat_hot_W"]) / n_cols,
-        force_cold_N=info["force_cold_N"] / n_cols,
-        force_hot_N=info["force_hot_N"] / n_cols,
-        heat_cold_W=info["heat_cold_W"] / n_cols,
-        heat_hot_W=info["heat_hot_W"] / n_cols,
-        temperatures_K=temps.mean(axis=0),
-        positions_m=xs.mean(axis=0),
-        radii_m=radii.mean(axis=0),
-        column_force_N=col_force,
-        column_heat_W=col_heat,
-        column_spread={
-            "force": spread(col_force),
-            "heat": spread(col_heat),
-            "temperature_K": float(np.max(np.ptp(temps, axis=0))),
-            "position_m": float(np.max(np.ptp(xs, axis=0))),
-        },
-        steps=int(info["steps"]),
-        wall_time_s=float(run.get("wall_time_s", math.nan)),
-        converged=True,
-        heat_capacity_scale=float(info["heat_capacity_scale"]),
-        timestep_s=float(info["timestep_s"]),
-        n_ranks=int(run.get("np", 1)),
-        convergence={k: float(info[k]) for k in check},
-        history=history,
-    )
+    layers = {"temperature": grid("temperature"), "x": grid("x"), "radius": grid("radius")}
+    return assemble_result("liggghts", workdir, meta, info, history, layers, col_force, col_heat)
