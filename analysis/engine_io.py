@@ -59,6 +59,11 @@ def input_count(x: int) -> str:
 
 def render(dialect: str, template: str, **values: object) -> str:
     """Render ``lammps_inputs/<dialect>/<template>`` with every value required."""
+    if not (INPUTS_DIR / dialect / template).is_file():
+        raise DEMError(
+            f"engine input template {INPUTS_DIR / dialect / template} not found: the engines read "
+            "lammps_inputs/ from the source tree; install alphatilde from it with pip install -e ."
+        )
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(INPUTS_DIR / dialect),
         undefined=jinja2.StrictUndefined,

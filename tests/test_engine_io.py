@@ -71,3 +71,10 @@ def test_error_lines_are_distinct_and_ordered(tmp_path):
     (tmp_path / FILES.screen).write_text("ok\nERROR: Lost atoms: 3\nERROR: Lost atoms: 3\n")
     (tmp_path / FILES.log).write_text("ERROR on proc 0: Non-numeric\n")
     assert error_lines(tmp_path, FILES) == ["ERROR: Lost atoms: 3", "ERROR on proc 0: Non-numeric"]
+
+
+def test_missing_template_says_how_to_install():
+    from analysis.dem import DEMError
+
+    with pytest.raises(DEMError, match="pip install -e"):
+        render("lammps", "no_such_template.j2")
