@@ -1,6 +1,7 @@
 # Two entry points (see README): `make run` and `make test`. Both set everything up first.
-# As root (CI, a fresh machine) the Debian LIGGGHTS package is installed with apt-get;
-# otherwise the LIGGGHTS engine is skipped with a message saying how to install it.
+# As root (CI, a fresh machine) the Debian LIGGGHTS package is installed with apt-get.
+# Without it the pipeline stops before any job, and the LIGGGHTS tests skip, each saying
+# how to install it; under CI a missing LIGGGHTS is an error.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -31,6 +32,9 @@ lint: setup
 	snakemake --lint
 
 test: setup lint
+	@if [ -n "$${CI:-}" ] && ! command -v liggghts >/dev/null; then \
+		echo "CI must run the LIGGGHTS tests: apt-get update && apt-get install -y liggghts" >&2; \
+		exit 1; fi
 	status=0; $(PY) -m pytest || status=$$?; \
 	if [ $$status -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; \
 	exit $$status

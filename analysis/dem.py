@@ -127,7 +127,9 @@ class DEMCase:
 
     def __post_init__(self) -> None:
         choice("engine", self.engine, ENGINES)
-        integer_at_least("n_particles", self.n_particles, 1)
+        object.__setattr__(
+            self, "n_particles", integer_at_least("n_particles", self.n_particles, 1)
+        )
         cols = tuple(self.columns)
         if len(cols) != 2:
             raise ParameterError(f"columns must be (ny, nz), got {self.columns!r}")
@@ -155,8 +157,10 @@ class DEMCase:
             raise ParameterError(f"tolerance must be >= 1e-12 (round-off level), got {tol!r}")
         object.__setattr__(self, "tolerance", tol)
         if self.max_steps is not None:
-            integer_at_least("max_steps", self.max_steps, 1)
-        integer_at_least("expansion_every", self.expansion_every, 0)
+            object.__setattr__(self, "max_steps", integer_at_least("max_steps", self.max_steps, 1))
+        object.__setattr__(
+            self, "expansion_every", integer_at_least("expansion_every", self.expansion_every, 0)
+        )
         if self.heat_capacity_scale is not None:
             object.__setattr__(
                 self,
@@ -580,6 +584,15 @@ def _backend(engine: str) -> Any:
         return importlib.import_module(f"analysis.{engine}_engine")
     except ModuleNotFoundError as exc:
         raise EngineNotFoundError(f"no backend module for engine {engine!r}: {exc}") from None
+
+
+#: The function of each backend that locates its executable.
+_FINDERS: dict[str, str] = {"lammps": "find_lmp", "liggghts": "find_liggghts"}
+
+
+def check_engine(engine: str) -> None:
+    """Raise ``EngineNotFoundError``, saying how to install it, unless ``engine`` can run."""
+    getattr(_backend(engine), _FINDERS[engine])()
 
 
 def _engine_of(workdir: Path) -> str:

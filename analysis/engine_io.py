@@ -1,8 +1,9 @@
 """What the DEM engines share: typed input values, templates, case files and launching.
 
-Every value that reaches an engine input goes through ``input_number`` or ``input_count``,
-which accept only finite numbers or integers, so no configuration string can become an
-engine command. Templates are Jinja2 with ``StrictUndefined``: a missing value is an error,
+Every value taken from a case that reaches an engine input goes through ``input_number``
+or ``input_count``, which accept only finite numbers or integers, so no configuration
+string can become an engine command; the few strings in the inputs (boundary flags, file
+names, wall-sum expressions) are built in code. Templates are Jinja2 with ``StrictUndefined``: a missing value is an error,
 never an empty string.
 """
 

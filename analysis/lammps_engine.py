@@ -164,6 +164,10 @@ def write_case(case: DEMCase, workdir: Path) -> Path:
     """Write data file, input and ``case.json`` into ``workdir``; returns the input path."""
     if case.engine != "lammps":
         raise ParameterError(f"lammps_engine cannot write a case for engine {case.engine!r}")
+    # refuse a law `heat radius` cannot represent before anything is written
+    k = case.material.conductivity
+    effective_conductivity(case.conductance, k, k)
+    effective_conductivity(case.conductance, k, case.walls[0].conductivity)
     alpha = case.material.expansion
     return write_case_dir(
         case, workdir, FILES, render_input, lambda p, num: _sections(p, num, alpha)

@@ -327,6 +327,17 @@ def readings_sensitivity(setup: Setup, loads: Sequence[tuple[float, float]]) -> 
     return pd.DataFrame(rows)
 
 
+def _check_record(rec: Mapping[str, Any]) -> None:
+    """A record enters the tables only if converged with finite values (else raises)."""
+    res = rec["result"]
+    values = [res["force_N"], res["heat_W"], *res["temperatures_K"], *res["positions_m"]]
+    if res.get("converged") is not True or not np.all(np.isfinite(values)):
+        raise ValueError(
+            f"DEM case {rec.get('case_id')!r} is not a converged, finite result; refusing to "
+            "tabulate it"
+        )
+
+
 def dem_tables(records: Iterable[Mapping[str, Any]]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per-case and per-particle tables of converged DEM results.
 
@@ -337,6 +348,7 @@ def dem_tables(records: Iterable[Mapping[str, Any]]) -> tuple[pd.DataFrame, pd.D
     cases, particles = [], []
     for rec in records:
         case, res = rec["case"], rec["result"]
+        _check_record(rec)
         material = case["material"]
         n, radius = int(case["n_particles"]), float(case["radius"])
         area = 4.0 * radius**2

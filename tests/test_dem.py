@@ -179,3 +179,30 @@ def test_default_conductance_is_the_engines_own():
     assert DEMCase(engine="liggghts", strain=0.01, t_cold=300.0, t_hot=400.0).conductance == (
         "liggghts"
     )
+
+
+def test_numpy_integers_become_python_integers():
+    case = DEMCase(
+        strain=0.01, t_cold=300.0, t_hot=400.0, n_particles=np.int64(4), max_steps=np.int32(1000)
+    )
+    assert type(case.n_particles) is int
+    assert type(case.max_steps) is int
+    json.dumps(case.to_dict())
+
+
+def test_lammps_refuses_a_law_it_cannot_represent_before_writing(tmp_path):
+    from analysis.lammps_engine import write_case
+
+    case = DEMCase(strain=0.01, t_cold=300.0, t_hot=400.0, conductance="liggghts")
+    with pytest.raises(ParameterError, match="cannot represent it"):
+        write_case(case, tmp_path / "case")
+    assert not (tmp_path / "case").exists()
+
+
+def test_check_engine_says_how_to_install(monkeypatch, tmp_path):
+    from analysis.dem import EngineNotFoundError, check_engine
+
+    check_engine("lammps")  # installed with the package
+    monkeypatch.setenv("ALPHATILDE_LIGGGHTS", str(tmp_path / "missing"))
+    with pytest.raises(EngineNotFoundError, match="apt-get update && apt-get install -y liggghts"):
+        check_engine("liggghts")

@@ -226,3 +226,26 @@ def test_dem_tables_and_validation_from_a_real_lammps_run(tmp_path: Path):
     for col in ("err_force", "err_heat", "err_temperature", "err_position"):
         assert v[col] < 1e-4, col
     assert v["force_ratio_cma_dem"] == pytest.approx(v["force_cma_N"] / v["force_dem_N"])
+
+
+@pytest.mark.parametrize(
+    "change",
+    [{"converged": False}, {"force_N": float("nan")}, {"temperatures_K": [300.0, float("inf")]}],
+)
+def test_dem_tables_refuse_unconverged_or_non_finite_records(change):
+    from analysis.tables import dem_tables
+
+    record = {
+        "case_id": "eps0.05_dT40",
+        "case": {},
+        "result": {
+            "converged": True,
+            "force_N": 1.0,
+            "heat_W": 1.0,
+            "temperatures_K": [300.0, 310.0],
+            "positions_m": [1e-3, 3e-3],
+        }
+        | change,
+    }
+    with pytest.raises(ValueError, match="not a converged, finite result"):
+        dem_tables([record])

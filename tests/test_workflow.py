@@ -134,6 +134,16 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, config, 
     assert not (tmp_path / "results").exists()
 
 
+def test_missing_engine_stops_before_any_job(tmp_path: Path, monkeypatch):
+    monkeypatch.setenv("ALPHATILDE_LIGGGHTS", str(tmp_path / "no-liggghts"))
+    proc = snakemake(tmp_path, "--cores", "1", "--configfile", str(TEST_CONFIG))
+    assert proc.returncode != 0
+    out = proc.stdout + proc.stderr
+    assert "dem.engines: liggghts cannot run here" in out, out[-3000:]
+    assert "apt-get install -y liggghts" in out
+    assert not (tmp_path / "results").exists()
+
+
 def test_lint_and_format_are_clean():
     proc = subprocess.run(
         [sys.executable, "-m", "snakemake", "--lint"],

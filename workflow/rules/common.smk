@@ -5,6 +5,7 @@ import os
 from snakemake.utils import min_version, validate
 
 from analysis.claims import ClaimLoads
+from analysis.dem import EngineNotFoundError, check_engine
 from analysis.tables import Setup, dem_case
 
 min_version("8.20")
@@ -117,6 +118,13 @@ def check_config():
     except ValueError as exc:
         raise ConfigError(f"invalid config: {exc}") from None
     for engine in d["engines"]:
+        try:
+            check_engine(engine)
+        except EngineNotFoundError as exc:
+            raise ConfigError(
+                f"dem.engines: {engine} cannot run here ({exc}); install it or remove it "
+                "from dem.engines"
+            ) from None
         for cid, (e, t) in dem_loads().items():
             try:
                 dem_case(dem_case_params(engine, e, t))
