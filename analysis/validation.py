@@ -1,4 +1,4 @@
-"""Shared validation helpers: every check names the parameter and its allowed range."""
+"""Shared parameter checks: every check names the parameter and its allowed range."""
 
 from __future__ import annotations
 
