@@ -205,6 +205,11 @@ def _explain(errors: list[str]) -> str:
         return LOST_ATOMS
     if "Non-numeric" in text or "nan" in text.lower():
         return NON_NUMERIC
+    if "Invalid diameter" in text:
+        return (
+            "a radius computed from a temperature became invalid (T diverged): the run became "
+            "numerically unstable"
+        )
     return "LAMMPS stopped with an error"
 
 

@@ -166,6 +166,22 @@ def test_excessive_strain_loses_atoms(tmp_path):
     assert not (tmp_path / RESULT_FILE).exists()
 
 
+def test_numerical_blow_up_fails_loudly(tmp_path):
+    # an input whose explicit heat update is far beyond its stability bound (the heat
+    # capacity edited down by 10^6 in the written input) must end as an engine failure
+    case = DEMCase(strain=0.05, t_cold=T_COLD, t_hot=T_COLD + 1000.0)
+    write_case(case, tmp_path)
+    path = tmp_path / INPUT_FILE
+    lines = path.read_text().splitlines()
+    (i,) = [k for k, ln in enumerate(lines) if ln.startswith("fix             heat all heat/flow")]
+    *head, capacity = lines[i].split()
+    lines[i] = " ".join([*head, repr(float(capacity) * 1e-6)])
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(EngineFailedError, match="numerically unstable"):
+        run_case(tmp_path)
+    assert not (tmp_path / ATOMS_FILE).exists()
+
+
 def test_missing_engine_says_how_to_install(tmp_path, monkeypatch):
     monkeypatch.setenv(LMP_ENV, str(tmp_path / "no-such-lmp"))
     case = DEMCase(strain=0.05, t_cold=T_COLD, t_hot=T_COLD + 40.0)
