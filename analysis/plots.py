@@ -184,7 +184,8 @@ def fig_ratio_map(
     """Figs 2 and 3: CMA/PMA ratio of the force (``force``) or heat (``heat``) over ε × ΔT.
 
     DEM cases are drawn at their loads, filled with the colour of CMA/DEM on the same
-    scale and labelled with that ratio (the first engine's, drawn largest). For the heat,
+    scale and labelled with that ratio (the first engine's, drawn largest) where the label
+    has room. For the heat,
     only engines whose conductance law is the map's PMA law ``conductance`` are drawn:
     another law is another heat flow, not a check of this map.
     """
@@ -224,7 +225,16 @@ def fig_ratio_map(
                 label=f"CMA / {style['label']}",
                 zorder=3,
             )
+        # label each load once, skipping loads too close to an already labelled one
+        # (their marker colour still shows the ratio on the colour scale)
+        placed: list[tuple[float, float]] = []
+        x_span = float(eps.max() - eps.min()) or 1.0
+        y_span = float(dts.max() - dts.min()) or 1.0
         for r in dem.drop_duplicates(["strain", "delta_T_K"]).itertuples():
+            at = (r.strain * 100.0 / x_span, r.delta_T_K / y_span)
+            if any(abs(at[0] - p[0]) < 0.09 and abs(at[1] - p[1]) < 0.06 for p in placed):
+                continue
+            placed.append(at)
             ax.annotate(
                 f"{getattr(r, f'{quantity}_ratio_cma_dem'):.2f}",
                 (r.strain * 100.0, r.delta_T_K),
