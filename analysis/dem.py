@@ -32,10 +32,10 @@ import pandas as pd
 from numpy.typing import NDArray
 from scipy.linalg import eigh_tridiagonal
 
-from analysis.contact import CONDUCTANCE_LAWS, conductance, reduced_modulus, reduced_radius
+from analysis.contact import CONDUCTANCE_LAWS
 from analysis.materials import STAINLESS_304, Material
 from analysis.packing import Packing, simple_cubic
-from analysis.pma import RIGID_WALL, WALL_MODELS, Wall
+from analysis.pma import WALL_MODELS, Chain, Contacts, Wall, resolve_walls
 from analysis.validation import (
     ParameterError,
     choice,
@@ -206,11 +206,14 @@ class DEMCase:
         """L = 2 N R_ref (1 − ε) [m]."""
         return 2.0 * self.n_particles * self.radius * (1.0 - self.strain)
 
+    def chain(self) -> Chain:
+        """One column of the bed as a PMA chain."""
+        return Chain.uniform(self.n_particles, self.radius, self.material)
+
     @property
     def walls(self) -> tuple[Wall, Wall]:
         """(cold, hot) wall properties under the wall model."""
-        w = RIGID_WALL if self.wall == "rigid" else Wall.of(self.material)
-        return w, w
+        return resolve_walls(self.wall, self.chain())
 
     def packing(self) -> Packing:
         """The simple cubic bed with affinely compressed positions."""
@@ -249,38 +252,16 @@ def column_state(case: DEMCase, radii: FloatArray) -> ColumnState:
     F = [(2 Σ R_m − L)/Σ g_c]^{3/2}; the contact stiffness is dF/dγ = 3F/(2γ_c) and the
     conductance H_c follows the case's conductance law (Eqs 7–9).
     """
-    mat = case.material
-    wall_cold, wall_hot = case.walls
+    contacts = Contacts.of(case.chain(), *case.walls)
     r = np.asarray(radii, dtype=float)
-    inf = np.array([np.inf])
-    r_a, r_b = np.concatenate((inf, r)), np.concatenate((r, inf))
-    n = r.size
-    e = np.full(n, mat.youngs_modulus)
-    nu = np.full(n, mat.poisson_ratio)
-    k = np.full(n, mat.conductivity)
-    e_red = reduced_modulus(
-        np.concatenate(([wall_cold.youngs_modulus], e)),
-        np.concatenate(([wall_cold.poisson_ratio], nu)),
-        np.concatenate((e, [wall_hot.youngs_modulus])),
-        np.concatenate((nu, [wall_hot.poisson_ratio])),
-    )
-    r_red = reduced_radius(r_a, r_b)
-    g = (3.0 / (4.0 * e_red * np.sqrt(r_red))) ** (2.0 / 3.0)
+    r_a, r_b = Contacts.bodies(r)
     closure = 2.0 * float(np.sum(r)) - case.gap
     if not closure > 0.0:
         raise ParameterError(
             f"the spheres do not fill the gap (2ΣR − L = {closure:.3e} m); raise the strain"
         )
-    force = (closure / float(np.sum(g))) ** 1.5
-    gamma = g * force ** (2.0 / 3.0)
-    h = conductance(
-        case.conductance,
-        np.concatenate(([wall_cold.conductivity], k)),
-        np.concatenate((k, [wall_hot.conductivity])),
-        r_a,
-        r_b,
-        gamma,
-    )
+    force, gamma = contacts.equal_force(r_a, r_b, closure)
+    h = contacts.conductances(case.conductance, r_a, r_b, gamma)
     return ColumnState(force, gamma, 1.5 * force / gamma, h)
 
 
@@ -593,6 +574,11 @@ _FINDERS: dict[str, str] = {"lammps": "find_lmp", "liggghts": "find_liggghts"}
 def check_engine(engine: str) -> None:
     """Raise ``EngineNotFoundError``, saying how to install it, unless ``engine`` can run."""
     getattr(_backend(engine), _FINDERS[engine])()
+
+
+def check_case(case: DEMCase) -> DEMCase:
+    """The case if its engine can run it, else ``ParameterError`` naming what it cannot do."""
+    return _backend(case.engine).check_case(case)
 
 
 def _engine_of(workdir: Path) -> str:

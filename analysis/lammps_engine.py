@@ -160,14 +160,22 @@ def _sections(packing: Packing, numerics: Numerics, expansion: float) -> dict[st
     }
 
 
-def write_case(case: DEMCase, workdir: Path) -> Path:
-    """Write data file, input and ``case.json`` into ``workdir``; returns the input path."""
+def check_case(case: DEMCase) -> DEMCase:
+    """The case if LAMMPS can run it, else ``ParameterError`` (before anything is written).
+
+    ``heat radius`` represents only conductance laws of the form H = 2 a k(k_m, k_n).
+    """
     if case.engine != "lammps":
-        raise ParameterError(f"lammps_engine cannot write a case for engine {case.engine!r}")
-    # refuse a law `heat radius` cannot represent before anything is written
+        raise ParameterError(f"lammps_engine cannot run a case for engine {case.engine!r}")
     k = case.material.conductivity
     effective_conductivity(case.conductance, k, k)
     effective_conductivity(case.conductance, k, case.walls[0].conductivity)
+    return case
+
+
+def write_case(case: DEMCase, workdir: Path) -> Path:
+    """Write data file, input and ``case.json`` into ``workdir``; returns the input path."""
+    check_case(case)
     alpha = case.material.expansion
     return write_case_dir(
         case, workdir, FILES, render_input, lambda p, num: _sections(p, num, alpha)

@@ -87,7 +87,7 @@ LAW = "liggghts"
 MASS_RTOL = 1e-12
 
 
-def engine_case(case: DEMCase) -> DEMCase:
+def check_case(case: DEMCase) -> DEMCase:
     """The case as LIGGGHTS runs it, or ``ParameterError`` if LIGGGHTS cannot run it.
 
     LIGGGHTS has one conductance law, ``liggghts`` (the ``DEMCase`` default for this engine);
@@ -119,7 +119,7 @@ def engine_case(case: DEMCase) -> DEMCase:
 
 def render_input(case: DEMCase, numerics: Numerics) -> str:
     """The LIGGGHTS input for ``case`` with every value baked in."""
-    case = engine_case(case)
+    case = check_case(case)
     mat = case.material
     packing = case.packing()
     temperatures = [
@@ -145,7 +145,7 @@ def render_input(case: DEMCase, numerics: Numerics) -> str:
 
 def write_case(case: DEMCase, workdir: Path) -> Path:
     """Write data file, input and ``case.json`` into ``workdir``; returns the input path."""
-    return write_case_dir(engine_case(case), workdir, FILES, render_input)
+    return write_case_dir(check_case(case), workdir, FILES, render_input)
 
 
 def find_liggghts() -> Path:

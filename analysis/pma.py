@@ -191,7 +191,8 @@ class PMAResult:
     residuals: dict[str, float] = field(default_factory=dict)
 
 
-def _walls(wall: str | Wall, chain: Chain) -> tuple[Wall, Wall]:
+def resolve_walls(wall: str | Wall, chain: Chain) -> tuple[Wall, Wall]:
+    """(cold, hot) walls of ``chain`` under a wall model name or an explicit ``Wall``."""
     if isinstance(wall, Wall):
         return wall, wall
     if not isinstance(wall, str):
@@ -201,6 +202,62 @@ def _walls(wall: str | Wall, chain: Chain) -> tuple[Wall, Wall]:
         return RIGID_WALL, RIGID_WALL
     first, last = chain.material_index[0], chain.material_index[-1]
     return Wall.of(chain.materials[first]), Wall.of(chain.materials[last])
+
+
+@dataclass(frozen=True, eq=False)
+class Contacts:
+    """The N + 1 contacts of a chain between two walls.
+
+    Contact c joins body c and body c + 1, body 0 being the wall at x = 0 and body N + 1
+    the wall at x = L. Walls are flat (radius inf).
+
+    Attributes:
+        e_red: reduced moduli E^{mn} (Eq 5), shape (N + 1,).
+        k_a, k_b: conductivities of the two bodies of each contact.
+    """
+
+    e_red: FloatArray
+    k_a: FloatArray
+    k_b: FloatArray
+
+    @classmethod
+    def of(cls, chain: Chain, wall_cold: Wall, wall_hot: Wall) -> Contacts:
+        """The contacts of ``chain`` between ``wall_cold`` (x = 0) and ``wall_hot``."""
+        e, nu = chain.prop("youngs_modulus"), chain.prop("poisson_ratio")
+        k = chain.prop("conductivity")
+        e_red = reduced_modulus(
+            np.concatenate(([wall_cold.youngs_modulus], e)),
+            np.concatenate(([wall_cold.poisson_ratio], nu)),
+            np.concatenate((e, [wall_hot.youngs_modulus])),
+            np.concatenate((nu, [wall_hot.poisson_ratio])),
+        )
+        k_a = np.concatenate(([wall_cold.conductivity], k))
+        k_b = np.concatenate((k, [wall_hot.conductivity]))
+        return cls(e_red, k_a, k_b)
+
+    @staticmethod
+    def bodies(radii: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(R_a, R_b) of every contact for particle radii ``radii``."""
+        inf = np.array([np.inf])
+        return np.concatenate((inf, radii)), np.concatenate((radii, inf))
+
+    def equal_force(
+        self, r_a: FloatArray, r_b: FloatArray, fill: float
+    ) -> tuple[float, FloatArray]:
+        """F and γ_c with one force through every contact and Σγ_c = ``fill`` = 2ΣR − L.
+
+        γ_c = g_c F^{2/3}, g_c = [3/(4 E_c √R_c)]^{2/3} (Eq 3 inverted), so
+        F = [fill/Σg_c]^{3/2} (Eqs 1 and 6).
+        """
+        g = (3.0 / (4.0 * self.e_red * np.sqrt(reduced_radius(r_a, r_b)))) ** (2.0 / 3.0)
+        force = (fill / float(np.sum(g))) ** 1.5
+        return force, g * force ** (2.0 / 3.0)
+
+    def conductances(
+        self, law: str, r_a: FloatArray, r_b: FloatArray, gamma: FloatArray
+    ) -> FloatArray:
+        """H_c of every contact under the conductance ``law`` (Eqs 7–9)."""
+        return conductance(law, self.k_a, self.k_b, r_a, r_b, gamma)
 
 
 def validate_loads(
@@ -254,20 +311,9 @@ def solve_pma(
     choice("conductance", conductance_law, CONDUCTANCE_LAWS)
     rtol = positive("rtol", rtol)
     max_iter = integer_at_least("max_iter", max_iter, 1)
-    wall_cold, wall_hot = _walls(wall, chain)
-
+    contacts = Contacts.of(chain, *resolve_walls(wall, chain))
     r_ref = np.asarray(chain.radii_ref, dtype=float)
-    e, nu = chain.prop("youngs_modulus"), chain.prop("poisson_ratio")
-    k, alpha = chain.prop("conductivity"), chain.prop("expansion")
-    # contact c joins body c (wall for c = 0) and body c + 1 (wall for c = N)
-    e_a = np.concatenate(([wall_cold.youngs_modulus], e))
-    nu_a = np.concatenate(([wall_cold.poisson_ratio], nu))
-    e_b = np.concatenate((e, [wall_hot.youngs_modulus]))
-    nu_b = np.concatenate((nu, [wall_hot.poisson_ratio]))
-    e_red = reduced_modulus(e_a, nu_a, e_b, nu_b)
-    k_a = np.concatenate(([wall_cold.conductivity], k))
-    k_b = np.concatenate((k, [wall_hot.conductivity]))
-    inf = np.array([np.inf])
+    alpha = chain.prop("expansion")
     gap = chain.initial_length * (1.0 - strain)
     x0 = chain.initial_positions
     dt_walls = t_hot - t_cold
@@ -281,25 +327,18 @@ def solve_pma(
         # 2ΣR − L = 2Σ R_ref [ε + α(T − T_ref)], evaluated without cancellation
         return 2.0 * float(np.sum(r_ref * (strain + alpha * (theta + t_offset))))
 
-    def geometry(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        r = radii(theta)
-        r_a, r_b = np.concatenate((inf, r)), np.concatenate((r, inf))
-        return r_a, r_b, reduced_radius(r_a, r_b)
-
     def state(theta: FloatArray) -> tuple[float, float, FloatArray, FloatArray]:
         """F, Q, overlaps γ_c and temperature drops δ_c implied by the radii at θ."""
-        r_a, r_b, r_red = geometry(theta)
-        g = (3.0 / (4.0 * e_red * np.sqrt(r_red))) ** (2.0 / 3.0)
+        r_a, r_b = Contacts.bodies(radii(theta))
         fill = closure(theta)
         if not fill > 0.0:
             raise ContactLostError(
                 f"the particles no longer fill the gap (2ΣR − L = {fill:.3e} m): their radii "
                 "fall below R_ref (1 − ε); raise the strain or lower T_ref"
             )
-        force = (fill / np.sum(g)) ** 1.5
-        gamma = g * force ** (2.0 / 3.0)
+        force, gamma = contacts.equal_force(r_a, r_b, fill)
         _check_overlaps(gamma, r_a, r_b)
-        resist = 1.0 / conductance(conductance_law, k_a, k_b, r_a, r_b, gamma)
+        resist = 1.0 / contacts.conductances(conductance_law, r_a, r_b, gamma)
         total = float(np.sum(resist))
         if total == 0.0:
             raise ParameterError(
@@ -314,17 +353,8 @@ def solve_pma(
     while True:
         iteration += 1
         theta = np.cumsum(drops)[:-1]
-        residuals = _residuals(
-            radii(theta),
-            closure(theta),
-            force,
-            heat,
-            gamma,
-            drops,
-            e_red,
-            k_a,
-            k_b,
-            conductance_law,
+        residuals, h = _residuals(
+            contacts, radii(theta), closure(theta), force, heat, gamma, drops, conductance_law
         )
         worst = max(residuals.values())
         # stop when converged, at the iteration limit, or when round-off stalls progress
@@ -344,8 +374,6 @@ def solve_pma(
     # centre-to-centre (and wall-to-centre) distances; positions are their running sum
     spacing = np.concatenate(([r[0]], r[:-1] + r[1:], [r[-1]])) - gamma
     x = np.cumsum(spacing[:-1])
-    r_a, r_b, _ = geometry(theta)
-    h = conductance(conductance_law, k_a, k_b, r_a, r_b, gamma)
     t = t_cold + theta
     area = chain.cross_section
     return PMAResult(
@@ -379,33 +407,32 @@ def _check_overlaps(gamma: FloatArray, r_a: FloatArray, r_b: FloatArray) -> None
 
 
 def _residuals(
+    contacts: Contacts,
     r: FloatArray,
     fill: float,
     force: float,
     heat: float,
     gamma: FloatArray,
     drops: FloatArray,
-    e_red: FloatArray,
-    k_a: FloatArray,
-    k_b: FloatArray,
     law: str,
-) -> dict[str, float]:
+) -> tuple[dict[str, float], FloatArray]:
     """Relative residuals of Eqs 1, 2 and 6 at radii r, overlaps γ_c and temperature drops δ_c.
 
     force: max_c |F(γ_c, R_c) − F|/F (Eq 3 per contact, Eq 1 balance); heat:
     max_c |H_c δ_c − Q|/|Q| (Eq 7 per contact, Eq 2 balance; a perfectly conducting contact
-    must have δ_c = 0); closure: |Σγ_c − (2ΣR − L)|/(2ΣR − L) (Eq 6 summed).
+    must have δ_c = 0); closure: |Σγ_c − (2ΣR − L)|/(2ΣR − L) (Eq 6 summed). Also returns
+    the conductances H_c at that state.
     """
-    inf = np.array([np.inf])
-    r_a, r_b = np.concatenate((inf, r)), np.concatenate((r, inf))
-    f = hertz_force(e_red, reduced_radius(r_a, r_b), gamma)
-    h = conductance(law, k_a, k_b, r_a, r_b, gamma)
+    r_a, r_b = Contacts.bodies(r)
+    f = hertz_force(contacts.e_red, reduced_radius(r_a, r_b), gamma)
+    h = contacts.conductances(law, r_a, r_b, gamma)
     ideal = ~np.isfinite(h)
     q = np.where(ideal, heat, np.where(ideal, 0.0, h) * drops)
     heat_scale = abs(heat) if heat != 0.0 else 1.0
     ideal_jump = float(np.max(np.abs(drops[ideal]))) if np.any(ideal) else 0.0
-    return {
+    residuals = {
         "force": float(np.max(np.abs(f - force)) / force),
         "heat": max(float(np.max(np.abs(q - heat))) / heat_scale, ideal_jump),
         "closure": float(abs(np.sum(gamma) - fill) / fill),
     }
+    return residuals, h

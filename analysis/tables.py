@@ -17,10 +17,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.alpha_tilde import ALPHA_TILDE
 from analysis.cma import cma_column
-from analysis.dem import DEMCase
+from analysis.dem import DEMCase, check_case
 from analysis.effective_medium import packing_fraction
 from analysis.icma import icma_column
-from analysis.liggghts_engine import engine_case
 from analysis.materials import Material, get_material
 from analysis.models import MODELS, ModelResult, solve_model
 from analysis.pma import Chain
@@ -82,13 +81,13 @@ class Setup:
 
     @property
     def initial_length(self) -> float:
-        """L_i = 2 N R_ref [m]."""
-        return 2.0 * self.n_particles * self.radius
+        """L_i = 2 N R_ref [m] (the chain's)."""
+        return self.chain.initial_length
 
     @property
     def cross_section(self) -> float:
-        """Column cross-section 4 R_ref² [m²] (F = σ 4 R_ref², Sec 2.2)."""
-        return 4.0 * self.radius**2
+        """Column cross-section 4 R_ref² [m²] (F = σ 4 R_ref², Sec 2.2; the chain's)."""
+        return self.chain.cross_section
 
     def with_readings(self, readings: Readings) -> Setup:
         """The same column under other readings."""
@@ -488,12 +487,9 @@ def dem_case(params: Mapping[str, Any]) -> DEMCase:
     """A ``DEMCase`` from typed keyword arguments with the material given by preset name.
 
     Raises ``ParameterError`` (before any engine runs) if the case is invalid or its engine
-    cannot run it (LIGGGHTS: only flat walls of the particle material, N ≥ 2).
+    cannot run it (``analysis.dem.check_case``).
     """
     values = dict(params)
     values["material"] = get_material(str(values["material"]))
     values["columns"] = tuple(values["columns"])
-    case = DEMCase(**values)
-    if case.engine == "liggghts":
-        engine_case(case)
-    return case
+    return check_case(DEMCase(**values))

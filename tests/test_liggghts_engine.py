@@ -32,7 +32,7 @@ from analysis.liggghts_engine import (
     INSTALL_HINT,
     LIGGGHTS_ENV,
     RESULT_FILE,
-    engine_case,
+    check_case,
     find_liggghts,
     render_input,
 )
@@ -123,20 +123,20 @@ def test_liggghts_law_at_walls_and_limits():
 
 def test_engine_case_maps_and_rejects():
     case = _case(0.05, 40.0)
-    assert engine_case(case).conductance == "liggghts"
-    assert engine_case(dataclasses.replace(case, conductance="liggghts")).conductance == "liggghts"
+    assert check_case(case).conductance == "liggghts"
+    assert check_case(dataclasses.replace(case, conductance="liggghts")).conductance == "liggghts"
     with pytest.raises(ParameterError, match="only the 'liggghts' conductance"):
-        engine_case(dataclasses.replace(case, conductance="arithmetic"))
+        check_case(dataclasses.replace(case, conductance="arithmetic"))
     with pytest.raises(ParameterError, match="wall 'rigid' is not supported"):
-        engine_case(dataclasses.replace(case, wall="rigid"))
+        check_case(dataclasses.replace(case, wall="rigid"))
     with pytest.raises(ParameterError, match="n_particles >= 2"):
-        engine_case(dataclasses.replace(case, n_particles=1))
+        check_case(dataclasses.replace(case, n_particles=1))
     with pytest.raises(ParameterError, match="cannot run a case for engine 'lammps'"):
-        engine_case(dataclasses.replace(case, engine="lammps"))
+        check_case(dataclasses.replace(case, engine="lammps"))
 
 
 def test_input_takes_only_validated_numbers():
-    case = engine_case(_case(0.05, 40.0))
+    case = check_case(_case(0.05, 40.0))
     numerics = choose_numerics(case)
     text = render_input(case, numerics)
     assert "{{" not in text
@@ -232,7 +232,7 @@ def test_mass_change_from_radius_update_is_detected_and_handled(chain_run, tmp_p
     run_case(tmp_path)
     grown = read_history(tmp_path / ATOMS_FILE)
     # the data file's densities give m_ref at the initial radii R_0, so m = m_ref (R/R_0)^3
-    r_0 = case.radius_at(choose_numerics(engine_case(case)).initial_temperature_K)
+    r_0 = case.radius_at(choose_numerics(check_case(case)).initial_temperature_K)
     ratio = (grown["radius"].to_numpy() / r_0[grown["id"].to_numpy() - 1]) ** 3
     assert np.allclose(grown["mass"], m_ref * ratio, rtol=1e-12)
     assert np.max(np.abs(grown["mass"] / m_ref - 1.0)) > 1e-4
@@ -297,7 +297,7 @@ def test_case_directory_reproduces_with_plain_liggghts(chain_run, tmp_path):
 @needs_liggghts
 def test_structured_output_and_scaling_recorded(chain_run, chain_case):
     workdir, res = chain_run
-    numerics = choose_numerics(engine_case(chain_case))
+    numerics = choose_numerics(check_case(chain_case))
     assert res.heat_capacity_scale == pytest.approx(numerics.heat_capacity_scale, rel=1e-12)
     assert res.timestep_s == pytest.approx(numerics.timestep_s, rel=1e-12)
     hist = res.history
@@ -350,7 +350,7 @@ def test_cross_engine_table(tmp_path):
 
 
 def test_an_explicit_foreign_conductance_law_is_refused():
-    from analysis.liggghts_engine import engine_case
+    from analysis.liggghts_engine import check_case
 
     case = DEMCase(
         engine="liggghts", strain=0.01, t_cold=300.0, t_hot=400.0, conductance="batchelor-obrien"
@@ -358,4 +358,4 @@ def test_an_explicit_foreign_conductance_law_is_refused():
     with pytest.raises(
         ParameterError, match="LIGGGHTS computes only the 'liggghts' conductance law"
     ):
-        engine_case(case)
+        check_case(case)
