@@ -1,4 +1,4 @@
-"""Parse one converged DEM case into result.json (case parameters and DEMResult)."""
+"""Parse one converged DEM case into record.json (case parameters and DEMResult)."""
 
 import json
 from pathlib import Path
