@@ -11,8 +11,8 @@ import numpy as np
 
 from analysis.contact import CONDUCTANCE_LAWS
 from analysis.materials import MATERIALS, get_material
-from analysis.models import MODELS, solve_model
-from analysis.pma import WALL_MODELS, ContactLostError, PMAConvergenceError
+from analysis.models.pma import WALL_MODELS, ContactLostError, PMAConvergenceError
+from analysis.models.solve import MODELS, solve_model
 from analysis.readings import (
     ALPHA_TILDE_FORMS,
     CONTINUUM_LENGTHS,
@@ -107,7 +107,7 @@ def _solve(args: argparse.Namespace) -> dict[str, object]:
 def _simulate(args: argparse.Namespace) -> dict[str, object]:
     from pathlib import Path
 
-    from analysis.dem import DEMCase, simulate
+    from analysis.dem.case import DEMCase, simulate
 
     case = DEMCase(
         engine=args.engine,

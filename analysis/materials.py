@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 from analysis.validation import ParameterError, finite, in_open_interval, positive
 
 
@@ -57,6 +60,26 @@ class Material:
     def shear_modulus(self) -> float:
         """μ = E/(2(1 + ν)) [Pa]."""
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+
+def thermal_radius(r_ref: ArrayLike, alpha: ArrayLike, t: ArrayLike, t_ref: ArrayLike) -> NDArray:
+    """R = R_ref [1 + α (T − T_ref)] (paper, Section 2.1): the one R(T) law, vectorised.
+
+    The PMA, the network solver and the DEM numerics evaluate it here; the engine inputs
+    render the same law with ``thermal_radius_expression``.
+    """
+    return np.asarray(r_ref, dtype=float) * (
+        1.0 + np.asarray(alpha, dtype=float) * (np.asarray(t, dtype=float) - t_ref)
+    )
+
+
+def thermal_radius_expression(r_ref: str, alpha: str, temperature: str, t_ref: str) -> str:
+    """``thermal_radius`` as engine-variable text, e.g. ``d_rref*(1.0+d_alpha*(c_temp-300.0))``.
+
+    The operands are engine variable names built in code or numbers already validated by
+    the engine input writer; the text is the same for LAMMPS and LIGGGHTS variables.
+    """
+    return f"{r_ref}*(1.0+{alpha}*({temperature}-{t_ref}))"
 
 
 #: 304 stainless steel, the paper's material (Section 2.3). Density and heat capacity

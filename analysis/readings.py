@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from analysis.contact import CONDUCTANCE_LAWS
-from analysis.pma import WALL_MODELS
+from analysis.models.pma import WALL_MODELS
 from analysis.validation import choice, positive
 
 #: φ_s readings: "π/6(1 − ε)" read as (π/6)(1 − ε) (default, the paper's Sec 3 text),

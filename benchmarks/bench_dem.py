@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.dem import DEMCase, DEMResult, choose_numerics, simulate
+from analysis.dem.case import DEMCase, DEMResult, choose_numerics, simulate
 
 ENGINES = ("lammps", "liggghts")
 

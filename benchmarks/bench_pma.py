@@ -16,7 +16,7 @@ from scipy import optimize
 
 from analysis.contact import conductance, hertz_force, reduced_modulus, reduced_radius
 from analysis.materials import STAINLESS_304
-from analysis.pma import Chain, solve_pma
+from analysis.models.pma import Chain, solve_pma
 
 STRAIN, T1, T2 = 0.005, 300.0, 1300.0
 

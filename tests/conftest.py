@@ -3,7 +3,7 @@
 import pytest
 
 from analysis.materials import STAINLESS_304
-from analysis.pma import Chain
+from analysis.models.pma import Chain
 
 
 @pytest.fixture

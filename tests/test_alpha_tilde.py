@@ -3,10 +3,14 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from analysis.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23, one_minus_cbrt_inverse_over_x
-from analysis.effective_medium import packing_fraction
-from analysis.icma import icma_column
 from analysis.materials import STAINLESS_304
+from analysis.models.alpha_tilde import (
+    alpha_tilde_eq22,
+    alpha_tilde_eq23,
+    one_minus_cbrt_inverse_over_x,
+)
+from analysis.models.effective_medium import packing_fraction
+from analysis.models.icma import icma_column
 from analysis.readings import Readings
 
 S = STAINLESS_304

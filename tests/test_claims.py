@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from analysis.claims import (
+from analysis.readings import Readings
+from analysis.report.claims import (
     CLAIMS,
     ClaimLoads,
     Evidence,
@@ -11,8 +12,7 @@ from analysis.claims import (
     icma_heat_within_6pct,
     verdict_matrix_markdown,
 )
-from analysis.readings import Readings
-from analysis.tables import Setup
+from analysis.report.tables import Setup
 from analysis.validation import ParameterError
 
 

@@ -6,7 +6,7 @@ import subprocess
 import pytest
 
 from analysis.cli import main
-from analysis.models import solve_model
+from analysis.models.solve import solve_model
 
 
 @pytest.mark.parametrize("model", ["pma", "cma", "icma"])

@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from analysis.cma import cma_column, cma_stress_eq16
-from analysis.effective_medium import p_wave_modulus, packing_fraction, thermal_modulus
 from analysis.materials import STAINLESS_304
+from analysis.models.cma import cma_column, cma_stress_eq16
+from analysis.models.effective_medium import p_wave_modulus, packing_fraction, thermal_modulus
 from analysis.readings import Readings
 
 S = STAINLESS_304

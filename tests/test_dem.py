@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from analysis.dem import (
+from analysis.dem.case import (
     DEMCase,
     DEMError,
     choose_numerics,
@@ -19,7 +19,7 @@ from analysis.dem import (
     parse_case,
 )
 from analysis.materials import STAINLESS_304
-from analysis.pma import Chain, solve_pma
+from analysis.models.pma import Chain, solve_pma
 from analysis.validation import ParameterError
 
 
@@ -191,7 +191,7 @@ def test_numpy_integers_become_python_integers():
 
 
 def test_lammps_refuses_a_law_it_cannot_represent_before_writing(tmp_path):
-    from analysis.lammps_engine import write_case
+    from analysis.dem.engines.lammps import write_case
 
     case = DEMCase(strain=0.01, t_cold=300.0, t_hot=400.0, conductance="liggghts")
     with pytest.raises(ParameterError, match="cannot represent it"):
@@ -200,7 +200,7 @@ def test_lammps_refuses_a_law_it_cannot_represent_before_writing(tmp_path):
 
 
 def test_check_engine_says_how_to_install(monkeypatch, tmp_path):
-    from analysis.dem import EngineNotFoundError, check_engine
+    from analysis.dem.case import EngineNotFoundError, check_engine
 
     check_engine("lammps")  # installed with the package
     monkeypatch.setenv("ALPHATILDE_LIGGGHTS", str(tmp_path / "missing"))

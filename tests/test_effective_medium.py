@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from analysis.effective_medium import (
+from analysis.materials import STAINLESS_304
+from analysis.models.effective_medium import (
     b_from_stress,
     effective_conductivity,
     lame_constants,
@@ -10,8 +11,7 @@ from analysis.effective_medium import (
     stress_from_b,
     thermal_modulus,
 )
-from analysis.materials import STAINLESS_304
-from analysis.pma import Chain, solve_pma
+from analysis.models.pma import Chain, solve_pma
 from analysis.validation import ParameterError
 
 CN = STAINLESS_304.normal_stiffness

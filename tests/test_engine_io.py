@@ -6,8 +6,8 @@ import jinja2
 import numpy as np
 import pytest
 
-from analysis.dem import EngineNotFoundError
-from analysis.engine_io import (
+from analysis.dem.case import EngineNotFoundError
+from analysis.dem.engines.base import (
     CaseFiles,
     check_ranks,
     error_lines,
@@ -74,7 +74,7 @@ def test_error_lines_are_distinct_and_ordered(tmp_path):
 
 
 def test_missing_template_says_how_to_install():
-    from analysis.dem import DEMError
+    from analysis.dem.case import DEMError
 
-    with pytest.raises(DEMError, match="pip install -e"):
+    with pytest.raises(DEMError, match="not in the installed package"):
         render("lammps", "no_such_template.j2")

@@ -2,12 +2,12 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from analysis.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23
-from analysis.cma import cma_stress_eq16
-from analysis.continuum import mean_cbrt_inverse
-from analysis.effective_medium import p_wave_modulus, packing_fraction, thermal_modulus
-from analysis.icma import icma_column, icma_displacement_eq25, icma_stress_eq26
 from analysis.materials import STAINLESS_304
+from analysis.models.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23
+from analysis.models.cma import cma_stress_eq16
+from analysis.models.continuum import mean_cbrt_inverse
+from analysis.models.effective_medium import p_wave_modulus, packing_fraction, thermal_modulus
+from analysis.models.icma import icma_column, icma_displacement_eq25, icma_stress_eq26
 from analysis.readings import Readings
 
 S = STAINLESS_304
@@ -88,7 +88,7 @@ def test_eq24_temperature_profile():
 
 def test_icma_improves_force_at_high_thermal_low_mechanical_load():
     # the paper's Fig 4b / 5a claim, against the PMA
-    from analysis.models import solve_model
+    from analysis.models.solve import solve_model
 
     pma = solve_model("pma", 0.005, 300, 1300).force_N
     cma = solve_model("cma", 0.005, 300, 1300).force_N
@@ -133,7 +133,7 @@ def test_column_validates_its_inputs(kwargs, message):
 
 @pytest.mark.parametrize("model", ["cma", "icma"])
 def test_continuum_scale_free_in_reference_radius(model):
-    from analysis.models import solve_model
+    from analysis.models.solve import solve_model
 
     a = solve_model(model, 0.02, 300.0, 900.0, radius=1e-3)
     b = solve_model(model, 0.02, 300.0, 900.0, radius=0.37)

@@ -9,7 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from analysis.dem import (
+from analysis.dem.case import (
     DEMCase,
     EngineFailedError,
     EngineNotFoundError,
@@ -20,7 +20,7 @@ from analysis.dem import (
     simulate,
     write_case,
 )
-from analysis.lammps_engine import (
+from analysis.dem.engines.lammps import (
     ATOMS_FILE,
     INPUT_FILE,
     LMP_ENV,
@@ -29,9 +29,9 @@ from analysis.lammps_engine import (
     find_lmp,
     render_input,
 )
+from analysis.dem.output import read_result
 from analysis.materials import STAINLESS_304
-from analysis.parsing import read_result
-from analysis.pma import Chain, solve_pma
+from analysis.models.pma import Chain, solve_pma
 from analysis.validation import ParameterError
 
 pytestmark = pytest.mark.engine

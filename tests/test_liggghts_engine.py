@@ -13,8 +13,7 @@ import pytest
 
 from analysis.cli import main
 from analysis.contact import conductance, harmonic_conductivity
-from analysis.crossengine import VALIDATION_CASES, cross_engine_table
-from analysis.dem import (
+from analysis.dem.case import (
     DEMCase,
     DEMError,
     EngineFailedError,
@@ -26,7 +25,7 @@ from analysis.dem import (
     simulate,
     write_case,
 )
-from analysis.liggghts_engine import (
+from analysis.dem.engines.liggghts import (
     ATOMS_FILE,
     INPUT_FILE,
     INSTALL_HINT,
@@ -36,9 +35,10 @@ from analysis.liggghts_engine import (
     find_liggghts,
     render_input,
 )
+from analysis.dem.output import read_history, read_result
 from analysis.materials import STAINLESS_304
-from analysis.parsing import read_history, read_result
-from analysis.pma import Chain, solve_pma
+from analysis.models.pma import Chain, solve_pma
+from analysis.report.crossengine import VALIDATION_CASES, cross_engine_table
 from analysis.validation import ParameterError
 
 R_REF = 1e-3
@@ -350,7 +350,7 @@ def test_cross_engine_table(tmp_path):
 
 
 def test_an_explicit_foreign_conductance_law_is_refused():
-    from analysis.liggghts_engine import check_case
+    from analysis.dem.engines.liggghts import check_case
 
     case = DEMCase(
         engine="liggghts", strain=0.01, t_cold=300.0, t_hot=400.0, conductance="batchelor-obrien"

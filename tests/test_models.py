@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from analysis.models import MODELS, solve_model
+from analysis.models.solve import MODELS, solve_model
 from analysis.validation import ParameterError
 
 
@@ -40,9 +40,9 @@ def test_unknown_model_and_bad_loads():
 
 def test_icma_alpha_tilde_reference_value():
     # Eq 22 at the mean wall temperature (800 K) and the Improved-CMA stress
-    from analysis.alpha_tilde import alpha_tilde_eq22
-    from analysis.effective_medium import packing_fraction
     from analysis.materials import STAINLESS_304 as S
+    from analysis.models.alpha_tilde import alpha_tilde_eq22
+    from analysis.models.effective_medium import packing_fraction
 
     r = solve_model("icma", 0.005, 300.0, 1300.0)
     at_mean = alpha_tilde_eq22(

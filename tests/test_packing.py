@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.packing import Packing, simple_cubic, write_lammps_data
+from analysis.geometry.lattice import Packing, simple_cubic, write_lammps_data
 from analysis.validation import ParameterError
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from analysis.parsing import OutputFormatError, read_atoms_yaml, read_history, read_result
+from analysis.dem.output import OutputFormatError, read_atoms_yaml, read_history, read_result
 
 DUMP = """---
 creator: LAMMPS

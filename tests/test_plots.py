@@ -6,9 +6,9 @@ import pytest
 from matplotlib.figure import Figure
 from matplotlib.text import Annotation
 
-from analysis import plots
 from analysis.readings import Readings
-from analysis.tables import (
+from analysis.report import figures as plots
+from analysis.report.tables import (
     Setup,
     alpha_tilde_table,
     dem_tables,
@@ -134,7 +134,7 @@ def test_sensitivity_cells_show_the_table_values(model_tables):
 
 @pytest.mark.engine
 def test_dem_results_are_drawn_on_their_panels(setup, model_tables, tmp_path: Path):
-    from analysis.dem import DEMCase, simulate
+    from analysis.dem.case import DEMCase, simulate
 
     records = []
     for eps, dt in ((0.005, 40.0), (0.05, 1000.0)):

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from analysis.contact import conductance, hertz_force, reduced_modulus, reduced_radius
 from analysis.materials import STAINLESS_304, Material
-from analysis.pma import (
+from analysis.models.pma import (
     RIGID_WALL,
     Chain,
     ContactLostError,

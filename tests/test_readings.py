@@ -1,6 +1,6 @@
 import pytest
 
-from analysis.models import solve_model
+from analysis.models.solve import solve_model
 from analysis.readings import ALTERNATIVES, DEFAULT_READINGS, Readings
 from analysis.validation import ParameterError
 

@@ -5,13 +5,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23
-from analysis.dem import DEMCase
-from analysis.effective_medium import packing_fraction
+from analysis.dem.case import DEMCase
 from analysis.materials import STAINLESS_304
-from analysis.models import MODELS, solve_model
+from analysis.models.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23
+from analysis.models.effective_medium import packing_fraction
+from analysis.models.solve import MODELS, solve_model
 from analysis.readings import ALTERNATIVES, Readings
-from analysis.tables import (
+from analysis.report.tables import (
     VALIDATION_COLUMNS,
     Setup,
     alpha_tilde_table,
@@ -202,7 +202,7 @@ def test_empty_dem_tables_have_headers():
 
 @pytest.mark.engine
 def test_dem_tables_and_validation_from_a_real_lammps_run(tmp_path: Path):
-    from analysis.dem import simulate
+    from analysis.dem.case import simulate
 
     case = DEMCase(engine="lammps", n_particles=4, strain=0.01, t_cold=300.0, t_hot=800.0)
     result = simulate(case, tmp_path / "case")
@@ -233,7 +233,7 @@ def test_dem_tables_and_validation_from_a_real_lammps_run(tmp_path: Path):
     [{"converged": False}, {"force_N": float("nan")}, {"temperatures_K": [300.0, float("inf")]}],
 )
 def test_dem_tables_refuse_unconverged_or_non_finite_records(change):
-    from analysis.tables import dem_tables
+    from analysis.report.tables import dem_tables
 
     record = {
         "case_id": "eps0.05_dT40",

@@ -16,8 +16,8 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
-from analysis.models import solve_model
-from analysis.plots import FIGURES
+from analysis.models.solve import solve_model
+from analysis.report.figures import FIGURES
 
 pytestmark = pytest.mark.workflow
 

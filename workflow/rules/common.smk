@@ -1,21 +1,12 @@
 # Config loading and validation, DEM case naming, parameter slices and target lists.
 
-import os
-
 from snakemake.utils import min_version, validate
 
-from analysis.claims import ClaimLoads
-from analysis.dem import EngineNotFoundError, check_engine
-from analysis.tables import Setup, dem_case
+from analysis.report.claims import ClaimLoads
+from analysis.dem.case import EngineNotFoundError, check_engine
+from analysis.report.tables import Setup, dem_case
 
 min_version("8.20")
-
-# the rules' scripts import this repository's `analysis` package, installed or not
-os.environ.update(
-    PYTHONPATH=os.pathsep.join(
-        p for p in (workflow.basedir, os.environ.get("PYTHONPATH")) if p
-    )
-)
 
 
 configfile: "config/config.yaml"

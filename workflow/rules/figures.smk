@@ -1,7 +1,7 @@
 # Figures: the paper's Figs 2–8, α̃(σ, T)/α, DEM validation and readings sensitivity.
 #
 # One rule per figure so that each has its own report caption; all draw through
-# ``workflow/scripts/figure.py`` with ``analysis.plots.FIGURES[name]``.
+# ``workflow/scripts/figure.py`` with ``analysis.report.figures.FIGURES[name]``.
 
 
 rule plot_fig2_force_ratio:

@@ -1,8 +1,8 @@
-"""α̃(σ, T)/α by Eqs 22 and 23 (analysis.tables.alpha_tilde_table)."""
+"""α̃(σ, T)/α by Eqs 22 and 23 (analysis.report.tables.alpha_tilde_table)."""
 
 from script_log import logged
 
-from analysis.tables import Setup, alpha_tilde_table, grid
+from analysis.report.tables import Setup, alpha_tilde_table, grid
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from script_log import logged
 
-from analysis.dem import parse_case
+from analysis.dem.case import parse_case
 
 with logged(snakemake.log[0]):
     case = json.loads(Path(snakemake.input.case).read_text())["case"]

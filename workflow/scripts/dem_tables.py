@@ -5,7 +5,7 @@ from pathlib import Path
 
 from script_log import logged
 
-from analysis.tables import dem_tables
+from analysis.report.tables import dem_tables
 
 with logged(snakemake.log[0]):
     cases, particles = dem_tables(json.loads(Path(p).read_text()) for p in snakemake.input)

@@ -4,8 +4,8 @@ from pathlib import Path
 
 from script_log import logged
 
-from analysis.dem import write_case
-from analysis.tables import dem_case
+from analysis.dem.case import write_case
+from analysis.report.tables import dem_case
 
 with logged(snakemake.log[0]):
     write_case(dem_case(snakemake.params.case), Path(snakemake.output[0]).parent)

@@ -1,8 +1,8 @@
-"""Displacement profiles of Fig 8 (analysis.tables.displacement_profiles)."""
+"""Displacement profiles of Fig 8 (analysis.report.tables.displacement_profiles)."""
 
 from script_log import logged
 
-from analysis.tables import Setup, displacement_profiles
+from analysis.report.tables import Setup, displacement_profiles
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -1,9 +1,9 @@
-"""Draw one figure (analysis.plots.FIGURES[name]) from its input tables; PNG and SVG."""
+"""Draw one figure (analysis.report.figures.FIGURES[name]) from its input tables; PNG and SVG."""
 
 import pandas as pd
 from script_log import logged
 
-from analysis import plots
+from analysis.report import figures as plots
 
 with logged(snakemake.log[0]):
     tables = {name: pd.read_csv(path) for name, path in snakemake.input.items()}

@@ -1,8 +1,8 @@
-"""Model curves of Figs 4–7 (analysis.tables.model_curves)."""
+"""Model curves of Figs 4–7 (analysis.report.tables.model_curves)."""
 
 from script_log import logged
 
-from analysis.tables import Setup, grid, model_curves
+from analysis.report.tables import Setup, grid, model_curves
 
 with logged(snakemake.log[0]):
     p = snakemake.params

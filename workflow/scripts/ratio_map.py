@@ -1,8 +1,8 @@
-"""CMA/PMA ratio maps of Figs 2 and 3 (analysis.tables.ratio_map)."""
+"""CMA/PMA ratio maps of Figs 2 and 3 (analysis.report.tables.ratio_map)."""
 
 from script_log import logged
 
-from analysis.tables import Setup, grid, ratio_map
+from analysis.report.tables import Setup, grid, ratio_map
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -1,8 +1,8 @@
-"""Effect of every alternative paper reading (analysis.tables.readings_sensitivity)."""
+"""Effect of every alternative paper reading (analysis.report.tables.readings_sensitivity)."""
 
 from script_log import logged
 
-from analysis.tables import Setup, readings_sensitivity
+from analysis.report.tables import Setup, readings_sensitivity
 
 with logged(snakemake.log[0]):
     p = snakemake.params

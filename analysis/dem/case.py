@@ -13,7 +13,7 @@ steady state fast without changing it:
   decays at least at that rate and the mechanics follows the temperatures quasi-statically;
 * a convergence window of half the slowest relaxation time.
 
-The engine modules (``analysis.lammps_engine``, ``analysis.liggghts_engine``) write,
+The engine modules (``analysis.dem.engines.lammps``, ``analysis.dem.engines.liggghts``) write,
 run and parse the cases; ``write_case``/``run_case``/``parse_case``/``simulate`` here
 dispatch on ``DEMCase.engine``.
 """
@@ -33,9 +33,9 @@ from numpy.typing import NDArray
 from scipy.linalg import eigh_tridiagonal
 
 from analysis.contact import CONDUCTANCE_LAWS
-from analysis.materials import STAINLESS_304, Material
-from analysis.packing import Packing, simple_cubic
-from analysis.pma import WALL_MODELS, Chain, Contacts, Wall, resolve_walls
+from analysis.geometry.lattice import Packing, simple_cubic
+from analysis.materials import STAINLESS_304, Material, thermal_radius
+from analysis.models.pma import WALL_MODELS, Chain, Contacts, Wall, resolve_walls
 from analysis.validation import (
     ParameterError,
     choice,
@@ -194,7 +194,7 @@ class DEMCase:
 
     def radius_at(self, t: FloatArray | float) -> FloatArray:
         """R = R_ref [1 + α (T − T_ref)] (paper, Section 2.1)."""
-        return self.radius * (1.0 + self.material.expansion * (np.asarray(t) - self.t_ref))
+        return thermal_radius(self.radius, self.material.expansion, t, self.t_ref)
 
     @property
     def n_columns(self) -> int:
@@ -562,7 +562,7 @@ def assemble_result(
 def _backend(engine: str) -> Any:
     choice("engine", engine, ENGINES)
     try:
-        return importlib.import_module(f"analysis.{engine}_engine")
+        return importlib.import_module(f"analysis.dem.engines.{engine}")
     except ModuleNotFoundError as exc:
         raise EngineNotFoundError(f"no backend module for engine {engine!r}: {exc}") from None
 

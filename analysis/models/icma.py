@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.continuum import Column, column, mean_cbrt_inverse
-from analysis.effective_medium import packing_fraction
 from analysis.materials import Material
+from analysis.models.continuum import Column, column, mean_cbrt_inverse
+from analysis.models.effective_medium import packing_fraction
 from analysis.readings import DEFAULT_READINGS, Readings
 from analysis.validation import ParameterError
 

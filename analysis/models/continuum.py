@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.effective_medium import effective_conductivity, packing_fraction, stress_from_b
 from analysis.materials import Material
+from analysis.models.effective_medium import effective_conductivity, packing_fraction, stress_from_b
 from analysis.readings import Readings
 from analysis.validation import ParameterError, choice, positive
 

@@ -15,14 +15,14 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.alpha_tilde import ALPHA_TILDE
-from analysis.cma import cma_column
-from analysis.dem import DEMCase, check_case
-from analysis.effective_medium import packing_fraction
-from analysis.icma import icma_column
+from analysis.dem.case import DEMCase, check_case
 from analysis.materials import Material, get_material
-from analysis.models import MODELS, ModelResult, solve_model
-from analysis.pma import Chain
+from analysis.models.alpha_tilde import ALPHA_TILDE
+from analysis.models.cma import cma_column
+from analysis.models.effective_medium import packing_fraction
+from analysis.models.icma import icma_column
+from analysis.models.pma import Chain
+from analysis.models.solve import MODELS, ModelResult, solve_model
 from analysis.readings import ALTERNATIVES, DEFAULT_READINGS, Readings
 from analysis.validation import ParameterError, integer_at_least, positive, temperature
 

@@ -7,12 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from analysis.alpha_tilde import ALPHA_TILDE
-from analysis.cma import cma_column
-from analysis.effective_medium import packing_fraction
-from analysis.icma import icma_column
 from analysis.materials import STAINLESS_304, Material
-from analysis.pma import Chain, solve_pma, validate_loads
+from analysis.models.alpha_tilde import ALPHA_TILDE
+from analysis.models.cma import cma_column
+from analysis.models.effective_medium import packing_fraction
+from analysis.models.icma import icma_column
+from analysis.models.pma import Chain, solve_pma, validate_loads
 from analysis.readings import DEFAULT_READINGS, Readings
 from analysis.validation import ParameterError, choice
 

@@ -30,7 +30,7 @@ from analysis.contact import (
     reduced_modulus,
     reduced_radius,
 )
-from analysis.materials import Material
+from analysis.materials import Material, thermal_radius
 from analysis.validation import (
     ParameterError,
     choice,
@@ -321,7 +321,7 @@ def solve_pma(
 
     # temperatures are carried as offsets θ = T − T1 so that small drops keep their digits
     def radii(theta: FloatArray) -> FloatArray:
-        return r_ref * (1.0 + alpha * (theta + t_offset))
+        return thermal_radius(r_ref, alpha, theta, -t_offset)
 
     def closure(theta: FloatArray) -> float:
         # 2ΣR − L = 2Σ R_ref [ε + α(T − T_ref)], evaluated without cancellation

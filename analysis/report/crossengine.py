@@ -22,9 +22,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.dem import ENGINE_LAWS, DEMCase, simulate
+from analysis.dem.case import ENGINE_LAWS, DEMCase, simulate
 from analysis.materials import STAINLESS_304, Material, get_material
-from analysis.pma import Chain, solve_pma
+from analysis.models.pma import Chain, solve_pma
 
 #: The paper's validation cases (strain ε, T2 − T1 [K]).
 VALIDATION_CASES: tuple[tuple[float, float], ...] = (

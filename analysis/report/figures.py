@@ -1,6 +1,6 @@
 """Figures of the workflow: the paper's Figs 2–8, α̃(σ, T)/α, DEM validation, readings.
 
-Every function takes tidy tables (``analysis.tables`` and the DEM tables) and returns a
+Every function takes tidy tables (``analysis.report.tables`` and the DEM tables) and returns a
 ``matplotlib`` figure; ``save`` writes it as PNG and SVG. DEM results are drawn on the model
 curves wherever a DEM case lies on the plotted slice.
 """

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.effective_medium import b_from_stress
+from analysis.models.effective_medium import b_from_stress
 
 FloatArray = NDArray[np.float64]
 

@@ -3,7 +3,7 @@
 The input is rendered from ``lammps_inputs/lammps/steady_state.in.j2`` (Jinja2, strict
 undefined) with every value baked in as a validated number, so ``lmp -in in.lammps`` in
 the case directory reproduces the run. LAMMPS itself runs the steady-state loop and the
-convergence test and writes JSON/YAML output (``analysis.parsing`` reads it).
+convergence test and writes JSON/YAML output (``analysis.dem.output`` reads it).
 
 Mapping of the case onto LAMMPS (checked against the LAMMPS sources and manual):
 
@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.contact import conductance, contact_radius
-from analysis.dem import (
+from analysis.dem.case import (
     DEMCase,
     DEMError,
     DEMResult,
@@ -42,7 +42,7 @@ from analysis.dem import (
     UnconvergedError,
     assemble_result,
 )
-from analysis.engine_io import (
+from analysis.dem.engines.base import (
     LOST_ATOMS,
     NON_NUMERIC,
     CaseFiles,
@@ -57,8 +57,9 @@ from analysis.engine_io import (
     render,
     write_case_dir,
 )
-from analysis.packing import Packing
-from analysis.parsing import read_atoms_yaml, read_history, read_result
+from analysis.dem.output import read_atoms_yaml, read_history, read_result
+from analysis.geometry.lattice import Packing
+from analysis.materials import thermal_radius_expression
 from analysis.validation import ParameterError
 
 DIALECT = "lammps"
@@ -143,6 +144,9 @@ def render_input(case: DEMCase, numerics: Numerics) -> str:
         pairs=pairs,
         walls=walls,
         heat_capacities=[input_number(numerics.heat_capacity_J_kgK)],
+        radius_law=thermal_radius_expression(
+            "d_rref", "d_alpha", "c_temp", input_number(case.t_ref)
+        ),
         force_cold_expr=total(1, ""),
         heat_cold_expr=total(2, "-"),
         force_hot_expr=total(3, "-"),

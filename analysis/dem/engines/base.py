@@ -9,6 +9,7 @@ never an empty string.
 
 from __future__ import annotations
 
+import importlib.resources
 import json
 import math
 import os
@@ -23,7 +24,7 @@ import jinja2
 import numpy as np
 from numpy.typing import NDArray
 
-from analysis.dem import (
+from analysis.dem.case import (
     CASE_FILE,
     RUN_FILE,
     DEMCase,
@@ -33,12 +34,9 @@ from analysis.dem import (
     UnconvergedError,
     choose_numerics,
 )
-from analysis.packing import Packing, write_lammps_data
-from analysis.parsing import read_result
+from analysis.dem.output import read_result
+from analysis.geometry.lattice import Packing, write_lammps_data
 from analysis.validation import ParameterError
-
-#: Root of the engine input templates.
-INPUTS_DIR = Path(__file__).resolve().parent.parent / "lammps_inputs"
 
 
 def input_number(x: float) -> str:
@@ -58,20 +56,35 @@ def input_count(x: int) -> str:
     return str(int(x))
 
 
+#: The package holding the engine input templates (``lammps_inputs/`` in the source tree).
+TEMPLATES = "analysis.lammps_inputs"
+
+
+def _template_source(name: str) -> tuple[str, str, Callable[[], bool]]:
+    """Jinja2 loader function: ``<dialect>/<template>`` read from the installed package."""
+    path = importlib.resources.files(TEMPLATES).joinpath(name)
+    if not path.is_file():
+        raise jinja2.TemplateNotFound(name)
+    return path.read_text(encoding="utf-8"), str(path), lambda: True
+
+
+_ENVIRONMENT = jinja2.Environment(
+    loader=jinja2.FunctionLoader(_template_source),
+    undefined=jinja2.StrictUndefined,
+    autoescape=False,
+    keep_trailing_newline=True,
+)
+
+
 def render(dialect: str, template: str, **values: object) -> str:
-    """Render ``lammps_inputs/<dialect>/<template>`` with every value required."""
-    if not (INPUTS_DIR / dialect / template).is_file():
+    """Render the template ``<dialect>/<template>`` with every value required."""
+    try:
+        return _ENVIRONMENT.get_template(f"{dialect}/{template}").render(**values)
+    except jinja2.TemplateNotFound:
         raise DEMError(
-            f"engine input template {INPUTS_DIR / dialect / template} not found: the engines read "
-            "lammps_inputs/ from the source tree; install alphatilde from it with pip install -e ."
-        )
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(INPUTS_DIR / dialect),
-        undefined=jinja2.StrictUndefined,
-        autoescape=False,
-        keep_trailing_newline=True,
-    )
-    return env.get_template(template).render(**values)
+            f"engine input template {dialect}/{template} is not in the installed package "
+            f"{TEMPLATES}: reinstall alphatilde"
+        ) from None
 
 
 @dataclass(frozen=True)

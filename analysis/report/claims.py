@@ -17,10 +17,10 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.cma import cma_column, cma_stress_eq16
-from analysis.icma import icma_column
-from analysis.models import ModelResult
-from analysis.tables import Setup, alternatives, grid
+from analysis.models.cma import cma_column, cma_stress_eq16
+from analysis.models.icma import icma_column
+from analysis.models.solve import ModelResult
+from analysis.report.tables import Setup, alternatives, grid
 from analysis.validation import ParameterError
 
 FloatArray = NDArray[np.float64]

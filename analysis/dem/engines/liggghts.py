@@ -4,7 +4,7 @@ The input is rendered from ``lammps_inputs/liggghts/steady_state.in.j2`` (Jinja2
 undefined) with every value baked in as a validated number, so ``liggghts -in
 in.liggghts`` in the case directory reproduces the run. LIGGGHTS runs the steady-state
 loop and the convergence test itself and prints JSON output (read with
-``analysis.parsing``). The numerics (time step, heat-capacity scaling, damping, window,
+``analysis.dem.output``). The numerics (time step, heat-capacity scaling, damping, window,
 initial temperatures) are ``analysis.dem.choose_numerics`` of the case under the
 ``liggghts`` conductance law, as for LAMMPS.
 
@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.dem import (
+from analysis.dem.case import (
     DEMCase,
     DEMError,
     DEMResult,
@@ -44,7 +44,7 @@ from analysis.dem import (
     UnconvergedError,
     assemble_result,
 )
-from analysis.engine_io import (
+from analysis.dem.engines.base import (
     LOST_ATOMS,
     NON_NUMERIC,
     CaseFiles,
@@ -59,7 +59,8 @@ from analysis.engine_io import (
     render,
     write_case_dir,
 )
-from analysis.parsing import OutputFormatError, read_history, read_result
+from analysis.dem.output import OutputFormatError, read_history, read_result
+from analysis.materials import thermal_radius_expression
 from analysis.validation import ParameterError
 
 DIALECT = "liggghts"
@@ -132,8 +133,12 @@ def render_input(case: DEMCase, numerics: Numerics) -> str:
         **common_values(case, numerics, FILES),
         n_atoms=input_count(packing.n),
         mid=input_number(0.5 * case.gap),
-        r_ref=input_number(case.radius),
-        alpha=input_number(mat.expansion),
+        radius_law=thermal_radius_expression(
+            input_number(case.radius),
+            input_number(mat.expansion),
+            "f_Temp",
+            input_number(case.t_ref),
+        ),
         mass=input_number(numerics.mass_kg),
         youngs_modulus=input_number(mat.youngs_modulus),
         poisson_ratio=input_number(mat.poisson_ratio),
