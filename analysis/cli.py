@@ -10,6 +10,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from analysis.contact import CONDUCTANCE_LAWS
+from analysis.dem.case import LATERAL_CONSTRAINTS
+from analysis.dem.engines import ENGINES
 from analysis.materials import MATERIALS, get_material
 from analysis.models.pma import WALL_MODELS, ContactLostError, PMAConvergenceError
 from analysis.models.solve import MODELS, solve_model
@@ -25,7 +27,7 @@ from analysis.validation import ParameterError
 
 
 def _loads(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--strain", type=float, required=True, help="compaction strain ε in (0, 1)")
+    p.add_argument("--strain", type=float, default=None, help="compaction strain ε in (0, 1)")
     p.add_argument("--t-cold", type=float, required=True, help="T1 [K] of the wall at x = 0")
     p.add_argument("--t-hot", type=float, required=True, help="T2 [K] of the wall at x = L")
     p.add_argument("--t-ref", type=float, default=None, help="T_ref [K] (default: T1)")
@@ -52,9 +54,31 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--continuum-length", choices=CONTINUUM_LENGTHS, default="initial")
 
     sim = sub.add_parser("simulate", help="run a DEM case to steady state")
-    sim.add_argument("--engine", choices=("lammps", "liggghts"), default="lammps")
+    sim.add_argument(
+        "--engine", choices=ENGINES, default=ENGINES[0], help=f"DEM engine ({ENGINES[0]})"
+    )
     _loads(sim)
     sim.add_argument("--columns", type=int, nargs=2, default=(1, 1), metavar=("NY", "NZ"))
+    sim.add_argument(
+        "--lateral-pitch",
+        type=float,
+        default=None,
+        help="column spacing of the simple-cubic bed [m] (default: columns never touch; "
+        "2 R_ref makes lateral neighbours touch)",
+    )
+    sim.add_argument(
+        "--packing",
+        default=None,
+        metavar="FILE",
+        help="run this packing (a LAMMPS data file, atom_style sphere; walls at its x "
+        "bounds, y and z periodic, diameters 2 R_ref at T_ref) instead of a simple-cubic bed",
+    )
+    sim.add_argument(
+        "--lateral",
+        choices=LATERAL_CONSTRAINTS,
+        default="free",
+        help="lateral motion of a --packing case (free)",
+    )
     sim.add_argument("--wall", choices=WALL_MODELS, default="same")
     sim.add_argument(
         "--conductance",
@@ -92,7 +116,7 @@ def _solve(args: argparse.Namespace) -> dict[str, object]:
     )
     result = solve_model(
         args.model,
-        args.strain,
+        _strain(args),
         args.t_cold,
         args.t_hot,
         n_particles=args.particles,
@@ -107,25 +131,43 @@ def _solve(args: argparse.Namespace) -> dict[str, object]:
 def _simulate(args: argparse.Namespace) -> dict[str, object]:
     from pathlib import Path
 
-    from analysis.dem.case import DEMCase, simulate
+    from analysis.dem.api import simulate
+    from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
+    from analysis.dem.result import lattice_view
 
-    case = DEMCase(
-        engine=args.engine,
-        n_particles=args.particles,
-        columns=tuple(args.columns),
-        radius=args.radius,
-        material=get_material(args.material),
-        strain=args.strain,
-        t_cold=args.t_cold,
-        t_hot=args.t_hot,
-        t_ref=args.t_ref,
-        wall=args.wall,
-        tolerance=args.tolerance,
-        max_steps=args.max_steps,
-        **({} if args.conductance is None else {"conductance": args.conductance}),
-    )
+    laws = Laws(get_material(args.material), args.wall, args.conductance)
+    control = RunControl(tolerance=args.tolerance, max_steps=args.max_steps)
+    loads = Loads(args.t_cold, args.t_hot, args.t_ref)
+    if args.packing is not None:
+        case = DEMCase(PackingBed.from_file(Path(args.packing), args.lateral), loads, laws, control)
+    else:
+        case = DEMCase.lattice(
+            strain=_strain(args),
+            t_cold=args.t_cold,
+            t_hot=args.t_hot,
+            t_ref=args.t_ref,
+            n_particles=args.particles,
+            columns=tuple(args.columns),
+            radius=args.radius,
+            lateral_pitch=args.lateral_pitch,
+            material=laws.material,
+            wall=args.wall,
+            conductance=args.conductance,
+            tolerance=args.tolerance,
+            max_steps=args.max_steps,
+        )
     workdir = Path(args.workdir) if args.workdir else None
-    return simulate(case, workdir=workdir, np=args.np).to_dict()
+    result = simulate(case, args.engine, workdir=workdir, np=args.np)
+    out = result.to_dict()
+    if case.lattice_geometry is not None:
+        out["lattice"] = lattice_view(case.lattice_geometry, result)
+    return out
+
+
+def _strain(args: argparse.Namespace) -> float:
+    if args.strain is None:
+        raise ParameterError("--strain is required (or --packing FILE for simulate)")
+    return float(args.strain)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from analysis.models.solve import Setup
 from analysis.readings import Readings
 from analysis.report.claims import (
     CLAIMS,
@@ -12,7 +13,6 @@ from analysis.report.claims import (
     icma_heat_within_6pct,
     verdict_matrix_markdown,
 )
-from analysis.report.tables import Setup
 from analysis.validation import ParameterError
 
 

@@ -6,13 +6,12 @@ import pytest
 from matplotlib.figure import Figure
 from matplotlib.text import Annotation
 
+from analysis.models.solve import Setup
 from analysis.readings import Readings
 from analysis.report import figures as plots
+from analysis.report.dem_tables import dem_tables, dem_validation
 from analysis.report.tables import (
-    Setup,
     alpha_tilde_table,
-    dem_tables,
-    dem_validation,
     displacement_profiles,
     model_curves,
     ratio_map,
@@ -134,15 +133,16 @@ def test_sensitivity_cells_show_the_table_values(model_tables):
 
 @pytest.mark.engine
 def test_dem_results_are_drawn_on_their_panels(setup, model_tables, tmp_path: Path):
-    from analysis.dem.case import DEMCase, simulate
+    from analysis.dem.api import simulate
+    from analysis.dem.case import DEMCase
+    from analysis.dem.reference import case_record
 
     records = []
     for eps, dt in ((0.005, 40.0), (0.05, 1000.0)):
-        case = DEMCase(engine="lammps", n_particles=4, strain=eps, t_cold=300.0, t_hot=300 + dt)
-        result = simulate(case, tmp_path / f"{eps}_{dt}")
-        records.append(
-            {"case_id": f"{eps}_{dt}", "case": case.to_dict(), "result": result.to_dict()}
-        )
+        case = DEMCase.lattice(n_particles=4, strain=eps, t_cold=300.0, t_hot=300 + dt)
+        workdir = tmp_path / f"{eps}_{dt}"
+        result = simulate(case, "lammps", workdir)
+        records.append((f"{eps}_{dt}", case_record(workdir, f"{eps}_{dt}", result)))
     cases, particles = dem_tables(records)
     validation = dem_validation(cases, particles, Readings())
 

@@ -5,20 +5,24 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis.dem.api import simulate
 from analysis.dem.case import DEMCase
+from analysis.dem.reference import case_record
 from analysis.materials import STAINLESS_304
 from analysis.models.alpha_tilde import alpha_tilde_eq22, alpha_tilde_eq23
 from analysis.models.effective_medium import packing_fraction
-from analysis.models.solve import MODELS, solve_model
+from analysis.models.solve import MODELS, Setup, solve_model
 from analysis.readings import ALTERNATIVES, Readings
-from analysis.report.tables import (
+from analysis.report.dem_tables import (
     VALIDATION_COLUMNS,
-    Setup,
-    alpha_tilde_table,
-    alternatives,
-    dem_case,
+    RecordError,
     dem_tables,
     dem_validation,
+    read_records,
+)
+from analysis.report.tables import (
+    alpha_tilde_table,
+    alternatives,
     displacement_profiles,
     grid,
     model_curves,
@@ -162,34 +166,6 @@ def test_readings_sensitivity_changes_only_what_a_reading_touches(setup):
     assert table[table["delta_T_K"] == 0.0]["heat_change"].isna().all()
 
 
-def test_dem_case_from_typed_params(steel):
-    params = {
-        "engine": "lammps",
-        "n_particles": 4,
-        "columns": [2, 1],
-        "radius": 1e-3,
-        "material": "304ss",
-        "strain": 0.01,
-        "t_cold": 300.0,
-        "t_hot": 400.0,
-        "t_ref": 300.0,
-        "wall": "same",
-        "conductance": "batchelor-obrien",
-        "tolerance": 1e-6,
-        "max_steps": None,
-    }
-    case = dem_case(params)
-    assert isinstance(case, DEMCase)
-    assert case.material is steel
-    assert case.columns == (2, 1)
-    with pytest.raises(ParameterError, match="unknown material"):
-        dem_case({"material": "unobtainium"})
-    liggghts = {**params, "engine": "liggghts", "conductance": "liggghts"}
-    assert dem_case(liggghts).engine == "liggghts"
-    with pytest.raises(ParameterError, match="wall 'rigid' is not supported"):
-        dem_case({**liggghts, "wall": "rigid"})
-
-
 def test_empty_dem_tables_have_headers():
     cases, particles = dem_tables([])
     assert cases.empty
@@ -200,21 +176,25 @@ def test_empty_dem_tables_have_headers():
     assert list(table.columns) == list(VALIDATION_COLUMNS)
 
 
-@pytest.mark.engine
-def test_dem_tables_and_validation_from_a_real_lammps_run(tmp_path: Path):
-    from analysis.dem.case import simulate
+@pytest.fixture(scope="module")
+def lammps_record(tmp_path_factory):
+    case = DEMCase.lattice(n_particles=4, strain=0.01, t_cold=300.0, t_hot=800.0)
+    workdir = tmp_path_factory.mktemp("record")
+    result = simulate(case, "lammps", workdir)
+    record = json.loads(json.dumps(case_record(workdir, "eps0.01_dT500", result)))
+    return result, record
 
-    case = DEMCase(engine="lammps", n_particles=4, strain=0.01, t_cold=300.0, t_hot=800.0)
-    result = simulate(case, tmp_path / "case")
-    record = json.loads(
-        json.dumps({"case_id": "eps0.01_dT500", "case": case.to_dict(), "result": result.to_dict()})
-    )
-    cases, particles = dem_tables([record])
+
+@pytest.mark.engine
+def test_dem_tables_and_validation_from_a_real_lammps_run(lammps_record, tmp_path: Path):
+    result, record = lammps_record
+    cases, particles = dem_tables([("record.json", record)])
     assert len(cases) == 1
     assert len(particles) == 4
     row = cases.iloc[0]
     assert row["delta_T_K"] == 500.0
     assert row["stress_Pa"] == pytest.approx(result.force_N / 4e-6)
+    assert row["force_pma_N"] == pytest.approx(result.force_N, rel=1e-5)
     assert bool(row["converged"])
     # the CSV round trip the workflow uses keeps every value
     tmp = tmp_path / "c.csv"
@@ -228,24 +208,43 @@ def test_dem_tables_and_validation_from_a_real_lammps_run(tmp_path: Path):
     assert v["force_ratio_cma_dem"] == pytest.approx(v["force_cma_N"] / v["force_dem_N"])
 
 
-@pytest.mark.parametrize(
-    "change",
-    [{"converged": False}, {"force_N": float("nan")}, {"temperatures_K": [300.0, float("inf")]}],
-)
-def test_dem_tables_refuse_unconverged_or_non_finite_records(change):
-    from analysis.report.tables import dem_tables
+def _spoil(record, path, value):
+    spoiled = json.loads(json.dumps(record))
+    *keys, last = path
+    target = spoiled
+    for k in keys:
+        target = target[k]
+    if isinstance(target[last], list):
+        target[last] = [value] * len(target[last])
+    else:
+        target[last] = value
+    return spoiled
 
-    record = {
-        "case_id": "eps0.05_dT40",
-        "case": {},
-        "result": {
-            "converged": True,
-            "force_N": 1.0,
-            "heat_W": 1.0,
-            "temperatures_K": [300.0, 310.0],
-            "positions_m": [1e-3, 3e-3],
-        }
-        | change,
-    }
-    with pytest.raises(ValueError, match="not a converged, finite result"):
-        dem_tables([record])
+
+@pytest.mark.engine
+@pytest.mark.parametrize(
+    ("path", "value", "match"),
+    [
+        (("result", "converged"), False, "not converged"),
+        (("result", "force_N"), float("nan"), "force_N is not a finite"),
+        (("result", "force_cold_N"), float("nan"), "force_cold_N is not a finite"),
+        (("result", "heat_hot_W"), None, "heat_hot_W is not a finite"),
+        (("result", "radii_m"), float("inf"), "radii_m must be 4 finite"),
+        (("result", "temperatures_K"), float("nan"), "temperatures_K must be 4 finite"),
+        (("reference", "heat_W"), float("nan"), "reference heat_W"),
+        (("lattice", "layer_x_m"), float("nan"), "layer_x_m"),
+        (("lattice", "force_per_column_N"), "1.0", "force_per_column_N"),
+        (("case", "loads"), {}, "not a complete DEM record"),
+    ],
+)
+def test_dem_tables_refuse_records_with_a_bad_field(lammps_record, path, value, match):
+    _, record = lammps_record
+    with pytest.raises(RecordError, match=f"record.json: .*{match}"):
+        dem_tables([("record.json", _spoil(record, path, value))])
+
+
+def test_unreadable_records_are_named_with_the_recovery(tmp_path):
+    path = tmp_path / "record.json"
+    path.write_text('{"case_id": ')
+    with pytest.raises(RecordError, match=r"record.json: not a readable DEM record .* delete it"):
+        read_records([path])

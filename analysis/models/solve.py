@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from analysis.materials import STAINLESS_304, Material
+from analysis.materials import STAINLESS_304, Material, get_material
 from analysis.models.alpha_tilde import ALPHA_TILDE
 from analysis.models.cma import cma_column
 from analysis.models.effective_medium import packing_fraction
 from analysis.models.icma import icma_column
 from analysis.models.pma import Chain, solve_pma, validate_loads
 from analysis.readings import DEFAULT_READINGS, Readings
-from analysis.validation import ParameterError, choice
+from analysis.validation import ParameterError, choice, integer_at_least, positive, temperature
 
 FloatArray = NDArray[np.float64]
 
@@ -125,3 +126,84 @@ def solve_model(
         x,
         alpha_tilde,
     )
+
+
+@dataclass(frozen=True)
+class Setup:
+    """The column shared by every model and DEM case (SI units).
+
+    Attributes:
+        material: particle material.
+        n_particles: particles per column N (≥ 1).
+        radius: reference radius R_ref [m] (> 0).
+        t_cold: T1 [K], the fixed cold wall at x = 0 (> 0).
+        t_ref: T_ref [K] at which radii equal R_ref (> 0).
+        readings: the paper readings used by the models.
+    """
+
+    material: Material
+    n_particles: int
+    radius: float
+    t_cold: float
+    t_ref: float
+    readings: Readings = DEFAULT_READINGS
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.material, Material):
+            raise ParameterError("material must be a Material")
+        object.__setattr__(
+            self, "n_particles", integer_at_least("n_particles", self.n_particles, 1)
+        )
+        object.__setattr__(self, "radius", positive("radius", self.radius, "m"))
+        object.__setattr__(self, "t_cold", temperature("t_cold", self.t_cold))
+        object.__setattr__(self, "t_ref", temperature("t_ref", self.t_ref))
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, object]) -> Setup:
+        """Build from the workflow config (keys of ``workflow/schemas/config.schema.yaml``)."""
+        readings = config.get("readings", {})
+        if not isinstance(readings, Mapping):
+            raise ParameterError("readings must be a mapping of reading names to choices")
+        return cls(
+            material=get_material(str(config["material"])),
+            n_particles=config["n_particles"],  # type: ignore[arg-type]
+            radius=config["radius"],  # type: ignore[arg-type]
+            t_cold=config["t_cold"],  # type: ignore[arg-type]
+            t_ref=config["t_ref"],  # type: ignore[arg-type]
+            readings=Readings(**readings),
+        )
+
+    @property
+    def chain(self) -> Chain:
+        """The PMA chain of N identical spheres."""
+        return Chain.uniform(self.n_particles, self.radius, self.material)
+
+    @property
+    def initial_length(self) -> float:
+        """L_i = 2 N R_ref [m] (the chain's)."""
+        return self.chain.initial_length
+
+    @property
+    def cross_section(self) -> float:
+        """Column cross-section 4 R_ref² [m²] (F = σ 4 R_ref², Sec 2.2; the chain's)."""
+        return self.chain.cross_section
+
+    def with_readings(self, readings: Readings) -> Setup:
+        """The same column under other readings."""
+        return Setup(
+            self.material, self.n_particles, self.radius, self.t_cold, self.t_ref, readings
+        )
+
+    def solve(self, model: str, strain: float, delta_t: float) -> ModelResult:
+        """``solve_model`` at strain ε and thermal load ΔT (T2 = T1 + ΔT)."""
+        return solve_model(
+            model,
+            strain,
+            self.t_cold,
+            self.t_cold + delta_t,
+            n_particles=self.n_particles,
+            radius=self.radius,
+            material=self.material,
+            t_ref=self.t_ref,
+            readings=self.readings,
+        )

@@ -19,8 +19,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.models.cma import cma_column, cma_stress_eq16
 from analysis.models.icma import icma_column
-from analysis.models.solve import ModelResult
-from analysis.report.tables import Setup, alternatives, grid
+from analysis.models.solve import ModelResult, Setup
+from analysis.report.tables import alternatives, grid
 from analysis.validation import ParameterError
 
 FloatArray = NDArray[np.float64]

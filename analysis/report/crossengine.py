@@ -1,4 +1,4 @@
-"""Cross-engine comparison: LAMMPS vs LIGGGHTS vs the PMA under each engine's own law.
+"""Cross-engine comparison: every engine against the reference engine and the PMA under its law.
 
 The two engines share the Hertz mechanics (Eq 3 with the same reduced modulus and radius,
 flat walls of the particle material) but not the contact conductance:
@@ -22,9 +22,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from analysis.dem.case import ENGINE_LAWS, DEMCase, simulate
-from analysis.materials import STAINLESS_304, Material, get_material
-from analysis.models.pma import Chain, solve_pma
+from analysis.dem.api import check_case, simulate
+from analysis.dem.case import DEMCase
+from analysis.dem.engines import ENGINES
+from analysis.dem.reference import reference
+from analysis.materials import STAINLESS_304, Material
 
 #: The paper's validation cases (strain ε, T2 − T1 [K]).
 VALIDATION_CASES: tuple[tuple[float, float], ...] = (
@@ -50,61 +52,53 @@ CASE_KEYS: tuple[str, ...] = (
 
 
 def compare_engines(dem_cases: pd.DataFrame) -> pd.DataFrame:
-    """One row per case run by both engines: each against the PMA under its own law.
+    """One row per case run by the reference engine and at least one other.
 
-    ``dem_cases`` has one row per converged DEM case with at least ``engine``,
-    ``conductance``, ``force_N``, ``heat_W``, ``steps`` and the ``CASE_KEYS`` columns (the
-    pipeline's ``dem_cases.csv``). Output columns: the loads; per engine its force and heat
-    per column and the relative deviation from the PMA under the engine's law
-    (``<engine>_force_vs_pma`` = F/F_PMA − 1, likewise heat); the PMA values under both
-    laws; the engine-to-engine ratios (``force_ratio`` = F_liggghts/F_lammps, ``heat_ratio``
-    likewise), the same ratios of the two PMA solutions, the part of each engine ratio the
-    PMA does not explain (engine ratio / PMA ratio − 1) and a short explanation; heat columns
-    are NaN without a thermal load. Cases run by one engine only are left out.
+    ``dem_cases`` is the pipeline's ``dem_cases.csv``: one row per converged DEM case with
+    at least ``engine``, ``conductance``, ``force_N``, ``heat_W``, ``force_pma_N``,
+    ``heat_pma_W`` (the PMA under the case's own law, solved when the case was parsed),
+    ``steps`` and the ``CASE_KEYS`` columns. The reference engine is the first of
+    ``REGISTRY``. Output columns: the loads; per engine E its force and heat per column and
+    the relative deviation from the PMA under its law (``E_force_vs_pma`` = F/F_PMA − 1,
+    likewise heat), the PMA values under each law (``pma_<law>_force_N``, …); per other
+    engine E the ratio to the reference engine (``E_force_ratio``), the same ratio of the
+    two PMA solutions (``E_pma_force_ratio``) and the part of the engine ratio the PMA
+    does not explain (``E_force_ratio_unexplained`` = engine ratio / PMA ratio − 1),
+    likewise heat (NaN without a thermal load); a short explanation.
     """
+    reference = ENGINES[0]
     rows = []
     keys = [k for k in CASE_KEYS if k in dem_cases.columns]
     for values, group in dem_cases.groupby(keys, sort=True):
         by_engine = {row.engine: row for row in group.itertuples()}
-        if set(by_engine) != set(ENGINE_LAWS):
+        others = [e for e in ENGINES[1:] if e in by_engine]
+        if reference not in by_engine or not others:
             continue
         case = dict(zip(keys, values, strict=True))
-        chain = Chain.uniform(
-            int(case["n_particles"]), float(case["radius_m"]), get_material(case["material"])
-        )
-        t_cold = float(case["t_cold_K"])
-        t_hot = t_cold + float(case["delta_T_K"])
-        heated = t_hot != t_cold
+        heated = float(case["delta_T_K"]) != 0.0
         row: dict[str, float | str] = {"strain": case["strain"], "delta_T_K": case["delta_T_K"]}
-        laws = {}
-        for engine, res in by_engine.items():
+        for engine in (reference, *others):
+            res = by_engine[engine]
             law = str(res.conductance)
-            laws[engine] = law
-            ref = solve_pma(
-                chain,
-                float(case["strain"]),
-                t_cold,
-                t_hot,
-                t_ref=float(case["t_ref_K"]),
-                wall=str(case["wall"]),
-                conductance_law=law,
-            )
             row[f"{engine}_force_N"] = res.force_N
             row[f"{engine}_heat_W"] = res.heat_W
-            row[f"pma_{law}_force_N"] = ref.force_N
-            row[f"pma_{law}_heat_W"] = ref.heat_W
-            row[f"{engine}_force_vs_pma"] = res.force_N / ref.force_N - 1.0
-            row[f"{engine}_heat_vs_pma"] = res.heat_W / ref.heat_W - 1.0 if heated else math.nan
+            row[f"pma_{law}_force_N"] = res.force_pma_N
+            row[f"pma_{law}_heat_W"] = res.heat_pma_W
+            row[f"{engine}_force_vs_pma"] = res.force_N / res.force_pma_N - 1.0
+            row[f"{engine}_heat_vs_pma"] = res.heat_W / res.heat_pma_W - 1.0 if heated else math.nan
             row[f"{engine}_steps"] = res.steps
-        # without a thermal load there is no heat flow to compare
-        for quantity, unit in (("force", "N"), ("heat", "W"))[: 2 if heated else 1]:
-            lig, lmp = (float(row[f"{e}_{quantity}_{unit}"]) for e in ("liggghts", "lammps"))
-            p_lig = float(row[f"pma_{laws['liggghts']}_{quantity}_{unit}"])
-            p_lmp = float(row[f"pma_{laws['lammps']}_{quantity}_{unit}"])
-            engines, pmas = lig / lmp, p_lig / p_lmp
-            row[f"{quantity}_ratio"] = engines
-            row[f"pma_{quantity}_ratio"] = pmas
-            row[f"{quantity}_ratio_unexplained"] = engines / pmas - 1.0
+        ref = by_engine[reference]
+        for engine in others:
+            res = by_engine[engine]
+            for quantity, pma in (("force", "force_pma"), ("heat", "heat_pma")):
+                if quantity == "heat" and not heated:
+                    continue  # without a thermal load there is no heat flow to compare
+                unit = "N" if quantity == "force" else "W"
+                engines = getattr(res, f"{quantity}_{unit}") / getattr(ref, f"{quantity}_{unit}")
+                pmas = getattr(res, f"{pma}_{unit}") / getattr(ref, f"{pma}_{unit}")
+                row[f"{engine}_{quantity}_ratio"] = engines
+                row[f"{engine}_pma_{quantity}_ratio"] = pmas
+                row[f"{engine}_{quantity}_ratio_unexplained"] = engines / pmas - 1.0
         row["explanation"] = EXPLANATION
         rows.append(row)
     return pd.DataFrame(rows)
@@ -121,30 +115,37 @@ def cross_engine_table(
     material: Material = STAINLESS_304,
     np: int = 1,
 ) -> pd.DataFrame:
-    """Run every case in both engines (each with its own law) and ``compare_engines`` them.
+    """Run every case in every engine (each with its own law) and ``compare_engines`` them.
 
     Case directories go to ``workdir/<engine>_eps<ε>_dT<ΔT>``. With ``csv`` the table is
     also written there.
     """
     runs = []
     for strain, delta_t in cases:
-        for engine in ENGINE_LAWS:
-            case = DEMCase(
-                engine=engine,
-                n_particles=n_particles,
-                radius=radius,
-                material=material,
-                strain=strain,
-                t_cold=t_cold,
-                t_hot=t_cold + delta_t,
+        for engine in ENGINES:
+            case = check_case(
+                DEMCase.lattice(
+                    strain=strain,
+                    t_cold=t_cold,
+                    t_hot=t_cold + delta_t,
+                    n_particles=n_particles,
+                    radius=radius,
+                    material=material,
+                ),
+                engine,
             )
-            res = simulate(case, Path(workdir) / f"{engine}_eps{strain!r}_dT{delta_t!r}", np=np)
+            res = simulate(
+                case, engine, Path(workdir) / f"{engine}_eps{strain!r}_dT{delta_t!r}", np
+            )
+            ref = reference(case)
             runs.append(
                 {
                     "engine": engine,
                     "conductance": case.conductance,
                     "force_N": res.force_N,
                     "heat_W": res.heat_W,
+                    "force_pma_N": ref.force_N,
+                    "heat_pma_W": ref.heat_W,
                     "steps": res.steps,
                     "strain": strain,
                     "delta_T_K": delta_t,
@@ -154,7 +155,7 @@ def cross_engine_table(
                     "radius_m": radius,
                     "t_cold_K": t_cold,
                     "t_ref_K": case.t_ref,
-                    "wall": case.wall,
+                    "wall": case.laws.wall,
                 }
             )
     table = compare_engines(pd.DataFrame(runs))

@@ -1,10 +1,16 @@
 # Config loading and validation, DEM case naming, parameter slices and target lists.
 
+import os
+from pathlib import Path
+
+import yaml
 from snakemake.utils import min_version, validate
 
+from analysis.dem.api import check_engine, lattice_case
+from analysis.dem.engines import ENGINES, REGISTRY
+from analysis.dem.errors import EngineNotFoundError
+from analysis.models.solve import Setup
 from analysis.report.claims import ClaimLoads
-from analysis.dem.case import EngineNotFoundError, check_engine
-from analysis.report.tables import Setup, dem_case
 
 min_version("8.20")
 
@@ -12,7 +18,35 @@ min_version("8.20")
 configfile: "config/config.yaml"
 
 
-validate(config, "../schemas/config.schema.yaml")
+def registry_schema():
+    """The config schema with the engines and their laws filled in from the registry.
+
+    Written to .snakemake/alphatilde/ (atomically: concurrent runs write the same text).
+    """
+    source = Path(workflow.basedir, "workflow/schemas/config.schema.yaml")
+    schema = yaml.safe_load(source.read_text())
+    dem = schema["properties"]["dem"]["properties"]
+    dem["engines"]["items"]["enum"] = list(ENGINES)
+    dem["engines"]["maxItems"] = len(ENGINES)
+    dem["engines"]["default"] = list(ENGINES)
+    dem["conductance"]["properties"] = {
+        name: {
+            "description": f"Conductance law of the {name} cases.",
+            "type": "string",
+            "enum": list(engine.laws),
+            "default": engine.law,
+        }
+        for name, engine in REGISTRY.items()
+    }
+    path = Path(workflow.basedir, ".snakemake", "alphatilde", "config.schema.yaml")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(yaml.safe_dump(schema, allow_unicode=True))
+    tmp.replace(path)
+    return str(path)
+
+
+validate(config, registry_schema())
 
 
 report: "../report/workflow.rst"
@@ -118,16 +152,15 @@ def check_config():
             ) from None
         for cid, (e, t) in dem_loads().items():
             try:
-                dem_case(dem_case_params(engine, e, t))
+                lattice_case(engine, dem_case_params(e, t, engine))
             except ValueError as exc:
                 raise ConfigError(f"dem ({engine} case {cid}): {exc}") from None
 
 
-def dem_case_params(engine, strain, delta_t):
-    """Typed ``DEMCase`` keyword arguments of one case (material by preset name)."""
+def dem_case_params(strain, delta_t, engine):
+    """Typed ``DEMCase.lattice`` keyword arguments of one case (material by preset name)."""
     d = config["dem"]
     return {
-        "engine": engine,
         "n_particles": int(config["n_particles"]),
         "columns": [int(c) for c in d["columns"]],
         "radius": float(config["radius"]),
@@ -146,7 +179,7 @@ def dem_case_params(engine, strain, delta_t):
 def case_params(wildcards):
     """``dem_case_params`` for a rule's {engine} and {case} wildcards."""
     strain, delta_t = dem_loads()[wildcards.case]
-    return dem_case_params(wildcards.engine, strain, delta_t)
+    return dem_case_params(strain, delta_t, wildcards.engine)
 
 
 def dem_results():
@@ -159,9 +192,11 @@ def dem_results():
 
 
 def table_names():
-    """Every table; the cross-engine comparison needs both engines in ``dem.engines``."""
-    both = {"lammps", "liggghts"} <= set(config["dem"]["engines"])
-    return (*TABLE_NAMES, "cross_engine") if both else TABLE_NAMES
+    """Every table; the cross-engine comparison needs the reference engine (the first
+    registered) and another one in ``dem.engines``."""
+    engines = set(config["dem"]["engines"])
+    compared = ENGINES[0] in engines and len(engines) > 1
+    return (*TABLE_NAMES, "cross_engine") if compared else TABLE_NAMES
 
 
 def all_outputs():
@@ -174,5 +209,5 @@ check_config()
 
 
 wildcard_constraints:
-    engine="lammps|liggghts",
+    engine="|".join(ENGINES),
     case=r"eps[0-9.e+-]+_dT[0-9.e+-]+",

@@ -253,16 +253,16 @@ properties:
     default: {}
     properties:
       engines:
-        description: DEM engines to run (empty for a model-only run).
+        description: >-
+          DEM engines to run (empty for a model-only run); the allowed names and the
+          default (every registered engine) are filled in from
+          analysis.dem.engines.REGISTRY when the workflow loads.
         type: array
         uniqueItems: true
         minItems: 0
-        maxItems: 2
-        default: ["lammps", "liggghts"]
         items:
-          description: A DEM engine.
+          description: A DEM engine (a name of analysis.dem.engines.REGISTRY).
           type: string
-          enum: ["lammps", "liggghts"]
       strains:
         description: Compaction strains of the DEM cases.
         type: array
@@ -305,22 +305,13 @@ properties:
         default: "same"
       conductance:
         description: >-
-          Contact conductance law of each engine's cases (and of their PMA reference):
-          the law the engine implements.
+          Contact conductance law of each engine's cases (and of their PMA reference),
+          one key per engine; the keys, the laws each engine can represent and the
+          defaults (each engine's own law) are filled in from
+          analysis.dem.engines.REGISTRY when the workflow loads.
         type: object
         additionalProperties: false
         default: {}
-        properties:
-          lammps:
-            description: Conductance law of the LAMMPS cases.
-            type: string
-            enum: ["batchelor-obrien"]
-            default: "batchelor-obrien"
-          liggghts:
-            description: Conductance law of the LIGGGHTS cases.
-            type: string
-            enum: ["liggghts"]
-            default: "liggghts"
       tolerance:
         description: Convergence tolerance of the DEM steady state (relative window change and wall imbalances).
         type: number

@@ -2,7 +2,8 @@
 
 from script_log import logged
 
-from analysis.report.tables import Setup, alpha_tilde_table, grid
+from analysis.models.solve import Setup
+from analysis.report.tables import alpha_tilde_table, grid
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -4,13 +4,13 @@ from pathlib import Path
 
 from script_log import logged
 
+from analysis.models.solve import Setup
 from analysis.report.claims import (
     ClaimLoads,
     claims_by_readings,
     claims_table,
     verdict_matrix_markdown,
 )
-from analysis.report.tables import Setup
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -1,14 +1,14 @@
-"""Parse one converged DEM case into record.json (case parameters and DEMResult)."""
+"""Parse one converged DEM case into record.json (case, result, reference, lattice view)."""
 
 import json
 from pathlib import Path
 
 from script_log import logged
 
-from analysis.dem.case import parse_case
+from analysis.dem.api import parse_case
+from analysis.dem.reference import case_record
 
 with logged(snakemake.log[0]):
-    case = json.loads(Path(snakemake.input.case).read_text())["case"]
-    result = parse_case(Path(snakemake.input.case).parent)
-    record = {"case_id": snakemake.wildcards.case, "case": case, "result": result.to_dict()}
+    workdir = Path(snakemake.input.case).parent
+    record = case_record(workdir, snakemake.wildcards.case, parse_case(workdir))
     Path(snakemake.output[0]).write_text(json.dumps(record, indent=1))

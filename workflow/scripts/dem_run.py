@@ -4,7 +4,7 @@ from pathlib import Path
 
 from script_log import logged
 
-from analysis.dem.case import run_case
+from analysis.dem.api import run_case
 
 with logged(snakemake.log[0]):
     run_case(Path(snakemake.input[0]).parent, np=snakemake.threads)

@@ -1,13 +1,10 @@
-"""Aggregate the DEM results into per-case and per-particle tables."""
-
-import json
-from pathlib import Path
+"""Aggregate the DEM records into per-case and per-particle tables."""
 
 from script_log import logged
 
-from analysis.report.tables import dem_tables
+from analysis.report.dem_tables import dem_tables, read_records
 
 with logged(snakemake.log[0]):
-    cases, particles = dem_tables(json.loads(Path(p).read_text()) for p in snakemake.input)
+    cases, particles = dem_tables(read_records(snakemake.input))
     cases.to_csv(snakemake.output.cases, index=False)
     particles.to_csv(snakemake.output.particles, index=False)

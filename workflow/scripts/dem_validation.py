@@ -4,7 +4,7 @@ import pandas as pd
 from script_log import logged
 
 from analysis.readings import Readings
-from analysis.report.tables import dem_validation
+from analysis.report.dem_tables import dem_validation
 
 with logged(snakemake.log[0]):
     cases, particles = pd.read_csv(snakemake.input.cases), pd.read_csv(snakemake.input.particles)

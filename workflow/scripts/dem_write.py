@@ -4,8 +4,9 @@ from pathlib import Path
 
 from script_log import logged
 
-from analysis.dem.case import write_case
-from analysis.report.tables import dem_case
+from analysis.dem.api import lattice_case, write_case
 
 with logged(snakemake.log[0]):
-    write_case(dem_case(snakemake.params.case), Path(snakemake.output[0]).parent)
+    engine = snakemake.wildcards.engine
+    case = lattice_case(engine, snakemake.params.case)
+    write_case(case, Path(snakemake.output[0]).parent, engine)

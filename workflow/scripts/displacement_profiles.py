@@ -2,7 +2,8 @@
 
 from script_log import logged
 
-from analysis.report.tables import Setup, displacement_profiles
+from analysis.models.solve import Setup
+from analysis.report.tables import displacement_profiles
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -2,7 +2,8 @@
 
 from script_log import logged
 
-from analysis.report.tables import Setup, grid, model_curves
+from analysis.models.solve import Setup
+from analysis.report.tables import grid, model_curves
 
 with logged(snakemake.log[0]):
     p = snakemake.params

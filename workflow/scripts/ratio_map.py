@@ -2,7 +2,8 @@
 
 from script_log import logged
 
-from analysis.report.tables import Setup, grid, ratio_map
+from analysis.models.solve import Setup
+from analysis.report.tables import grid, ratio_map
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -2,7 +2,8 @@
 
 from script_log import logged
 
-from analysis.report.tables import Setup, readings_sensitivity
+from analysis.models.solve import Setup
+from analysis.report.tables import readings_sensitivity
 
 with logged(snakemake.log[0]):
     p = snakemake.params

@@ -1,9 +1,17 @@
-"""What the DEM engines share: typed input values, templates, case files and launching.
+"""The engine contract and what the DEM engines share.
+
+``Engine`` is the protocol every engine satisfies (``analysis.dem.engines.REGISTRY``
+holds one instance per engine); ``TemplateEngine`` implements it for engines driven by a
+rendered input file: writing a case directory (data file, input, ``case.json``),
+launching the executable, reading its structured output and checking it. An engine module
+supplies only what differs: its executable and launcher, its template values, its
+refusals and its per-particle output reader.
 
 Every value taken from a case that reaches an engine input goes through ``input_number``
 or ``input_count``, which accept only finite numbers or integers, so no configuration
 string can become an engine command; the few strings in the inputs (boundary flags, file
-names, wall-sum expressions) are built in code. Templates are Jinja2 with ``StrictUndefined``: a missing value is an error,
+names, variable names) are built in code. Templates are Jinja2 with ``StrictUndefined``,
+read from the installed package ``analysis.lammps_inputs``: a missing value is an error,
 never an empty string.
 """
 
@@ -17,26 +25,37 @@ import shutil
 import subprocess
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any, ClassVar, Protocol
 
 import jinja2
 import numpy as np
+import pandas as pd
 from numpy.typing import NDArray
 
-from analysis.dem.case import (
-    CASE_FILE,
-    RUN_FILE,
-    DEMCase,
-    DEMError,
-    EngineNotFoundError,
-    Numerics,
-    UnconvergedError,
-    choose_numerics,
-)
-from analysis.dem.output import read_result
-from analysis.geometry.lattice import Packing, write_lammps_data
+from analysis.dem.case import DEMCase
+from analysis.dem.errors import DEMError, EngineFailedError, EngineNotFoundError, UnconvergedError
+from analysis.dem.numerics import Numerics, choose_numerics
+from analysis.dem.output import OutputFormatError, read_history, read_result
+from analysis.dem.result import PARTICLE_COLUMNS, DEMResult, convergence_metrics
+from analysis.geometry.io import read_data, write_data
 from analysis.validation import ParameterError
+
+FloatArray = NDArray[np.float64]
+
+#: Parameter file every case directory holds (engine, case, numerics).
+CASE_FILE = "case.json"
+#: The reference packing (radii R_ref) of a packing case, beside the engine's data file.
+PACKING_FILE = "packing.data"
+#: Run record written next to every case by ``launch``.
+RUN_FILE = "run.json"
+
+LOST_ATOMS = (
+    "particles left the box between the walls: the case is mechanically unstable "
+    "(overlaps too large for the strain, or the time step too large)"
+)
+NON_NUMERIC = "non-numeric values (NaN/inf): the run became numerically unstable"
 
 
 def input_number(x: float) -> str:
@@ -89,15 +108,28 @@ def render(dialect: str, template: str, **values: object) -> str:
 
 @dataclass(frozen=True)
 class CaseFiles:
-    """File names of one engine's case directory."""
+    """File names of one engine's case directory (``in.<ext>``, ``data.<ext>``, …)."""
 
-    input: str
-    data: str
-    log: str
-    history: str
-    result: str
+    extension: str
     atoms: str
+    history: str = "history.jsonl"
+    result: str = "result.json"
     screen: str = "screen.txt"
+
+    @property
+    def input(self) -> str:
+        """The engine input."""
+        return f"in.{self.extension}"
+
+    @property
+    def data(self) -> str:
+        """The data file the input reads (packing at the initial radii)."""
+        return f"data.{self.extension}"
+
+    @property
+    def log(self) -> str:
+        """The engine's log."""
+        return f"log.{self.extension}"
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -105,32 +137,73 @@ class CaseFiles:
         return (self.history, self.result, self.atoms, RUN_FILE)
 
 
+class Engine(Protocol):
+    """What every DEM engine offers (one module per engine, one ``REGISTRY`` entry)."""
+
+    #: Registry name (CLI choice, config value, wildcard).
+    name: str
+    #: The contact-conductance law the engine computes natively (its default).
+    law: str
+    #: Every conductance law the engine can represent.
+    laws: tuple[str, ...]
+
+    def find_executable(self) -> Path:
+        """The engine executable, or ``EngineNotFoundError`` saying how to install it."""
+        ...
+
+    def check_case(self, case: DEMCase) -> DEMCase:
+        """The case with the engine's law resolved, or ``ParameterError`` (before any file)."""
+        ...
+
+    def write_case(self, case: DEMCase, workdir: Path) -> Path:
+        """Write the case directory; returns the input path."""
+        ...
+
+    def run_case(self, workdir: Path, *, np: int = 1) -> None:
+        """Run the case in ``workdir`` on ``np`` MPI ranks; ``DEMError`` on failure."""
+        ...
+
+    def parse_case(self, workdir: Path) -> DEMResult:
+        """The converged result of ``workdir`` (``DEMError`` unless converged and valid)."""
+        ...
+
+
 def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[str, object]:
-    """Template values both engine dialects take: geometry, loads, numerics, criterion."""
-    packing = case.packing()
+    """Template values every engine dialect takes: geometry, loads, numerics, criterion."""
+    packing = case.packing
     window = numerics.window_steps
+    lattice = case.lattice_geometry
+    if lattice is None:
+        description = f"packing of {input_count(packing.n)} spheres"
+    else:
+        description = (
+            f"simple cubic bed ({input_count(lattice.n_columns)} column(s) of "
+            f"{input_count(lattice.n)} spheres)"
+        )
     return {
-        "n_columns": input_count(case.n_columns),
-        "n_layers": input_count(case.n_particles),
-        "gap": input_number(case.gap),
-        "t_cold": input_number(case.t_cold),
-        "t_hot": input_number(case.t_hot),
+        "description": description,
+        "n_atoms": input_count(packing.n),
+        "n_types": input_count(packing.n_types),
+        "gap": input_number(packing.gap),
+        "t_cold": input_number(case.loads.t_cold),
+        "t_hot": input_number(case.loads.t_hot),
         "t_ref": input_number(case.t_ref),
         "boundary": " ".join("p" if p else "f" for p in packing.periodic),
         "x_lo": input_number(packing.box_lo[0]),
         "x_hi": input_number(packing.box_hi[0]),
+        "lateral_locked": case.lateral == "locked",
         "input_name": files.input,
         "data_file": files.data,
         "history_file": files.history,
         "result_file": files.result,
         "atoms_file": files.atoms,
-        "skin": input_number(0.1 * case.radius),
-        "expansion_every": int(input_count(case.expansion_every)),
+        "skin": input_number(0.1 * float(np.max(packing.radii_ref))),
+        "expansion_every": int(input_count(case.control.expansion_every)),
         "damping": input_number(numerics.damping_kg_s),
         "timestep": input_number(numerics.timestep_s),
         "force_floor": input_number(numerics.force_floor_N),
         "heat_floor": input_number(numerics.heat_floor_W),
-        "tolerance": input_number(case.tolerance),
+        "tolerance": input_number(case.control.tolerance),
         "window_steps": input_count(window),
         "max_windows": input_count(numerics.max_steps // window),
         "max_steps": input_count(numerics.max_steps),
@@ -138,62 +211,267 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
     }
 
 
-def read_converged(workdir: Path, files: CaseFiles, engine: str) -> tuple[dict, dict]:
-    """``case.json`` and the engine's final record of a converged run (else raises)."""
-    workdir = Path(workdir)
-    meta = json.loads((workdir / CASE_FILE).read_text())
-    result_path = workdir / files.result
-    if not result_path.exists():
-        raise DEMError(f"{result_path} missing: the case has not run (or failed)")
-    info = read_result(result_path)
-    if info.get("converged") is not True:
-        raise UnconvergedError(f"{engine} case in {workdir} is not converged: {info}")
-    return meta, info
+def check_ranks(np: int) -> int:
+    """MPI ranks: an integer ≥ 1."""
+    if isinstance(np, bool) or not isinstance(np, int) or np < 1:
+        raise ParameterError(f"np (MPI ranks) must be an integer >= 1, got {np!r}")
+    return np
 
 
-def write_case_dir(
-    case: DEMCase,
-    workdir: Path,
-    files: CaseFiles,
-    render_input: Callable[[DEMCase, Numerics], str],
-    sections: Callable[[Packing, Numerics], Mapping[str, NDArray[np.float64]]] | None = None,
-) -> Path:
-    """Write the data file, the input and ``case.json`` into ``workdir``; returns the input.
+def load_case(workdir: Path) -> tuple[str, DEMCase, dict[str, Any]]:
+    """(engine name, case, numerics record) of a case directory ``write_case`` made."""
+    path = Path(workdir) / CASE_FILE
+    try:
+        meta = json.loads(path.read_text())
+        engine, numerics = str(meta["engine"]), dict(meta["numerics"])
+        bed = meta["case"]["bed"]
+    except (OSError, KeyError, TypeError, ValueError) as exc:
+        raise DEMError(f"{path} is not a case written by write_case: {exc}") from None
+    packing = None
+    if bed.get("kind") == "packing":
+        periodic = tuple(bool(p) for p in bed["periodic"])
+        packing = read_data(Path(workdir) / PACKING_FILE, periodic=periodic).packing
+    try:
+        case = DEMCase.from_dict(meta["case"], packing)
+    except ParameterError as exc:
+        raise DEMError(f"{path}: {exc}") from None
+    return engine, case, numerics
 
-    The data file holds the packing at the initial radii; ``sections`` adds per-atom
-    sections an engine reads from it. ``case.json`` records the case, the numerics chosen
-    for it and the column and layer of every atom.
+
+class TemplateEngine:
+    """``Engine`` for codes driven by one rendered input file with structured output.
+
+    Subclasses set ``name``, ``law``, ``dialect``, ``files``, ``install_hint`` and
+    implement ``find_executable``, ``launcher``, ``template_values`` and
+    ``read_particles``; ``refuse`` and ``data_sections`` are optional hooks.
     """
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    for name in (*files.outputs, files.log, files.screen):
-        (workdir / name).unlink(missing_ok=True)
-    numerics = choose_numerics(case)
-    packing = case.packing()
-    write_lammps_data(
-        packing,
-        workdir / files.data,
-        densities={1: case.material.density},
-        radii=case.radius_at(numerics.initial_temperature_K),
-        sections=None if sections is None else dict(sections(packing, numerics)),
-        title=f"alphatilde {case.n_columns} x {case.n_particles} simple cubic, strain {case.strain!r}",
-    )
-    path = workdir / files.input
-    path.write_text(render_input(case, numerics))
-    meta = {
-        "case": case.to_dict(),
-        "numerics": numerics.to_dict(),
-        "packing": {
-            "n": packing.n,
-            "n_columns": packing.n_columns,
-            "n_layers": packing.n_layers,
-            "columns": packing.columns.tolist(),
-            "layers": packing.layers.tolist(),
-        },
-        "files": {"input": files.input, "data": files.data},
-    }
-    (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))
-    return path
+
+    name: ClassVar[str]
+    law: ClassVar[str]
+    laws: ClassVar[tuple[str, ...]]
+    dialect: ClassVar[str]
+    files: ClassVar[CaseFiles]
+    install_hint: ClassVar[str]
+    template: ClassVar[str] = "steady_state.in.j2"
+    #: Command-line options after ``-in <input> -log <log>``.
+    options: ClassVar[tuple[str, ...]] = ()
+    #: Exit status of the input when the step limit is reached, if it has one.
+    unconverged_status: ClassVar[int | None] = None
+
+    # -- hooks --------------------------------------------------------------------------
+
+    def find_executable(self) -> Path:
+        """The engine executable (``EngineNotFoundError`` with the install hint)."""
+        raise NotImplementedError
+
+    def launcher(self, np: int) -> tuple[list[str], dict[str, str]]:
+        """(command prefix, environment) for a run on ``np`` ranks."""
+        raise NotImplementedError
+
+    def template_values(self, case: DEMCase, numerics: Numerics) -> dict[str, object]:
+        """Engine-specific template values beyond ``common_values``."""
+        raise NotImplementedError
+
+    def read_particles(self, workdir: Path, numerics: Mapping[str, Any]) -> pd.DataFrame:
+        """Per-particle output with ``PARTICLE_COLUMNS`` (any order of rows)."""
+        raise NotImplementedError
+
+    def refuse(self, case: DEMCase) -> None:
+        """Raise ``ParameterError`` for what this engine cannot run."""
+
+    def data_sections(self, case: DEMCase, numerics: Numerics) -> dict[str, FloatArray] | None:
+        """Per-atom sections the input reads from the data file."""
+        return None
+
+    def explain(self, errors: list[str]) -> str:
+        """A plain reason for the engine's ERROR lines."""
+        text = " ".join(errors)
+        if "Lost atoms" in text or "Out of range atoms" in text:
+            return LOST_ATOMS
+        if "nan" in text.lower() or "Non-numeric" in text:
+            return NON_NUMERIC
+        return f"{self.name} stopped with an error"
+
+    # -- the contract -------------------------------------------------------------------
+
+    def check_case(self, case: DEMCase) -> DEMCase:
+        """The case with the engine's law as default, or ``ParameterError``."""
+        if case.laws.conductance is None:
+            case = case.with_conductance(self.law)
+        self.refuse(case)
+        return case
+
+    def write_case(self, case: DEMCase, workdir: Path) -> Path:
+        """Write the data file, the input and ``case.json`` into ``workdir``.
+
+        The data file holds the packing at the initial radii (masses those of the
+        reference spheres); a packing case also keeps its reference packing
+        (``packing.data``). ``case.json`` records the engine, the case and the numerics.
+        """
+        case = self.check_case(case)
+        numerics = choose_numerics(case)
+        workdir = Path(workdir)
+        workdir.mkdir(parents=True, exist_ok=True)
+        files = self.files
+        for name in (*files.outputs, files.log, files.screen, PACKING_FILE):
+            (workdir / name).unlink(missing_ok=True)
+        packing = case.packing
+        densities = {t: case.laws.material.density for t in range(1, packing.n_types + 1)}
+        write_data(
+            replace(packing, ids=None),  # engine atom i + 1 is packing particle i
+            workdir / files.data,
+            densities=densities,
+            radii=case.radius_at(numerics.initial_temperature_K),
+            sections=self.data_sections(case, numerics),
+            title=f"alphatilde {self.name} case",
+        )
+        if case.bed.kind == "packing":
+            write_data(packing, workdir / PACKING_FILE, densities=densities)
+        path = workdir / files.input
+        values = {**common_values(case, numerics, files), **self.template_values(case, numerics)}
+        path.write_text(render(self.dialect, self.template, **values))
+        meta = {
+            "engine": self.name,
+            "case": case.to_dict(),
+            "numerics": numerics.to_dict(),
+            "files": {"input": files.input, "data": files.data},
+        }
+        (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))
+        return path
+
+    def run_case(self, workdir: Path, *, np: int = 1) -> None:
+        """Run the input in ``workdir``: ``EngineNotFoundError`` if the engine is missing,
+        ``UnconvergedError`` at the step limit, ``EngineFailedError`` on an engine error."""
+        workdir = Path(workdir)
+        check_ranks(np)
+        files = self.files
+        cmd = [str(self.find_executable()), "-in", files.input, "-log", files.log, *self.options]
+        prefix, env = self.launcher(np)
+        status = launch([*prefix, *cmd], workdir, files, np, env)
+        result = workdir / files.result
+        info = read_result(result) if result.exists() else None
+        if info is not None and info.get("converged") is True and status == 0:
+            return
+        if (
+            info is not None
+            and info.get("converged") is False
+            and (status == 0 or status == self.unconverged_status)
+        ):
+            raise UnconvergedError(
+                f"{self.name} case in {workdir} did not converge within {info['steps']} steps "
+                f"(max_steps {info['max_steps']}): worst relative residual "
+                f"{info['worst']:.3e} > tolerance {info['tolerance']:g}; raise max_steps or "
+                "check the case"
+            )
+        errors = error_lines(workdir, files)
+        detail = "; ".join(errors) if errors else f"exit status {status}, no ERROR line"
+        raise EngineFailedError(
+            f"{self.name} failed in {workdir}: {self.explain(errors)} ({detail})"
+        )
+
+    def parse_case(self, workdir: Path) -> DEMResult:
+        """Read a converged case's output into a ``DEMResult`` after re-checking it.
+
+        The criterion of ``convergence_metrics`` is re-evaluated on the last two windows of
+        the history; the particles must be exactly the packing's, with finite values.
+        """
+        workdir = Path(workdir)
+        engine, case, numerics = load_case(workdir)
+        if engine != self.name:
+            raise DEMError(f"{workdir} is a {engine} case, not a {self.name} case")
+        files = self.files
+        result_path = workdir / files.result
+        if not result_path.exists():
+            raise DEMError(f"{result_path} missing: the case has not run (or failed)")
+        info = read_result(result_path)
+        if info.get("converged") is not True:
+            raise UnconvergedError(f"{self.name} case in {workdir} is not converged: {info}")
+        try:
+            history = read_history(workdir / files.history)
+            atoms = self.read_particles(workdir, numerics)
+        except OutputFormatError as exc:
+            raise EngineFailedError(
+                f"{self.name} output in {workdir} is not valid (non-numeric values such as "
+                f"NaN?): {exc}"
+            ) from None
+        if len(history) < 2:
+            raise DEMError(f"{workdir}: {len(history)} convergence windows, at least 2 expected")
+        last, prev = history.iloc[-1], history.iloc[-2]
+        check = convergence_metrics(
+            float(last["force_cold_N"]),
+            float(last["force_hot_N"]),
+            float(last["heat_cold_W"]),
+            float(last["heat_hot_W"]),
+            0.5 * float(prev["force_cold_N"] + prev["force_hot_N"]),
+            0.5 * float(prev["heat_cold_W"] + prev["heat_hot_W"]),
+            float(numerics["force_floor_N"]),
+            float(numerics["heat_floor_W"]),
+        )
+        tol = case.control.tolerance
+        if not max(check.values()) < tol:
+            raise DEMError(f"history of {workdir} does not meet the tolerance {tol:g}: {check}")
+        atoms = _in_packing_order(atoms, np.arange(1, case.packing.n + 1), workdir / files.atoms)
+        totals = {}
+        for key in ("force_cold_N", "force_hot_N", "heat_cold_W", "heat_hot_W", "steps"):
+            value = info.get(key)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+            ):
+                raise EngineFailedError(f"{result_path}: {key} is not a finite number: {value!r}")
+            totals[key] = float(value)
+        run_path = workdir / RUN_FILE
+        run = json.loads(run_path.read_text()) if run_path.exists() else {}
+        return DEMResult(
+            engine=self.name,
+            force_N=0.5 * (totals["force_cold_N"] + totals["force_hot_N"]),
+            heat_W=0.5 * (totals["heat_cold_W"] + totals["heat_hot_W"]),
+            force_cold_N=totals["force_cold_N"],
+            force_hot_N=totals["force_hot_N"],
+            heat_cold_W=totals["heat_cold_W"],
+            heat_hot_W=totals["heat_hot_W"],
+            temperatures_K=atoms["temperature"].to_numpy(),
+            positions_m=atoms[["x", "y", "z"]].to_numpy(),
+            radii_m=atoms["radius"].to_numpy(),
+            wall_forces_N=atoms[["force_cold_N", "force_hot_N"]].to_numpy(),
+            wall_heats_W=atoms[["heat_cold_W", "heat_hot_W"]].to_numpy(),
+            steps=int(totals["steps"]),
+            wall_time_s=float(run.get("wall_time_s", math.nan)),
+            converged=True,
+            heat_capacity_scale=float(numerics["heat_capacity_scale"]),
+            timestep_s=float(numerics["timestep_s"]),
+            n_ranks=int(run.get("np", 1)),
+            convergence={k: float(info[k]) for k in check},
+            history=history,
+        )
+
+
+def _in_packing_order(atoms: pd.DataFrame, ids: NDArray[np.int64], path: Path) -> pd.DataFrame:
+    """The per-particle table in the packing's order, checked: every id once, all finite."""
+    missing = [c for c in PARTICLE_COLUMNS if c not in atoms.columns]
+    if missing:
+        raise EngineFailedError(f"{path}: per-particle output lacks {missing}")
+    table = atoms[list(PARTICLE_COLUMNS)].astype(float)
+    got = np.sort(table["id"].to_numpy().astype(np.int64))
+    if got.size != ids.size or not np.array_equal(got, np.sort(ids)):
+        raise EngineFailedError(
+            f"{path}: {got.size} particles in the output, expected the packing's {ids.size} ids"
+        )
+    if not np.all(np.isfinite(table.to_numpy())):
+        bad = table.columns[~np.isfinite(table.to_numpy()).all(axis=0)].tolist()
+        raise EngineFailedError(f"{path}: non-finite per-particle values in {bad}")
+    return table.set_index(table["id"].astype(np.int64)).loc[ids].reset_index(drop=True)
+
+
+def error_lines(workdir: Path, files: CaseFiles) -> list[str]:
+    """The distinct ``ERROR`` lines of the screen output and the log, in order."""
+    lines: list[str] = []
+    for name in (files.screen, files.log):
+        path = Path(workdir) / name
+        if path.exists():
+            lines += [ln.strip() for ln in path.read_text(errors="replace").splitlines()]
+    return list(dict.fromkeys(ln for ln in lines if ln.startswith("ERROR")))
 
 
 def find_executable(name: str, override_env: str, hint: str, beside: Sequence[Path] = ()) -> Path:
@@ -219,9 +497,8 @@ def launch(
     files: CaseFiles,
     np: int,
     env: Mapping[str, str],
-    prefix: Sequence[str] = (),
 ) -> int:
-    """Run ``prefix + cmd`` in ``workdir`` with output to the screen file; returns the status.
+    """Run ``cmd`` in ``workdir`` with output to the screen file; returns the status.
 
     Old outputs are removed first; ``run.json`` records the command, status, wall time and
     MPI ranks.
@@ -234,7 +511,7 @@ def launch(
     start = time.perf_counter()
     with (workdir / files.screen).open("w") as screen:
         proc = subprocess.run(
-            [*prefix, *cmd],
+            cmd,
             cwd=workdir,
             stdout=screen,
             stderr=subprocess.STDOUT,
@@ -246,27 +523,3 @@ def launch(
         json.dumps({"command": cmd, "returncode": proc.returncode, "wall_time_s": wall, "np": np})
     )
     return proc.returncode
-
-
-def check_ranks(np: int) -> int:
-    """MPI ranks: an integer ≥ 1."""
-    if isinstance(np, bool) or not isinstance(np, int) or np < 1:
-        raise ParameterError(f"np (MPI ranks) must be an integer >= 1, got {np!r}")
-    return np
-
-
-def error_lines(workdir: Path, files: CaseFiles) -> list[str]:
-    """The distinct ``ERROR`` lines of the screen output and the log, in order."""
-    lines: list[str] = []
-    for name in (files.screen, files.log):
-        path = Path(workdir) / name
-        if path.exists():
-            lines += [ln.strip() for ln in path.read_text(errors="replace").splitlines()]
-    return list(dict.fromkeys(ln for ln in lines if ln.startswith("ERROR")))
-
-
-LOST_ATOMS = (
-    "particles left the box between the walls: the case is mechanically unstable "
-    "(overlaps too large for the strain, or the time step too large)"
-)
-NON_NUMERIC = "non-numeric values (NaN/inf): the run became numerically unstable"

@@ -1,12 +1,12 @@
+"""The engine base: typed input values, strict templates, executables, error lines."""
+
 import math
 import os
 import stat
 
-import jinja2
 import numpy as np
 import pytest
 
-from analysis.dem.case import EngineNotFoundError
 from analysis.dem.engines.base import (
     CaseFiles,
     check_ranks,
@@ -16,9 +16,10 @@ from analysis.dem.engines.base import (
     input_number,
     render,
 )
+from analysis.dem.errors import DEMError, EngineNotFoundError
 from analysis.validation import ParameterError
 
-FILES = CaseFiles("in.x", "data.x", "log.x", "h.jsonl", "r.json", "a.yaml")
+FILES = CaseFiles("x", atoms="a.yaml")
 
 
 @pytest.mark.parametrize("value", [0.1, 3, np.float64(1e-300), -2.5e7])
@@ -38,9 +39,9 @@ def test_counts_must_be_integers(value):
         input_count(value)
 
 
-def test_templates_refuse_missing_values():
-    with pytest.raises(jinja2.UndefinedError):
-        render("lammps", "steady_state.in.j2")
+def test_case_files_follow_the_extension():
+    assert (FILES.input, FILES.data, FILES.log) == ("in.x", "data.x", "log.x")
+    assert set(FILES.outputs) == {"history.jsonl", "result.json", "a.yaml", "run.json"}
 
 
 def test_ranks():
@@ -74,7 +75,5 @@ def test_error_lines_are_distinct_and_ordered(tmp_path):
 
 
 def test_missing_template_says_how_to_install():
-    from analysis.dem.case import DEMError
-
     with pytest.raises(DEMError, match="not in the installed package"):
         render("lammps", "no_such_template.j2")

@@ -1,0 +1,244 @@
+"""Tidy tables of the DEM cases: per case, per particle, and the validation against the PMA.
+
+The records come from ``analysis.dem.reference.case_record`` (one ``record.json`` per
+case): the case, the engine's result, the exact reference solved once when the case was
+parsed, and the lattice view. Every field a table takes is checked first; a record that
+is not a converged, finite result is refused with its file named.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from analysis.dem.case import DEMCase
+from analysis.materials import get_material
+from analysis.models.solve import Setup
+from analysis.readings import Readings
+
+
+class RecordError(ValueError):
+    """A DEM record is not a converged, finite, complete result."""
+
+
+def _finite(name: str, value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise RecordError(f"{where}: {name} is not a finite number: {value!r}")
+    return float(value)
+
+
+def _finite_list(name: str, values: Any, n: int, where: str) -> np.ndarray:
+    arr = np.asarray(values, dtype=float) if isinstance(values, list) else np.array([])
+    if arr.shape[:1] != (n,) or not np.all(np.isfinite(arr)):
+        raise RecordError(f"{where}: {name} must be {n} finite values")
+    return arr
+
+
+def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
+    """The record's case if every field the tables use is present and finite (else raises).
+
+    Checked: ``converged`` is true; the wall totals, steps and numerics of the result; the
+    per-particle arrays; the reference and the lattice view. ``where`` names the record's
+    file in the message.
+    """
+    try:
+        case = DEMCase.from_dict(rec["case"])
+        res, ref, lat = rec["result"], rec["reference"], rec["lattice"]
+        if res.get("converged") is not True:
+            raise RecordError(f"{where}: DEM case {rec.get('case_id')!r} is not converged")
+        for key in ("force_N", "heat_W", "force_cold_N", "force_hot_N", "heat_cold_W",
+                    "heat_hot_W", "heat_capacity_scale", "timestep_s", "steps"):  # fmt: skip
+            _finite(key, res[key], where)
+        n = case.packing.n
+        for key in ("temperatures_K", "radii_m", "positions_m", "wall_forces_N", "wall_heats_W"):
+            _finite_list(key, res[key], n, where)
+        _finite("reference force_N", ref["force_N"], where)
+        _finite("reference heat_W", ref["heat_W"], where)
+        _finite_list("reference temperatures_K", ref["temperatures_K"], n, where)
+        _finite_list("reference x_m", ref["x_m"], n, where)
+        if lat is None:
+            raise RecordError(f"{where}: not a simple-cubic case (no lattice view)")
+        layers = case.lattice_geometry.n  # type: ignore[union-attr]
+        for key in ("layer_temperatures_K", "layer_x_m", "layer_radii_m"):
+            _finite_list(key, lat[key], layers, where)
+        for key in ("force_per_column_N", "heat_per_column_W"):
+            _finite(key, lat[key], where)
+    except (KeyError, TypeError, AttributeError, ValueError) as exc:
+        if isinstance(exc, RecordError):
+            raise
+        raise RecordError(f"{where}: not a complete DEM record ({exc!r})") from None
+    return case
+
+
+def read_records(paths: Iterable[str | Path]) -> list[tuple[str, dict[str, Any]]]:
+    """(file name, record) of every ``record.json``; ``RecordError`` naming a bad file."""
+    records = []
+    for path in paths:
+        try:
+            records.append((str(path), json.loads(Path(path).read_text())))
+        except (OSError, ValueError) as exc:
+            raise RecordError(
+                f"{path}: not a readable DEM record ({exc}); delete it and the pipeline "
+                "re-runs that case"
+            ) from None
+    return records
+
+
+def dem_tables(
+    records: Iterable[tuple[str, Mapping[str, Any]]],
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per-case and per-layer tables of converged simple-cubic DEM results.
+
+    ``records`` are (file name, record) pairs. Forces and heats are per column (the
+    chain's), with the PMA reference beside them (``force_pma_N``, ``heat_pma_W`` and, per
+    layer, ``temperature_pma_K`` and ``position_pma_m``). Run-time measurements (wall time)
+    are left out so that the tables depend on the physics only; u is measured from
+    X_m = (2m − 1) R_ref.
+    """
+    cases, particles = [], []
+    for where, rec in records:
+        case = check_record(rec, where)
+        res, ref, lat = rec["result"], rec["reference"], rec["lattice"]
+        lattice = case.lattice_geometry
+        assert lattice is not None  # check_record refuses other beds
+        cols, n, radius = lattice.n_columns, lattice.n, lattice.radius
+        area = 4.0 * radius**2
+        force, heat = float(lat["force_per_column_N"]), float(lat["heat_per_column_W"])
+        load = {
+            "engine": str(rec["engine"]),
+            "case": str(rec["case_id"]),
+            "strain": lattice.strain,
+            "delta_T_K": case.loads.delta_t,
+        }
+        cases.append(
+            {
+                **load,
+                "material": case.laws.material.name,
+                "n_particles": n,
+                "columns": f"{lattice.ny}x{lattice.nz}",
+                "radius_m": radius,
+                "t_cold_K": case.loads.t_cold,
+                "t_hot_K": case.loads.t_hot,
+                "t_ref_K": case.t_ref,
+                "wall": case.laws.wall,
+                "conductance": case.conductance,
+                "tolerance": case.control.tolerance,
+                "force_N": force,
+                "heat_W": heat,
+                "stress_Pa": force / area,
+                "heat_flux_W_m2": heat / area,
+                "force_cold_N": float(res["force_cold_N"]) / cols,
+                "force_hot_N": float(res["force_hot_N"]) / cols,
+                "heat_cold_W": float(res["heat_cold_W"]) / cols,
+                "heat_hot_W": float(res["heat_hot_W"]) / cols,
+                "force_pma_N": float(ref["force_N"]) / cols,
+                "heat_pma_W": float(ref["heat_W"]) / cols,
+                "steps": int(res["steps"]),
+                "converged": True,
+                "heat_capacity_scale": float(res["heat_capacity_scale"]),
+                "timestep_s": float(res["timestep_s"]),
+            }
+        )
+        x0 = (2.0 * np.arange(1, n + 1) - 1.0) * radius
+        x = np.asarray(lat["layer_x_m"], dtype=float)
+        t = np.asarray(lat["layer_temperatures_K"], dtype=float)
+        r = np.asarray(lat["layer_radii_m"], dtype=float)
+        t_ref = lattice.layer_mean(ref["temperatures_K"])
+        x_ref = lattice.layer_mean(ref["x_m"])
+        for m in range(n):
+            particles.append(
+                {
+                    **load,
+                    "particle": m + 1,
+                    "initial_position_m": float(x0[m]),
+                    "position_m": float(x[m]),
+                    "displacement_m": float(x[m] - x0[m]),
+                    "temperature_K": float(t[m]),
+                    "radius_m": float(r[m]),
+                    "temperature_pma_K": float(t_ref[m]),
+                    "position_pma_m": float(x_ref[m]),
+                }
+            )
+    case_cols = ["engine", "case", "strain", "delta_T_K"]
+    order = ["engine", "strain", "delta_T_K"]
+    cases_df = pd.DataFrame(cases, columns=None if cases else case_cols)
+    particles_df = pd.DataFrame(particles, columns=None if particles else [*case_cols, "particle"])
+    if cases:
+        cases_df = cases_df.sort_values(order, ignore_index=True)
+        particles_df = particles_df.sort_values([*order, "particle"], ignore_index=True)
+    return cases_df, particles_df
+
+
+VALIDATION_COLUMNS: tuple[str, ...] = (
+    "engine", "case", "strain", "delta_T_K", "conductance", "wall", "tolerance",
+    "force_dem_N", "force_pma_N", "heat_dem_W", "heat_pma_W",
+    "err_force", "err_heat", "err_temperature", "err_position",
+    "force_cma_N", "heat_cma_W", "force_icma_N", "heat_icma_W",
+    "force_ratio_cma_dem", "heat_ratio_cma_dem",
+)  # fmt: skip
+
+
+def dem_validation(
+    dem_cases: pd.DataFrame, dem_particles: pd.DataFrame, readings: Readings
+) -> pd.DataFrame:
+    """DEM against the PMA solved (once, at parse time) with the case's own law and walls.
+
+    Relative errors: ``err_force`` = |F_DEM/F_PMA − 1|, ``err_heat`` likewise (NaN at
+    ΔT = 0), ``err_temperature`` = max_m |T_DEM − T_PMA| / |ΔT| (/ T_PMA at ΔT = 0),
+    ``err_position`` = max_m |u_DEM − u_PMA| / max_m |u_PMA|. The CMA and Improved-CMA at
+    the same loads (under ``readings``) are added for the Fig 2/3 overlays.
+    """
+    rows = []
+    for case in dem_cases.itertuples():
+        setup = Setup(
+            get_material(case.material),
+            int(case.n_particles),
+            float(case.radius_m),
+            float(case.t_cold_K),
+            float(case.t_ref_K),
+            readings.with_(conductance=case.conductance, wall=case.wall),
+        )
+        parts = dem_particles[
+            (dem_particles["engine"] == case.engine) & (dem_particles["case"] == case.case)
+        ].sort_values("particle")
+        t_dem = parts["temperature_K"].to_numpy(dtype=float)
+        t_pma = parts["temperature_pma_K"].to_numpy(dtype=float)
+        u_dem = parts["displacement_m"].to_numpy(dtype=float)
+        u_pma = (parts["position_pma_m"] - parts["initial_position_m"]).to_numpy(dtype=float)
+        dt = case.delta_T_K
+        t_err = np.max(np.abs(t_dem - t_pma))
+        cma = setup.solve("cma", case.strain, dt)
+        icma = setup.solve("icma", case.strain, dt)
+        heat_ok = dt != 0.0
+        rows.append(
+            {
+                "engine": case.engine,
+                "case": case.case,
+                "strain": case.strain,
+                "delta_T_K": dt,
+                "conductance": case.conductance,
+                "wall": case.wall,
+                "tolerance": case.tolerance,
+                "force_dem_N": case.force_N,
+                "force_pma_N": case.force_pma_N,
+                "heat_dem_W": case.heat_W,
+                "heat_pma_W": case.heat_pma_W,
+                "err_force": abs(case.force_N / case.force_pma_N - 1.0),
+                "err_heat": abs(case.heat_W / case.heat_pma_W - 1.0) if heat_ok else np.nan,
+                "err_temperature": float(t_err / abs(dt) if heat_ok else np.max(t_err / t_pma)),
+                "err_position": float(np.max(np.abs(u_dem - u_pma)) / np.max(np.abs(u_pma))),
+                "force_cma_N": cma.force_N,
+                "heat_cma_W": cma.heat_W,
+                "force_icma_N": icma.force_N,
+                "heat_icma_W": icma.heat_W,
+                "force_ratio_cma_dem": cma.force_N / case.force_N,
+                "heat_ratio_cma_dem": cma.heat_W / case.heat_W if heat_ok else np.nan,
+            }
+        )
+    return pd.DataFrame(rows, columns=list(VALIDATION_COLUMNS))
