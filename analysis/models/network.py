@@ -1,0 +1,790 @@
+"""Contact-network steady state of any packing between two walls (paper Eqs 1–9 in 3D).
+
+Unknowns: particle centres x_m and temperatures T_m. Radii follow their own temperatures,
+R_m = R_ref,m [1 + α_m (T_m − T_ref)] (Section 2.1, ``thermal_radius``). For every pair
+contact (m, n, s) of the ``ContactNetwork`` (n possibly a periodic image, shift s):
+
+    γ^{mn} = R_m + R_n − |x_n + s − x_m|                                   (Eq 6)
+    F^{mn} = (4/3) E^{mn} (R^{mn})^{1/2} (γ^{mn})^{3/2},  γ > 0, else 0     (Eqs 3–5)
+    Q^{mn} = H^{mn} (T_n − T_m),  H from a named conductance law             (Eqs 7–9)
+
+and for a wall contact γ = R_m − d (d the centre-to-wall distance; the wall is a sphere of
+infinite radius). The steady state satisfies, for every particle that is not a rattler,
+
+    Σ_n F^{mn} n^{nm} + Σ_walls F^{mw} e^{mw} = 0                            (Eq 1)
+    Σ_n H^{mn} (T_n − T_m) + Σ_walls H^{mw} (T_w − T_m) = 0                  (Eq 2)
+
+with the walls as Dirichlet nodes at T1 (``box_lo[0]``) and T2 (``box_hi[0]``). Eq 2 is a
+sparse graph Laplacian L T = b. Eq 1 is the stationarity of the Hertz energy
+U = Σ (8/15) E^{mn} (R^{mn})^{1/2} γ^{5/2} at fixed radii; its Hessian (the stiffness on the
+contact network) per contact is k_n n nᵀ − (F/d)(I − n nᵀ), k_n = dF/dγ.
+
+Algorithm (see docs/network.md): mechanics/heat alternation. At fixed temperatures the
+positions are found by a Newton minimisation of U (sparse LU; a Levenberg shift when the
+stiffness is indefinite; backtracking on |F|); at fixed geometry the temperatures by one
+sparse solve of Eq 2; the two alternate until both residuals are ≤ ``rtol`` (the
+contraction factor is ≈ α ΔT/3, as in the chain PMA). The heating path (quasi-static
+continuation or a sudden start) is followed from the relaxed isothermal state at T_ref.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import eigsh, splu
+
+from analysis.contact import (
+    CONDUCTANCE_LAWS,
+    conductance,
+    hertz_force,
+    reduced_modulus,
+    reduced_radius,
+)
+from analysis.geometry.network import ContactNetwork
+from analysis.geometry.packing import Packing
+from analysis.materials import Material, thermal_radius
+from analysis.models.pma import RIGID_WALL, WALL_MODELS, OverlapTooLargeError, Wall
+from analysis.validation import (
+    ParameterError,
+    choice,
+    expansion_factor,
+    integer_at_least,
+    positive,
+    temperature,
+)
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
+
+PATHS: tuple[str, ...] = ("quasi-static", "sudden")
+LATERAL: tuple[str, ...] = ("free", "locked")
+
+#: Default largest wall-temperature increment of the quasi-static path [K].
+MAX_STEP_K = 25.0
+
+
+class WallOverlapError(ParameterError):
+    """A particle overlaps a wall by its radius or more (its centre is on or past the wall)."""
+
+
+class UnjammedError(RuntimeError):
+    """No load path joins the walls: the packing carries no force between them."""
+
+
+class NetworkConvergenceError(RuntimeError):
+    """The network solver did not reach the requested residual (the message names it)."""
+
+
+def hertz_stiffness(e_red: FloatArray, r_red: FloatArray, overlap: FloatArray) -> FloatArray:
+    """k_n = dF/dγ = 2 E^{mn} (R^{mn})^{1/2} γ^{1/2} (derivative of Eq 3), zero for γ ≤ 0."""
+    return 2.0 * e_red * np.sqrt(r_red) * np.sqrt(np.maximum(overlap, 0.0))
+
+
+def hertz_energy(e_red: FloatArray, r_red: FloatArray, overlap: FloatArray) -> FloatArray:
+    """U = (8/15) E^{mn} (R^{mn})^{1/2} γ^{5/2} (integral of Eq 3), zero for γ ≤ 0."""
+    return 8.0 / 15.0 * e_red * np.sqrt(r_red) * np.maximum(overlap, 0.0) ** 2.5
+
+
+@dataclass(frozen=True)
+class Rearrangement:
+    """An event on the heating path: the stiffness turned indefinite (the branch ended).
+
+    ``t_cold_K``/``t_hot_K`` are the wall temperatures of the increment in which it
+    happened; ``negative_modes`` is the number of negative stiffness eigenvalues met;
+    the path continues from the relaxed state.
+    """
+
+    t_cold_K: float
+    t_hot_K: float
+    negative_modes: int
+
+
+@dataclass(frozen=True)
+class ContactChange:
+    """Contacts that opened or closed in one increment of the path (no instability implied)."""
+
+    t_cold_K: float
+    t_hot_K: float
+    opened: int
+    closed: int
+
+
+@dataclass(frozen=True, eq=False)
+class NetworkResult:
+    """Steady state of a packing between two walls (SI units, particle order of the packing).
+
+    Contacts listed are the closed ones (γ > 0). Wall forces are the magnitudes of the x
+    force on each wall; wall heats are positive from the hot to the cold wall.
+    """
+
+    ids: IntArray
+    positions_m: FloatArray
+    radii_m: FloatArray
+    temperatures_K: FloatArray
+    pairs: IntArray
+    shifts_m: FloatArray
+    overlaps_m: FloatArray
+    forces_N: FloatArray
+    conductances_W_K: FloatArray
+    wall_particles: IntArray
+    wall_sides: IntArray
+    wall_overlaps_m: FloatArray
+    wall_forces_N: FloatArray
+    wall_conductances_W_K: FloatArray
+    force_cold_N: float
+    force_hot_N: float
+    heat_cold_W: float
+    heat_hot_W: float
+    stress_Pa: FloatArray
+    residuals: dict[str, float]
+    rattlers: IntArray
+    rearrangements: tuple[Rearrangement, ...]
+    contact_changes: tuple[ContactChange, ...]
+    relaxed_at_t_ref: bool
+    relaxation_m: float
+    min_eigenvalue_N_m: float
+    path: str
+    lateral: str
+    t_cold_K: float
+    t_hot_K: float
+    t_ref_K: float
+    increments: int
+    iterations: int
+
+    @property
+    def force_N(self) -> float:
+        """Mean of the two wall forces [N]."""
+        return 0.5 * (self.force_cold_N + self.force_hot_N)
+
+    @property
+    def heat_W(self) -> float:
+        """Mean of the two wall heats [W]."""
+        return 0.5 * (self.heat_cold_W + self.heat_hot_W)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The issue's JSON keys (plus the contact count details, stress and path record)."""
+        return {
+            "force_cold_N": self.force_cold_N,
+            "force_hot_N": self.force_hot_N,
+            "force_N": self.force_N,
+            "heat_cold_W": self.heat_cold_W,
+            "heat_hot_W": self.heat_hot_W,
+            "heat_W": self.heat_W,
+            "temperatures_K": self.temperatures_K.tolist(),
+            "positions_m": self.positions_m.tolist(),
+            "radii_m": self.radii_m.tolist(),
+            "ids": self.ids.tolist(),
+            "n_contacts": int(self.pairs.shape[0]),
+            "n_wall_contacts": int(self.wall_particles.size),
+            "rattlers": self.rattlers.tolist(),
+            "rearrangements": [
+                {"t_cold_K": e.t_cold_K, "t_hot_K": e.t_hot_K, "negative_modes": e.negative_modes}
+                for e in self.rearrangements
+            ],
+            "contact_changes": [
+                {
+                    "t_cold_K": c.t_cold_K,
+                    "t_hot_K": c.t_hot_K,
+                    "opened": c.opened,
+                    "closed": c.closed,
+                }
+                for c in self.contact_changes
+            ],
+            "residuals": dict(self.residuals),
+            "stress_Pa": self.stress_Pa.tolist(),
+            "relaxed_at_t_ref": self.relaxed_at_t_ref,
+            "relaxation_m": self.relaxation_m,
+            "min_eigenvalue_N_m": self.min_eigenvalue_N_m,
+            "path": self.path,
+            "lateral": self.lateral,
+            "increments": self.increments,
+            "iterations": self.iterations,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class _Bed:
+    """Per-particle material arrays and per-side wall properties of one solve."""
+
+    packing: Packing
+    e: FloatArray
+    nu: FloatArray
+    k: FloatArray
+    alpha: FloatArray
+    wall_e: FloatArray  # (2, n): modulus of the wall each particle would touch, per side
+    wall_nu: FloatArray
+    wall_k: FloatArray
+    dims: IntArray  # mechanical degrees of freedom per particle: [0] or [0, 1, 2]
+    law: str
+    t_ref: float
+
+    def radii(self, t: FloatArray) -> FloatArray:
+        return thermal_radius(self.packing.radii_ref, self.alpha, t, self.t_ref)
+
+
+def _materials(packing: Packing, materials: Material | Mapping[int, Material]) -> list[Material]:
+    """Material of each particle type present (``ParameterError`` for a missing type)."""
+    if isinstance(materials, Material):
+        return [materials] * (packing.n_types + 1)
+    if not isinstance(materials, Mapping):
+        raise ParameterError("materials must be a Material or a mapping type -> Material")
+    missing = sorted(set(packing.types.tolist()) - set(materials))
+    if missing:
+        raise ParameterError(f"materials missing for particle types {missing}")
+    if not all(isinstance(m, Material) for m in materials.values()):
+        raise ParameterError("materials must map particle types to Material instances")
+    return [materials.get(t, next(iter(materials.values()))) for t in range(packing.n_types + 1)]
+
+
+def _bed(
+    packing: Packing,
+    materials: Material | Mapping[int, Material],
+    wall: str | Wall,
+    law: str,
+    lateral: str,
+    t_ref: float,
+) -> _Bed:
+    by_type = _materials(packing, materials)
+    prop = {
+        name: np.array([getattr(m, name) for m in by_type])[packing.types]
+        for name in ("youngs_modulus", "poisson_ratio", "conductivity", "expansion")
+    }
+    e, nu, k = prop["youngs_modulus"], prop["poisson_ratio"], prop["conductivity"]
+    if isinstance(wall, Wall):
+        w = np.array([[wall.youngs_modulus], [wall.poisson_ratio], [wall.conductivity]])
+        wall_e, wall_nu, wall_k = (np.broadcast_to(v, (2, packing.n)) for v in w)
+    elif isinstance(wall, str) and choice("wall", wall, WALL_MODELS) == "rigid":
+        wall_e = np.full((2, packing.n), RIGID_WALL.youngs_modulus)
+        wall_nu = np.full((2, packing.n), RIGID_WALL.poisson_ratio)
+        wall_k = np.full((2, packing.n), RIGID_WALL.conductivity)
+    elif isinstance(wall, str):  # "same": a wall of the adjacent particle's material
+        wall_e, wall_nu, wall_k = (np.broadcast_to(v, (2, packing.n)) for v in (e, nu, k))
+    else:
+        raise ParameterError(f"wall must be one of {', '.join(WALL_MODELS)} or a Wall")
+    return _Bed(
+        packing,
+        e,
+        nu,
+        k,
+        prop["expansion"],
+        wall_e,
+        wall_nu,
+        wall_k,
+        np.array([0] if lateral == "locked" else [0, 1, 2]),
+        law,
+        t_ref,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class _Contacts:
+    """Forces, stiffnesses and conductances of every network contact at one state."""
+
+    gamma: FloatArray
+    force: FloatArray
+    kn: FloatArray
+    normal: FloatArray
+    dist: FloatArray
+    e_red: FloatArray
+    r_red: FloatArray
+    w_gamma: FloatArray
+    w_force: FloatArray
+    w_kn: FloatArray
+    w_e_red: FloatArray
+    w_r: FloatArray
+
+
+def _contacts(bed: _Bed, net: ContactNetwork, x: FloatArray, r: FloatArray) -> _Contacts:
+    """Eqs 3–6 on every pair and wall contact of ``net`` at centres x and radii r."""
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    b = net.branches(x)
+    dist = np.linalg.norm(b, axis=1)
+    gamma = r[i] + r[j] - dist
+    e_red = reduced_modulus(bed.e[i], bed.nu[i], bed.e[j], bed.nu[j])
+    r_red = reduced_radius(r[i], r[j])
+    wp, ws = net.wall_particles, net.wall_sides
+    w_gamma = r[wp] - net.wall_distances(x)
+    w_e_red = reduced_modulus(bed.e[wp], bed.nu[wp], bed.wall_e[ws, wp], bed.wall_nu[ws, wp])
+    return _Contacts(
+        gamma,
+        hertz_force(e_red, r_red, gamma),
+        hertz_stiffness(e_red, r_red, gamma),
+        b / dist[:, None],
+        dist,
+        e_red,
+        r_red,
+        w_gamma,
+        hertz_force(w_e_red, r[wp], w_gamma),
+        hertz_stiffness(w_e_red, r[wp], w_gamma),
+        w_e_red,
+        r[wp],
+    )
+
+
+def _net_force(net: ContactNetwork, c: _Contacts) -> FloatArray:
+    """Σ of contact forces on every particle (Eq 1), shape (n, 3) [N]."""
+    f = np.zeros((net.n, 3))
+    pair = c.force[:, None] * c.normal  # force on j; −pair on i
+    wall = np.where(net.wall_sides == 0, 1.0, -1.0) * c.w_force  # cold pushes +x
+    for a in range(3):
+        f[:, a] = np.bincount(net.pairs[:, 1], pair[:, a], net.n) - np.bincount(
+            net.pairs[:, 0], pair[:, a], net.n
+        )
+    f[:, 0] += np.bincount(net.wall_particles, wall, net.n)
+    return f
+
+
+def _stiffness(bed: _Bed, net: ContactNetwork, c: _Contacts) -> sp.csc_matrix:
+    """Hessian of the Hertz energy over the ``bed.dims`` coordinates of every particle.
+
+    Per pair, K_c = k_n n nᵀ − (F/d)(I − n nᵀ), entering +K_c at (i, i), (j, j) and −K_c at
+    (i, j), (j, i); a flat wall adds k_n to the x–x entry of its particle.
+    """
+    d = bed.dims
+    nd = d.size
+    nn = c.normal[:, d, None] * c.normal[:, None, d]
+    block = c.kn[:, None, None] * nn - (c.force / c.dist)[:, None, None] * (np.eye(nd) - nn)
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    ra = np.arange(nd)
+    rows_i = (i[:, None, None] * nd + ra[None, :, None]) + 0 * ra[None, None, :]
+    cols_i = (i[:, None, None] * nd + ra[None, None, :]) + 0 * ra[None, :, None]
+    rows_j = rows_i + (j - i)[:, None, None] * nd
+    cols_j = cols_i + (j - i)[:, None, None] * nd
+    wall_dof = net.wall_particles * nd
+    rows = np.concatenate([a.ravel() for a in (rows_i, rows_j, rows_i, rows_j)] + [wall_dof])
+    cols = np.concatenate([a.ravel() for a in (cols_i, cols_j, cols_j, cols_i)] + [wall_dof])
+    vals = np.concatenate([block.ravel(), block.ravel(), -block.ravel(), -block.ravel(), c.w_kn])
+    size = net.n * nd
+    return sp.csc_matrix((vals, (rows, cols)), shape=(size, size))
+
+
+def _conductances(
+    bed: _Bed, net: ContactNetwork, c: _Contacts, r: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """H of every pair and wall contact under ``bed.law`` (Eqs 7–9; walls have R = ∞)."""
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    wp, ws = net.wall_particles, net.wall_sides
+    h = conductance(bed.law, bed.k[i], bed.k[j], r[i], r[j], np.maximum(c.gamma, 0.0))
+    hw = conductance(
+        bed.law, bed.wall_k[ws, wp], bed.k[wp], np.inf, r[wp], np.maximum(c.w_gamma, 0.0)
+    )
+    return np.where(c.gamma > 0.0, h, 0.0), np.where(c.w_gamma > 0.0, hw, 0.0)
+
+
+def _connected(net: ContactNetwork, c: _Contacts) -> tuple[BoolArray, bool]:
+    """(particles joined to a wall by closed contacts, whether one cluster joins both walls)."""
+    n = net.n
+    closed = c.gamma > 0.0
+    wall_closed = c.w_gamma > 0.0
+    # nodes 0..n−1 particles, n the cold wall, n + 1 the hot wall
+    rows = np.concatenate((net.pairs[closed, 0], net.wall_particles[wall_closed]))
+    cols = np.concatenate((net.pairs[closed, 1], n + net.wall_sides[wall_closed]))
+    graph = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n + 2, n + 2))
+    _, label = connected_components(graph, directed=False)
+    wall_labels = label[n:]
+    joined = np.isin(label[:n], wall_labels)
+    return joined, bool(wall_labels[0] == wall_labels[1])
+
+
+def _heat(
+    bed: _Bed,
+    net: ContactNetwork,
+    c: _Contacts,
+    r: FloatArray,
+    t: FloatArray,
+    t_walls: tuple[float, float],
+    joined: BoolArray,
+) -> FloatArray:
+    """Temperatures from Eq 2: L T = b on the particles joined to a wall; others keep ``t``."""
+    h, hw = _conductances(bed, net, c, r)
+    n = net.n
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    diag = np.bincount(i, h, n) + np.bincount(j, h, n) + np.bincount(net.wall_particles, hw, n)
+    rhs = np.bincount(net.wall_particles, hw * np.asarray(t_walls)[net.wall_sides], n)
+    lap = sp.csr_matrix(
+        (np.concatenate((-h, -h)), (np.concatenate((i, j)), np.concatenate((j, i)))), shape=(n, n)
+    ) + sp.diags(diag)
+    free = np.flatnonzero(joined)
+    fixed = np.flatnonzero(~joined)
+    rhs = rhs[free] - lap[free][:, fixed] @ t[fixed]
+    out = t.copy()
+    if free.size:
+        out[free] = splu(lap[free][:, free].tocsc()).solve(rhs)
+    return out
+
+
+@dataclass
+class _State:
+    x: FloatArray
+    t: FloatArray
+    net: ContactNetwork
+    net_x: FloatArray
+    net_r: FloatArray
+
+
+def _network(bed: _Bed, state: _State, r: FloatArray, skin: float) -> ContactNetwork:
+    """The state's contact network, rebuilt when motion or growth may have used up the skin."""
+    moved = np.max(np.linalg.norm(state.x - state.net_x, axis=1), initial=0.0)
+    grown = np.max(np.abs(r - state.net_r), initial=0.0)
+    if 2.0 * moved + 2.0 * grown > skin:
+        state.net = ContactNetwork.build(bed.packing, state.x, r, margin=skin)
+        state.net_x, state.net_r = state.x.copy(), r.copy()
+    return state.net
+
+
+def _mean_force(c: _Contacts) -> float:
+    loaded = np.concatenate((c.force[c.force > 0.0], c.w_force[c.w_force > 0.0]))
+    return float(loaded.mean()) if loaded.size else 0.0
+
+
+def _inertia(k: sp.csc_matrix) -> tuple[Any, int]:
+    """A symmetric LU of K and its number of negative eigenvalues (Sylvester's law)."""
+    lu = splu(k, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return lu, -1  # off-diagonal pivots: the inertia is unknown
+    return lu, int(np.count_nonzero(lu.U.diagonal() < 0.0))
+
+
+def _relax(
+    bed: _Bed, state: _State, r: FloatArray, skin: float, tol: float, max_iter: int
+) -> tuple[int, int]:
+    """Newton minimisation of the Hertz energy at radii r (Eq 1); returns (iterations, λ<0 met)."""
+    nd = bed.dims.size
+    negative = 0
+    best, stalled = math.inf, 0
+    for it in range(1, max_iter + 1):
+        net = _network(bed, state, r, skin)
+        c = _contacts(bed, net, state.x, r)
+        f = _net_force(net, c)[:, bed.dims].ravel()
+        k = _stiffness(bed, net, c)
+        scale = _mean_force(c)
+        if scale == 0.0:
+            raise UnjammedError(
+                "no contact carries a force: the packing has no load path between the walls "
+                "(unjammed); compress it or enlarge the particles"
+            )
+        # a dof moves when its particle has a closed contact; one particle's y, z are pinned
+        active = k.diagonal() != 0.0
+        if nd == 3:
+            touching = np.flatnonzero(active.reshape(-1, 3)[:, 0])
+            active[touching[0] * 3 + 1 : touching[0] * 3 + 3] = False
+        dof = np.flatnonzero(active)
+        res = float(np.max(np.abs(f[dof]), initial=0.0)) / scale
+        stalled = stalled + 1 if res >= best else 0
+        best = min(best, res)
+        if res <= tol or stalled >= 4:
+            return it, negative
+        kk = k[dof][:, dof].tocsc()
+        lu, neg = _inertia(kk)
+        shift = 0.0
+        while neg > 0:
+            negative = max(negative, neg)
+            shift = max(2.0 * shift, 1e-3 * float(np.abs(kk.diagonal()).mean()))
+            lu, neg = _inertia((kk + shift * sp.identity(dof.size, format="csc")).tocsc())
+        step = lu.solve(f[dof])
+        norm0 = float(np.linalg.norm(f[dof]))
+        lam = 1.0
+        for _ in range(40):
+            trial = state.x.copy()
+            trial[:, bed.dims] = trial[:, bed.dims] + _scatter(step * lam, dof, net.n, nd)
+            ct = _contacts(bed, net, trial, r)
+            if float(np.linalg.norm(_net_force(net, ct)[:, bed.dims].ravel()[dof])) < norm0:
+                break
+            lam *= 0.5
+        state.x = trial
+    return max_iter, negative
+
+
+def _scatter(values: FloatArray, dof: IntArray, n: int, nd: int) -> FloatArray:
+    out = np.zeros(n * nd)
+    out[dof] = values
+    return out.reshape(n, nd)
+
+
+def _residuals(
+    bed: _Bed,
+    net: ContactNetwork,
+    x: FloatArray,
+    t: FloatArray,
+    t_walls: tuple[float, float],
+    joined: BoolArray,
+) -> dict[str, float]:
+    """Force (Eq 1, relative to the mean contact force) and heat (Eq 2, relative to Q)."""
+    r = bed.radii(t)
+    c = _contacts(bed, net, x, r)
+    f = _net_force(net, c)[:, bed.dims]
+    h, hw = _conductances(bed, net, c, r)
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    q_pair = h * (t[j] - t[i])  # into i
+    q_wall = hw * (np.asarray(t_walls)[net.wall_sides] - t[net.wall_particles])
+    n = net.n
+    q = np.bincount(i, q_pair, n) - np.bincount(j, q_pair, n)
+    q += np.bincount(net.wall_particles, q_wall, n)
+    heat = 0.5 * (np.sum(q_wall[net.wall_sides == 1]) - np.sum(q_wall[net.wall_sides == 0]))
+    # relative to Q; with equal wall temperatures (Q = 0) to the mean conductance × 1 K
+    loaded = np.concatenate((h[h > 0.0], hw[hw > 0.0]))
+    scale = (
+        abs(heat) if t_walls[0] != t_walls[1] else (float(loaded.mean()) if loaded.size else 1.0)
+    )
+    mean_f = _mean_force(c)
+    return {
+        "force": float(np.max(np.abs(f[joined]), initial=0.0)) / mean_f if mean_f else math.inf,
+        "heat": float(np.max(np.abs(q[joined]), initial=0.0)) / scale,
+    }
+
+
+def _closed_set(net: ContactNetwork, c: _Contacts) -> set[tuple[int, ...]]:
+    """Closed contacts as hashable keys (pair with image, or wall)."""
+    keys = np.column_stack((net.pairs, np.round(net.shifts * 1e9).astype(np.int64)))[c.gamma > 0]
+    walls = np.column_stack((net.wall_particles, net.wall_sides))[c.w_gamma > 0]
+    return set(map(tuple, keys.tolist())) | {(int(p), -1 - int(s)) for p, s in walls.tolist()}
+
+
+def _solve_state(
+    bed: _Bed,
+    state: _State,
+    t_walls: tuple[float, float],
+    skin: float,
+    rtol: float,
+    max_iter: int,
+) -> tuple[dict[str, float], int, int, BoolArray]:
+    """Alternate mechanics and heat at fixed wall temperatures until both residuals ≤ rtol."""
+    iterations, negative = 0, 0
+    best, stalled = math.inf, 0
+    for _ in range(max_iter):
+        r = bed.radii(state.t)
+        its, neg = _relax(bed, state, r, skin, 0.1 * rtol, max_iter)
+        iterations += its
+        negative = max(negative, neg)
+        net = _network(bed, state, r, skin)
+        c = _contacts(bed, net, state.x, r)
+        joined, spans = _connected(net, c)
+        if not spans:
+            raise UnjammedError(
+                f"no cluster of closed contacts joins the cold and the hot wall at wall "
+                f"temperatures {t_walls[0]:.6g} K, {t_walls[1]:.6g} K: the packing has no load "
+                "path between the walls (unjammed)"
+            )
+        _check_overlaps(bed, net, c, r)
+        state.t = _heat(bed, net, c, r, state.t, t_walls, joined)
+        res = _residuals(bed, net, state.x, state.t, t_walls, joined)
+        worst = max(res.values())
+        stalled = stalled + 1 if worst >= best else 0
+        best = min(best, worst)
+        if worst <= rtol or stalled >= 3:
+            break
+    if worst > rtol:
+        raise NetworkConvergenceError(
+            f"network solver did not converge to rtol={rtol:g} at wall temperatures "
+            f"{t_walls[0]:.6g} K, {t_walls[1]:.6g} K after {iterations} Newton iterations: "
+            f"force residual {res['force']:.2e}, heat residual {res['heat']:.2e}"
+        )
+    return res, iterations, negative, joined
+
+
+def _check_overlaps(bed: _Bed, net: ContactNetwork, c: _Contacts, r: FloatArray) -> None:
+    """Hertz is a small-strain law: no overlap may reach a sphere's centre."""
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    ratio = np.concatenate((c.gamma / np.minimum(r[i], r[j]), c.w_gamma / c.w_r))
+    if ratio.size and ratio.max() >= 1.0:
+        raise OverlapTooLargeError(
+            f"an overlap reaches {ratio.max():.3g} of a radius: outside small-strain Hertz "
+            "contact (Eq 10 assumes γ ≪ R); reduce the compression or the heating"
+        )
+
+
+def solve_network(
+    packing: Packing,
+    materials: Material | Mapping[int, Material],
+    t_cold: float,
+    t_hot: float,
+    *,
+    t_ref: float | None = None,
+    wall: str | Wall = "same",
+    conductance_law: str = "batchelor-obrien",
+    path: str = "quasi-static",
+    lateral: str = "free",
+    max_step: float = MAX_STEP_K,
+    rtol: float = 1e-10,
+    max_iter: int = 100,
+) -> NetworkResult:
+    """Steady state of ``packing`` with its cold wall at ``t_cold`` and its hot wall at ``t_hot``.
+
+    Args:
+        packing: the isothermal state at T_ref (relaxed first if not in force balance).
+        materials: one ``Material`` for all particles or a mapping type → ``Material``.
+        t_cold: T1 [K], wall at ``box_lo[0]``; t_hot: T2 [K], wall at ``box_hi[0]``.
+        t_ref: T_ref [K] at which radii equal R_ref; defaults to T1.
+        wall: ``same`` (a wall of the adjacent particle's material), ``rigid`` or a ``Wall``.
+        conductance_law: a name from ``analysis.contact.CONDUCTANCE_LAWS``.
+        path: ``quasi-static`` (both wall temperatures ramp linearly from T_ref together, in
+            increments of at most ``max_step`` K, each solved from the previous state) or
+            ``sudden`` (one step from the relaxed state at T_ref).
+        lateral: ``free`` (3D motion) or ``locked`` (x motion only: y, z stay as given).
+        max_step: largest wall-temperature increment of the quasi-static path [K].
+        rtol: required force and heat residual (relative).
+        max_iter: Newton and alternation iteration limit.
+
+    Raises:
+        ParameterError: invalid input (``WallOverlapError`` for a centre on or past a wall).
+        UnjammedError: no load path between the walls.
+        OverlapTooLargeError: an overlap reaches a radius.
+        NetworkConvergenceError: residuals above ``rtol`` (the message gives them).
+    """
+    t_cold = temperature("t_cold", t_cold)
+    t_hot = temperature("t_hot", t_hot)
+    t_ref = t_cold if t_ref is None else temperature("t_ref", t_ref)
+    choice("conductance", conductance_law, CONDUCTANCE_LAWS)
+    choice("path", path, PATHS)
+    choice("lateral", lateral, LATERAL)
+    max_step = positive("max_step", max_step, "K")
+    rtol = positive("rtol", rtol)
+    max_iter = integer_at_least("max_iter", max_iter, 1)
+    bed = _bed(packing, materials, wall, conductance_law, lateral, t_ref)
+    for name, t in (("t_cold", t_cold), ("t_hot", t_hot)):
+        for a in np.unique(bed.alpha):
+            expansion_factor(float(a), t, t_ref, name=name)
+    cold, hot = packing.walls
+    x0 = packing.positions
+    wall_gap = np.minimum(x0[:, 0] - cold, hot - x0[:, 0])
+    if np.any(wall_gap <= 0.0):
+        k = int(np.argmin(wall_gap))
+        raise WallOverlapError(
+            f"particle {int(packing.ids[k])} overlaps a wall by its radius or more (centre at "
+            f"x = {x0[k, 0]!r} m, walls at {cold!r} and {hot!r} m)"
+        )
+    skin = 0.1 * float(packing.radii_ref.min())
+    t0 = np.full(packing.n, t_ref)
+    r0 = bed.radii(t0)
+    state = _State(
+        x0.copy(), t0, ContactNetwork.build(packing, x0, r0, margin=skin), x0.copy(), r0.copy()
+    )
+
+    # the isothermal state at T_ref
+    res0 = _residuals(bed, state.net, x0, t0, (t_ref, t_ref), np.ones(packing.n, bool))
+    relaxed = not res0["force"] <= rtol
+    res, iterations, _, joined = _solve_state(bed, state, (t_ref, t_ref), skin, rtol, max_iter)
+    relaxation = float(np.max(np.linalg.norm(state.x - x0, axis=1)))
+
+    span = max(abs(t_cold - t_ref), abs(t_hot - t_ref))
+    steps = 1 if path == "sudden" else max(1, math.ceil(span / max_step))
+    events: list[Rearrangement] = []
+    changes: list[ContactChange] = []
+    c = _contacts(bed, state.net, state.x, bed.radii(state.t))
+    closed = _closed_set(state.net, c)
+    for s in range(1, steps + 1):
+        walls = (t_ref + (t_cold - t_ref) * s / steps, t_ref + (t_hot - t_ref) * s / steps)
+        if s == steps:
+            walls = (t_cold, t_hot)
+        res, its, neg, joined = _solve_state(bed, state, walls, skin, rtol, max_iter)
+        iterations += its
+        if neg:
+            events.append(Rearrangement(walls[0], walls[1], neg))
+        c = _contacts(bed, state.net, state.x, bed.radii(state.t))
+        now = _closed_set(state.net, c)
+        if now != closed:
+            changes.append(ContactChange(walls[0], walls[1], len(closed - now), len(now - closed)))
+        closed = now
+    return _result(
+        bed,
+        state,
+        (t_cold, t_hot),
+        res,
+        joined,
+        events,
+        changes,
+        relaxed,
+        relaxation,
+        path,
+        lateral,
+        steps,
+        iterations,
+    )
+
+
+def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts, joined: BoolArray) -> float:
+    """Smallest eigenvalue of the stiffness on the moving degrees of freedom [N/m]."""
+    k = _stiffness(bed, net, c)
+    active = (k.diagonal() != 0.0) & np.repeat(joined, bed.dims.size)
+    if bed.dims.size == 3:
+        first = np.flatnonzero(active)[0] // 3
+        active[first * 3 + 1 : first * 3 + 3] = False
+    kk = k[np.flatnonzero(active)][:, np.flatnonzero(active)].tocsc()
+    if kk.shape[0] <= 2:
+        return float(np.linalg.eigvalsh(kk.toarray()).min())
+    return float(eigsh(kk, k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0])
+
+
+def _result(
+    bed: _Bed,
+    state: _State,
+    t_walls: tuple[float, float],
+    res: dict[str, float],
+    joined: BoolArray,
+    events: list[Rearrangement],
+    changes: list[ContactChange],
+    relaxed: bool,
+    relaxation: float,
+    path: str,
+    lateral: str,
+    steps: int,
+    iterations: int,
+) -> NetworkResult:
+    packing = bed.packing
+    r = bed.radii(state.t)
+    net = state.net
+    c = _contacts(bed, net, state.x, r)
+    h, hw = _conductances(bed, net, c, r)
+    pair_on = c.gamma > 0.0
+    wall_on = c.w_gamma > 0.0
+    wp, ws = net.wall_particles[wall_on], net.wall_sides[wall_on]
+    q_wall = hw[wall_on] * (np.asarray(t_walls)[ws] - state.t[wp])  # into the bed
+    force_on = c.w_force[wall_on]
+    # Love–Weber stress, compression positive: σ = (1/V) Σ F |l| n ⊗ n
+    n_on = c.normal[pair_on]
+    stress = np.einsum("c,ca,cb->ab", c.force[pair_on] * c.dist[pair_on], n_on, n_on)
+    stress[0, 0] += float(np.sum(force_on * net.wall_distances(state.x)[wall_on]))
+    stress /= packing.gap * packing.cross_section
+    return NetworkResult(
+        ids=packing.ids,
+        positions_m=state.x,
+        radii_m=r,
+        temperatures_K=state.t,
+        pairs=net.pairs[pair_on],
+        shifts_m=net.shifts[pair_on],
+        overlaps_m=c.gamma[pair_on],
+        forces_N=c.force[pair_on],
+        conductances_W_K=h[pair_on],
+        wall_particles=wp,
+        wall_sides=ws,
+        wall_overlaps_m=c.w_gamma[wall_on],
+        wall_forces_N=force_on,
+        wall_conductances_W_K=hw[wall_on],
+        force_cold_N=float(np.sum(force_on[ws == 0])),
+        force_hot_N=float(np.sum(force_on[ws == 1])),
+        heat_cold_W=float(-np.sum(q_wall[ws == 0])),
+        heat_hot_W=float(np.sum(q_wall[ws == 1])),
+        stress_Pa=stress,
+        residuals=res,
+        rattlers=packing.ids[~joined],
+        rearrangements=tuple(events),
+        contact_changes=tuple(changes),
+        relaxed_at_t_ref=relaxed,
+        relaxation_m=relaxation,
+        min_eigenvalue_N_m=_min_eigenvalue(bed, net, c, joined),
+        path=path,
+        lateral=lateral,
+        t_cold_K=t_walls[0],
+        t_hot_K=t_walls[1],
+        t_ref_K=bed.t_ref,
+        increments=steps,
+        iterations=iterations,
+    )
