@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -407,15 +407,29 @@ def _heat(
     h, hw = _conductances(bed, net, c, r)
     n = net.n
     i, j = net.pairs[:, 0], net.pairs[:, 1]
-    diag = np.bincount(i, h, n) + np.bincount(j, h, n) + np.bincount(net.wall_particles, hw, n)
-    rhs = np.bincount(net.wall_particles, hw * np.asarray(t_walls)[net.wall_sides], n)
+    out = t.copy()
+    # a perfectly conducting wall contact (H = ∞) holds its particle at the wall temperature
+    ideal = np.isinf(hw)
+    pinned = np.zeros(n, bool)
+    pinned[net.wall_particles[ideal]] = True
+    out[net.wall_particles[ideal]] = np.asarray(t_walls)[net.wall_sides[ideal]]
+    both = net.wall_particles[ideal & (net.wall_sides == 0)]
+    if np.any(np.isin(both, net.wall_particles[ideal & (net.wall_sides == 1)])):
+        raise ParameterError(
+            "a particle touches both perfectly conducting walls: its temperature is undefined; "
+            "use a wall of finite conductivity"
+        )
+    finite_h = np.where(ideal, 0.0, hw)
+    diag = (
+        np.bincount(i, h, n) + np.bincount(j, h, n) + np.bincount(net.wall_particles, finite_h, n)
+    )
+    rhs = np.bincount(net.wall_particles, finite_h * np.asarray(t_walls)[net.wall_sides], n)
     lap = sp.csr_matrix(
         (np.concatenate((-h, -h)), (np.concatenate((i, j)), np.concatenate((j, i)))), shape=(n, n)
     ) + sp.diags(diag)
-    free = np.flatnonzero(joined)
-    fixed = np.flatnonzero(~joined)
-    rhs = rhs[free] - lap[free][:, fixed] @ t[fixed]
-    out = t.copy()
+    free = np.flatnonzero(joined & ~pinned)
+    fixed = np.flatnonzero(~(joined & ~pinned))
+    rhs = rhs[free] - lap[free][:, fixed] @ out[fixed]
     if free.size:
         out[free] = splu(lap[free][:, free].tocsc()).solve(rhs)
     return out
@@ -480,7 +494,7 @@ def _relax(
         res = float(np.max(np.abs(f[dof]), initial=0.0)) / scale
         stalled = stalled + 1 if res >= best else 0
         best = min(best, res)
-        if res <= tol or stalled >= 4:
+        if res <= tol or stalled >= 12:
             return it, negative
         kk = k[dof][:, dof].tocsc()
         lu, neg = _inertia(kk)
@@ -489,24 +503,61 @@ def _relax(
             negative = max(negative, neg)
             shift = max(2.0 * shift, 1e-3 * float(np.abs(kk.diagonal()).mean()))
             lu, neg = _inertia((kk + shift * sp.identity(dof.size, format="csc")).tocsc())
+        if shift > 0.0:
+            stalled = 0  # away from a minimum: damped steps may raise |F| on the way down
         step = lu.solve(f[dof])
         norm0 = float(np.linalg.norm(f[dof]))
+        energy0 = _energy(c)
         lam = 1.0
         for _ in range(40):
             trial = state.x.copy()
             trial[:, bed.dims] = trial[:, bed.dims] + _scatter(step * lam, dof, net.n, nd)
             ct = _contacts(bed, net, trial, r)
-            if float(np.linalg.norm(_net_force(net, ct)[:, bed.dims].ravel()[dof])) < norm0:
+            norm = float(np.linalg.norm(_net_force(net, ct)[:, bed.dims].ravel()[dof]))
+            if norm < norm0 or _energy(ct) < energy0:
                 break
             lam *= 0.5
         state.x = trial
     return max_iter, negative
 
 
+def _energy(c: _Contacts) -> float:
+    """Hertz energy of every contact (pairs and walls) [J]."""
+    return float(
+        np.sum(hertz_energy(c.e_red, c.r_red, c.gamma))
+        + np.sum(hertz_energy(c.w_e_red, c.w_r, c.w_gamma))
+    )
+
+
 def _scatter(values: FloatArray, dof: IntArray, n: int, nd: int) -> FloatArray:
     out = np.zeros(n * nd)
     out[dof] = values
     return out.reshape(n, nd)
+
+
+def _heat_flows(
+    net: ContactNetwork,
+    h: FloatArray,
+    hw: FloatArray,
+    t: FloatArray,
+    t_walls: tuple[float, float],
+) -> tuple[FloatArray, FloatArray]:
+    """(net heat into each particle, heat into the bed through each wall contact) [W] (Eq 7).
+
+    Through a perfectly conducting wall contact (H = ∞, T equal to the wall's) flows what
+    the particle's other contacts carry away, so that it is in balance (Eq 2).
+    """
+    n = net.n
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    q_pair = h * (t[j] - t[i])  # into i
+    ideal = np.isinf(hw)
+    q_wall = np.where(ideal, 0.0, hw) * (
+        np.asarray(t_walls)[net.wall_sides] - t[net.wall_particles]
+    )
+    q = np.bincount(i, q_pair, n) - np.bincount(j, q_pair, n)
+    q += np.bincount(net.wall_particles, q_wall, n)
+    q_wall[ideal] = -q[net.wall_particles[ideal]]
+    return q + np.bincount(net.wall_particles, np.where(ideal, q_wall, 0.0), n), q_wall
 
 
 def _residuals(
@@ -523,14 +574,10 @@ def _residuals(
     f = _net_force(net, c)[:, bed.dims]
     h, hw = _conductances(bed, net, c, r)
     i, j = net.pairs[:, 0], net.pairs[:, 1]
-    q_pair = h * (t[j] - t[i])  # into i
-    q_wall = hw * (np.asarray(t_walls)[net.wall_sides] - t[net.wall_particles])
-    n = net.n
-    q = np.bincount(i, q_pair, n) - np.bincount(j, q_pair, n)
-    q += np.bincount(net.wall_particles, q_wall, n)
+    q, q_wall = _heat_flows(net, h, hw, t, t_walls)
     heat = 0.5 * (np.sum(q_wall[net.wall_sides == 1]) - np.sum(q_wall[net.wall_sides == 0]))
     # relative to Q; with equal wall temperatures (Q = 0) to the mean conductance × 1 K
-    loaded = np.concatenate((h[h > 0.0], hw[hw > 0.0]))
+    loaded = np.concatenate((h[h > 0.0], hw[(hw > 0.0) & np.isfinite(hw)]))
     scale = (
         abs(heat) if t_walls[0] != t_walls[1] else (float(loaded.mean()) if loaded.size else 1.0)
     )
@@ -746,7 +793,7 @@ def _result(
     pair_on = c.gamma > 0.0
     wall_on = c.w_gamma > 0.0
     wp, ws = net.wall_particles[wall_on], net.wall_sides[wall_on]
-    q_wall = hw[wall_on] * (np.asarray(t_walls)[ws] - state.t[wp])  # into the bed
+    q_wall = _heat_flows(net, h, hw, state.t, t_walls)[1][wall_on]  # into the bed
     force_on = c.w_force[wall_on]
     # Love–Weber stress, compression positive: σ = (1/V) Σ F |l| n ⊗ n
     n_on = c.normal[pair_on]

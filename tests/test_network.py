@@ -1,0 +1,290 @@
+"""The contact-network solver: exact reduction to the chain PMA, invariants, failures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from analysis.contact import CONDUCTANCE_LAWS
+from analysis.geometry.packing import Packing
+from analysis.materials import STAINLESS_304, Material
+from analysis.models.network import (
+    NetworkConvergenceError,
+    UnjammedError,
+    WallOverlapError,
+    solve_network,
+)
+from analysis.models.pma import Chain, solve_pma
+from analysis.validation import ParameterError
+
+R = 1e-3
+N = 10
+T1 = 300.0
+CASES = [(eps, dt) for eps in (0.005, 0.05) for dt in (40.0, 1000.0)]
+KEYS = {
+    "force_cold_N",
+    "force_hot_N",
+    "force_N",
+    "heat_cold_W",
+    "heat_hot_W",
+    "heat_W",
+    "temperatures_K",
+    "positions_m",
+    "radii_m",
+    "n_contacts",
+    "n_wall_contacts",
+    "rattlers",
+    "rearrangements",
+    "residuals",
+}
+
+
+def chain_packing(radii: np.ndarray, strain: float) -> Packing:
+    """A chain of touching spheres along x, compressed affinely between walls at 0 and L."""
+    x = (np.cumsum(radii) * 2 - radii) * (1 - strain)
+    gap = 2 * radii.sum() * (1 - strain)
+    yz = np.full(radii.size, 2 * radii.max())
+    return Packing(
+        np.column_stack((x, yz, yz)),
+        radii,
+        np.ones(radii.size, int),
+        (0, 0, 0),
+        (gap, 4 * radii.max(), 4 * radii.max()),
+        (False, False, False),
+    )
+
+
+def sc_bed(ny: int, nz: int, strain: float, pitch: float) -> Packing:
+    """ny × nz periodic columns of N spheres of radius R (touching columns at pitch 2R)."""
+    x = (2 * np.arange(N) + 1) * R * (1 - strain)
+    jy, jz = np.meshgrid(np.arange(ny), np.arange(nz), indexing="ij")
+    yz = (np.column_stack((jy.ravel(), jz.ravel())) + 0.5) * pitch
+    pos = np.column_stack((np.tile(x, ny * nz), np.repeat(yz, N, axis=0)))
+    return Packing(
+        pos,
+        np.full(pos.shape[0], R),
+        np.ones(pos.shape[0], int),
+        (0, 0, 0),
+        (2 * N * R * (1 - strain), ny * pitch, nz * pitch),
+    )
+
+
+def assert_equals_pma(res, pma, columns: int = 1, tol: float = 1e-10) -> None:
+    for f in (res.force_cold_N, res.force_hot_N):
+        assert f / columns == pytest.approx(pma.force_N, rel=tol, abs=0)
+    for q in (res.heat_cold_W, res.heat_hot_W):
+        assert q / columns == pytest.approx(pma.heat_W, rel=tol, abs=0)
+    x = res.positions_m[:, 0].reshape(columns, N)
+    t = res.temperatures_K.reshape(columns, N)
+    assert np.max(np.abs(x / pma.positions_m - 1)) <= tol
+    assert np.max(np.abs(t / pma.temperatures_K - 1)) <= tol
+    assert res.radii_m.reshape(columns, N) == pytest.approx(
+        np.tile(pma.radii_m, (columns, 1)), rel=tol, abs=0
+    )
+
+
+@pytest.mark.parametrize("law", CONDUCTANCE_LAWS)
+@pytest.mark.parametrize("wall", ["same", "rigid"])
+@pytest.mark.parametrize(("strain", "dt"), CASES)
+def test_chain_equals_pma(strain, dt, wall, law):
+    res = solve_network(
+        chain_packing(np.full(N, R), strain),
+        STAINLESS_304,
+        T1,
+        T1 + dt,
+        wall=wall,
+        conductance_law=law,
+        lateral="locked",
+        path="sudden",
+        rtol=1e-12,
+    )
+    pma = solve_pma(
+        Chain.uniform(N, R, STAINLESS_304),
+        strain,
+        T1,
+        T1 + dt,
+        wall=wall,
+        conductance_law=law,
+        rtol=1e-13,
+    )
+    assert_equals_pma(res, pma)
+    assert max(res.residuals.values()) <= 1e-12
+    assert res.rattlers.size == 0 and res.rearrangements == ()
+    assert res.min_eigenvalue_N_m > 0.0
+
+
+@pytest.mark.parametrize(("strain", "dt"), CASES)
+def test_quasi_static_path_equals_sudden_on_a_chain(strain, dt):
+    p = chain_packing(np.full(N, R), strain)
+    slow = solve_network(p, STAINLESS_304, T1, T1 + dt, lateral="locked", max_step=100.0)
+    pma = solve_pma(Chain.uniform(N, R, STAINLESS_304), strain, T1, T1 + dt, rtol=1e-13)
+    assert slow.increments == int(np.ceil(dt / 100.0))
+    assert_equals_pma(slow, pma)
+    assert slow.rearrangements == () and slow.contact_changes == ()
+    # the affinely placed chain is out of balance against walls of its own material
+    assert slow.relaxed_at_t_ref and slow.relaxation_m > 0.0
+
+
+@pytest.mark.parametrize("wall", ["same", "rigid"])
+@pytest.mark.parametrize(("strain", "dt"), CASES)
+@pytest.mark.parametrize(("ny", "pitch"), [(3, 2.5 * R), (2, 2 * R), (3, 2 * R)])
+def test_simple_cubic_bed_equals_pma(ny, pitch, strain, dt, wall):
+    bed = sc_bed(ny, 2, strain, pitch)
+    res = solve_network(
+        bed, STAINLESS_304, T1, T1 + dt, wall=wall, lateral="locked", path="sudden", rtol=1e-11
+    )
+    pma = solve_pma(Chain.uniform(N, R, STAINLESS_304), strain, T1, T1 + dt, wall=wall, rtol=1e-13)
+    assert_equals_pma(res, pma, columns=2 * ny)
+    lateral = (
+        np.abs(res.positions_m[res.pairs[:, 1]] + res.shifts_m - res.positions_m[res.pairs[:, 0]])[
+            :, 0
+        ]
+        < 0.5 * R
+    )
+    if pitch == 2 * R:
+        # heating closes the lateral contacts (two images per pair along a 2-wide axis)
+        # per layer ny × 2 along y (a ring, or 2 images when ny = 2), 2 images × ny along z
+        assert lateral.sum() == N * 4 * ny
+        assert res.stress_Pa[1, 1] > 0.0 and res.stress_Pa[2, 2] > 0.0
+    else:
+        assert lateral.sum() == 0 and res.stress_Pa[1, 1] == 0.0
+    assert res.stress_Pa[0, 0] == pytest.approx(res.force_N / bed.cross_section, rel=1e-9)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    radii=st.lists(st.floats(0.9, 1.1), min_size=2, max_size=8),
+    strain=st.floats(0.002, 0.05),
+    # |ΔT| ≥ 5 K: temperatures are carried as absolute doubles, so the heat residual relative
+    # to Q has a floor of about ulp(T)/(T drop per contact)
+    dt=st.one_of(st.floats(-100.0, -5.0), st.floats(5.0, 800.0)),
+)
+def test_polydisperse_chain_mirror_and_pma(radii, strain, dt):
+    r = np.array(radii) * R
+    p = chain_packing(r, strain)
+    res = solve_network(p, STAINLESS_304, T1, T1 + dt, lateral="locked", path="sudden", rtol=1e-11)
+    pma = solve_pma(Chain.of(r, [STAINLESS_304] * r.size), strain, T1, T1 + dt, rtol=1e-13)
+    assert res.force_N == pytest.approx(pma.force_N, rel=1e-10)
+    assert res.temperatures_K == pytest.approx(pma.temperatures_K, rel=1e-10)
+    # mirror: reflect x and swap the wall temperatures (T_ref kept): same force, mirrored T
+    m = Packing(
+        np.column_stack((p.gap - p.positions[:, 0], p.positions[:, 1:]))[::-1],
+        r[::-1],
+        p.types,
+        p.box_lo,
+        p.box_hi,
+        p.periodic,
+    )
+    mir = solve_network(
+        m, STAINLESS_304, T1 + dt, T1, t_ref=T1, lateral="locked", path="sudden", rtol=1e-11
+    )
+    assert mir.force_N == pytest.approx(res.force_N, rel=1e-10)
+    assert mir.heat_W == pytest.approx(-res.heat_W, rel=1e-9)
+    assert mir.temperatures_K[::-1] == pytest.approx(res.temperatures_K, rel=1e-10)
+
+
+def random_bed(seed: int, cells: int = 3, squeeze: float = 0.005) -> Packing:
+    """A seeded polydisperse (±10 %) jittered FCC bed, squeezed along x, periodic in y, z."""
+    rng = np.random.default_rng(seed)
+    a = 2 * np.sqrt(2) * R
+    base = np.array([[0, 0, 0], [0, 0.5, 0.5], [0.5, 0, 0.5], [0.5, 0.5, 0]])
+    grid = np.array(np.meshgrid(*[np.arange(cells)] * 3, indexing="ij")).reshape(3, -1).T
+    pos = ((grid[:, None, :] + base[None]) * a).reshape(-1, 3) + a / 4
+    pos += rng.normal(0, 0.02 * R, pos.shape)
+    pos[:, 0] *= 1 - squeeze
+    gap = cells * a * (1 - squeeze)
+    pos[:, 0] = np.clip(pos[:, 0], 0.3 * R, gap - 0.3 * R)
+    n = pos.shape[0]
+    return Packing(
+        pos, R * rng.uniform(0.9, 1.1, n), np.ones(n, int), (0, 0, 0), (gap, cells * a, cells * a)
+    )
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_random_packing_balances(seed):
+    p = random_bed(seed)
+    relaxed = solve_network(p, STAINLESS_304, T1, T1)
+    assert relaxed.relaxed_at_t_ref
+    assert max(relaxed.residuals.values()) <= 1e-10
+    # the relaxed state is a fixed point: solving from it needs no relaxation
+    again = solve_network(p.with_positions(relaxed.positions_m), STAINLESS_304, T1, T1)
+    assert not again.relaxed_at_t_ref
+    hot = solve_network(p.with_positions(relaxed.positions_m), STAINLESS_304, T1, T1 + 500.0)
+    assert max(hot.residuals.values()) <= 1e-10
+    assert hot.force_cold_N == pytest.approx(hot.force_hot_N, rel=1e-9)
+    assert hot.heat_cold_W == pytest.approx(hot.heat_hot_W, rel=1e-9)
+    assert hot.force_N > relaxed.force_N  # the confined bed's thermal stress
+    joined = ~np.isin(p.ids, hot.rattlers)
+    assert np.all(hot.temperatures_K[joined] > T1) and np.all(hot.temperatures_K < T1 + 500.0)
+    assert np.all(hot.temperatures_K[~joined] == T1)  # rattlers keep T_ref
+    assert hot.min_eigenvalue_N_m > 0.0
+    d = hot.to_dict()
+    assert set(d) >= KEYS
+    assert d["n_contacts"] == hot.pairs.shape[0] and len(d["positions_m"]) == p.n
+
+
+def test_materials_by_type_and_rigid_wall_bounds():
+    p = chain_packing(np.full(4, R), 0.01)
+    two = Packing(p.positions, p.radii_ref, [1, 2, 1, 2], p.box_lo, p.box_hi, p.periodic)
+    soft = Material("soft", 70e9, 0.33, 200.0, 23e-6)
+    res = solve_network(
+        two, {1: STAINLESS_304, 2: soft}, T1, T1 + 100, lateral="locked", rtol=1e-12, path="sudden"
+    )
+    mats = [STAINLESS_304, soft, STAINLESS_304, soft]
+    pma = solve_pma(Chain.of(p.radii_ref, mats), 0.01, T1, T1 + 100, rtol=1e-13)
+    assert res.force_N == pytest.approx(pma.force_N, rel=1e-10)
+    assert res.heat_W == pytest.approx(pma.heat_W, rel=1e-10)
+    with pytest.raises(ParameterError, match=r"materials missing for particle types \[2\]"):
+        solve_network(two, {1: STAINLESS_304}, T1, T1)
+
+
+def test_unjammed_packing_is_refused():
+    p = chain_packing(np.full(4, R), 0.01)
+    loose = Packing(
+        p.positions * [0.9, 1, 1],
+        p.radii_ref,
+        p.types,
+        p.box_lo,
+        (p.gap * 1.2, *p.box_hi[1:]),
+        p.periodic,
+    )
+    with pytest.raises(UnjammedError, match="no load path between the walls"):
+        solve_network(loose, STAINLESS_304, T1, T1 + 10, lateral="locked")
+
+
+def test_particle_on_a_wall_is_refused():
+    p = chain_packing(np.full(3, R), 0.01)
+    pos = p.positions.copy()
+    pos[0, 0] = 0.0
+    with pytest.raises(WallOverlapError, match="particle 1 overlaps a wall by its radius"):
+        solve_network(p.with_positions(pos), STAINLESS_304, T1, T1)
+
+
+def test_non_convergence_names_the_residual():
+    with pytest.raises(NetworkConvergenceError, match=r"force residual .* heat residual"):
+        solve_network(
+            chain_packing(np.full(N, R), 0.05),
+            STAINLESS_304,
+            T1,
+            T1 + 500,
+            lateral="locked",
+            max_iter=1,
+        )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"path": "fast"}, "unknown path"),
+        ({"lateral": "x"}, "unknown lateral"),
+        ({"wall": "soft"}, "unknown wall"),
+        ({"conductance_law": "x"}, "unknown conductance"),
+        ({"max_step": 0.0}, "max_step must be > 0"),
+        ({"t_ref": -1.0}, "t_ref must be > 0 K"),
+    ],
+)
+def test_bad_parameters(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        solve_network(chain_packing(np.full(3, R), 0.01), STAINLESS_304, T1, T1, **kwargs)
