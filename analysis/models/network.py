@@ -573,7 +573,6 @@ def _residuals(
     c = _contacts(bed, net, x, r)
     f = _net_force(net, c)[:, bed.dims]
     h, hw = _conductances(bed, net, c, r)
-    i, j = net.pairs[:, 0], net.pairs[:, 1]
     q, q_wall = _heat_flows(net, h, hw, t, t_walls)
     heat = 0.5 * (np.sum(q_wall[net.wall_sides == 1]) - np.sum(q_wall[net.wall_sides == 0]))
     # relative to Q; with equal wall temperatures (Q = 0) to the mean conductance × 1 K
