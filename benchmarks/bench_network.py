@@ -71,7 +71,9 @@ if __name__ == "__main__":
         for path in ("sudden", "quasi-static"):
             out = subprocess.run(
                 [sys.executable, __file__, "--one", str(n), path],
-                capture_output=True, text=True, check=True,
+                capture_output=True,
+                text=True,
+                check=True,
             )
             row = json.loads(out.stdout)
             print(
