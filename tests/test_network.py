@@ -111,7 +111,8 @@ def test_chain_equals_pma(strain, dt, wall, law):
     )
     assert_equals_pma(res, pma)
     assert max(res.residuals.values()) <= 1e-12
-    assert res.rattlers.size == 0 and res.rearrangements == ()
+    assert res.rattlers.size == 0
+    assert res.rearrangements == ()
     assert res.min_eigenvalue_N_m > 0.0
 
 
@@ -122,9 +123,11 @@ def test_quasi_static_path_equals_sudden_on_a_chain(strain, dt):
     pma = solve_pma(Chain.uniform(N, R, STAINLESS_304), strain, T1, T1 + dt, rtol=1e-13)
     assert slow.increments == int(np.ceil(dt / 100.0))
     assert_equals_pma(slow, pma)
-    assert slow.rearrangements == () and slow.contact_changes == ()
+    assert slow.rearrangements == ()
+    assert slow.contact_changes == ()
     # the affinely placed chain is out of balance against walls of its own material
-    assert slow.relaxed_at_t_ref and slow.relaxation_m > 0.0
+    assert slow.relaxed_at_t_ref
+    assert slow.relaxation_m > 0.0
 
 
 @pytest.mark.parametrize("wall", ["same", "rigid"])
@@ -147,9 +150,11 @@ def test_simple_cubic_bed_equals_pma(ny, pitch, strain, dt, wall):
         # heating closes the lateral contacts (two images per pair along a 2-wide axis)
         # per layer ny × 2 along y (a ring, or 2 images when ny = 2), 2 images × ny along z
         assert lateral.sum() == N * 4 * ny
-        assert res.stress_Pa[1, 1] > 0.0 and res.stress_Pa[2, 2] > 0.0
+        assert res.stress_Pa[1, 1] > 0.0
+        assert res.stress_Pa[2, 2] > 0.0
     else:
-        assert lateral.sum() == 0 and res.stress_Pa[1, 1] == 0.0
+        assert lateral.sum() == 0
+        assert res.stress_Pa[1, 1] == 0.0
     assert res.stress_Pa[0, 0] == pytest.approx(res.force_N / bed.cross_section, rel=1e-9)
 
 
@@ -217,12 +222,14 @@ def test_random_packing_balances(seed):
     assert hot.heat_cold_W == pytest.approx(hot.heat_hot_W, rel=1e-9)
     assert hot.force_N > relaxed.force_N  # the confined bed's thermal stress
     joined = ~np.isin(p.ids, hot.rattlers)
-    assert np.all(hot.temperatures_K[joined] > T1) and np.all(hot.temperatures_K < T1 + 500.0)
+    assert np.all(hot.temperatures_K[joined] > T1)
+    assert np.all(hot.temperatures_K < T1 + 500.0)
     assert np.all(hot.temperatures_K[~joined] == T1)  # rattlers keep T_ref
     assert hot.min_eigenvalue_N_m > 0.0
     d = hot.to_dict()
     assert set(d) >= KEYS
-    assert d["n_contacts"] == hot.pairs.shape[0] and len(d["positions_m"]) == p.n
+    assert d["n_contacts"] == hot.pairs.shape[0]
+    assert len(d["positions_m"]) == p.n
 
 
 def test_materials_by_type_and_rigid_wall_bounds():
