@@ -13,6 +13,13 @@ so the N + 1 contacts are in series:
 Given the temperatures everything is closed form, so the solver iterates T ↦ T(F, Q)
 to a fixed point; every iteration is a handful of vectorised O(N) operations. The
 contraction factor is ≈ α ΔT / 3, so a few iterations reach machine precision.
+
+Temperature-dependent materials (``Material`` with property tables) are evaluated inside
+the iteration: each particle's E, ν and k at its own temperature (``property_temperature
+= "particle"``, default) or both bodies of a contact at the contact temperature
+(T^m + T^n)/2 of Eq 20 (``"contact"``); radii follow R_ref[1 + ε_th(T) − ε_th(T_ref)].
+A ``same`` wall has the properties of the adjacent particle's material at the wall's
+temperature.
 """
 
 from __future__ import annotations
@@ -30,7 +37,7 @@ from analysis.contact import (
     reduced_modulus,
     reduced_radius,
 )
-from analysis.materials import Material, thermal_radius
+from analysis.materials import Material
 from analysis.validation import (
     ParameterError,
     choice,
@@ -47,6 +54,9 @@ FloatArray = NDArray[np.float64]
 #: Named wall models: ``same`` is a flat wall of the adjacent particle's material (what
 #: LAMMPS ``fix wall/gran`` does); ``rigid`` is infinitely stiff and perfectly conducting.
 WALL_MODELS: tuple[str, ...] = ("same", "rigid")
+#: Where a contact's temperature-dependent properties are evaluated: ``particle`` (each
+#: body at its own temperature, default) or ``contact`` (both at (T^m + T^n)/2, Eq 20).
+PROPERTY_TEMPERATURES: tuple[str, ...] = ("particle", "contact")
 
 
 class PMAConvergenceError(RuntimeError):
@@ -82,9 +92,15 @@ class Wall:
         )
 
     @classmethod
-    def of(cls, material: Material) -> Wall:
-        """A wall made of ``material``."""
-        return cls(material.youngs_modulus, material.poisson_ratio, material.conductivity)
+    def of(cls, material: Material, t: float | None = None) -> Wall:
+        """A wall made of ``material``; with ``t`` [K], its properties at that temperature."""
+        if t is None:
+            return cls(material.youngs_modulus, material.poisson_ratio, material.conductivity)
+        return cls(
+            float(material.youngs_modulus_at(t)),
+            float(material.poisson_ratio_at(t)),
+            float(material.conductivity_at(t)),
+        )
 
 
 RIGID_WALL = Wall(math.inf, 0.0, math.inf)
@@ -156,6 +172,30 @@ class Chain:
         return values[self.material_index]
 
     @property
+    def temperature_dependent(self) -> bool:
+        """True if any particle's material tabulates a property against temperature."""
+        return any(m.temperature_dependent for m in self.materials)
+
+    def prop_at(self, name: str, t: FloatArray) -> FloatArray:
+        """Per-particle ``name`` ∈ {conductivity, youngs_modulus, poisson_ratio,
+        yield_strength} at temperatures ``t`` [K], shape (N,) (``Material.<name>_at``)."""
+        out = np.empty(self.n)
+        for i, m in enumerate(self.materials):
+            mask = self.material_index == i
+            out[mask] = getattr(m, f"{name}_at")(np.asarray(t, dtype=float)[mask])
+        return out
+
+    def thermal_strain(self, theta: FloatArray, t_origin: float, t_ref: float) -> FloatArray:
+        """Per-particle ε_th(T) − ε_th(T_ref) at T = t_origin + θ (``Material.thermal_strain``)."""
+        if len(self.materials) == 1:
+            return self.materials[0].thermal_strain(theta, t_origin, t_ref)
+        out = np.empty(self.n)
+        for i, m in enumerate(self.materials):
+            mask = self.material_index == i
+            out[mask] = m.thermal_strain(np.asarray(theta)[mask], t_origin, t_ref)
+        return out
+
+    @property
     def initial_length(self) -> float:
         """L_i = 2 Σ R_ref,m [m]."""
         return 2.0 * np.sum(self.radii_ref)
@@ -191,8 +231,14 @@ class PMAResult:
     residuals: dict[str, float] = field(default_factory=dict)
 
 
-def resolve_walls(wall: str | Wall, chain: Chain) -> tuple[Wall, Wall]:
-    """(cold, hot) walls of ``chain`` under a wall model name or an explicit ``Wall``."""
+def resolve_walls(
+    wall: str | Wall, chain: Chain, t_cold: float | None = None, t_hot: float | None = None
+) -> tuple[Wall, Wall]:
+    """(cold, hot) walls of ``chain`` under a wall model name or an explicit ``Wall``.
+
+    A ``same`` wall takes the adjacent particle's material at the wall temperature
+    ``t_cold`` / ``t_hot`` when given (temperature-dependent materials), else its scalars.
+    """
     if isinstance(wall, Wall):
         return wall, wall
     if not isinstance(wall, str):
@@ -200,8 +246,14 @@ def resolve_walls(wall: str | Wall, chain: Chain) -> tuple[Wall, Wall]:
     choice("wall", wall, WALL_MODELS)
     if wall == "rigid":
         return RIGID_WALL, RIGID_WALL
-    first, last = chain.material_index[0], chain.material_index[-1]
-    return Wall.of(chain.materials[first]), Wall.of(chain.materials[last])
+    first, last = (
+        chain.materials[chain.material_index[0]],
+        chain.materials[chain.material_index[-1]],
+    )
+    return (
+        Wall.of(first, t_cold if first.temperature_dependent else None),
+        Wall.of(last, t_hot if last.temperature_dependent else None),
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,18 +273,60 @@ class Contacts:
     k_b: FloatArray
 
     @classmethod
-    def of(cls, chain: Chain, wall_cold: Wall, wall_hot: Wall) -> Contacts:
-        """The contacts of ``chain`` between ``wall_cold`` (x = 0) and ``wall_hot``."""
-        e, nu = chain.prop("youngs_modulus"), chain.prop("poisson_ratio")
-        k = chain.prop("conductivity")
+    def of(
+        cls,
+        chain: Chain,
+        wall_cold: Wall,
+        wall_hot: Wall,
+        temperatures: FloatArray | None = None,
+        t_walls: tuple[float, float] | None = None,
+        property_temperature: str = "particle",
+    ) -> Contacts:
+        """The contacts of ``chain`` between ``wall_cold`` (x = 0) and ``wall_hot``.
+
+        Without ``temperatures`` the materials' scalar properties are used. With particle
+        temperatures T_m [K] (and the wall temperatures ``t_walls`` = (T1, T2)) each
+        particle's E, ν, k are evaluated at T_m (``property_temperature = "particle"``) or,
+        for ``"contact"``, each body of contact c at that contact's temperature
+        (T_c + T_{c+1})/2 (Eq 20), so a particle carries two property sets, one per contact.
+        """
+        if temperatures is None:
+            e, nu = chain.prop("youngs_modulus"), chain.prop("poisson_ratio")
+            k = chain.prop("conductivity")
+            return cls._assemble(wall_cold, wall_hot, (e, nu, k), (e, nu, k))
+        choice("property_temperature", property_temperature, PROPERTY_TEMPERATURES)
+        t = np.asarray(temperatures, dtype=float)
+        names = ("youngs_modulus", "poisson_ratio", "conductivity")
+        if property_temperature == "particle":
+            at = tuple(chain.prop_at(n, t) for n in names)
+            return cls._assemble(wall_cold, wall_hot, at, at)
+        if t_walls is None:
+            raise ParameterError("t_walls is required for property_temperature='contact'")
+        bodies = np.concatenate(([t_walls[0]], t, [t_walls[1]]))
+        t_contact = 0.5 * (bodies[:-1] + bodies[1:])
+        # particle m is body b of contact m − 1 (its cold side) and body a of contact m
+        cold_side = tuple(chain.prop_at(n, t_contact[:-1]) for n in names)
+        hot_side = tuple(chain.prop_at(n, t_contact[1:]) for n in names)
+        return cls._assemble(wall_cold, wall_hot, cold_side, hot_side)
+
+    @classmethod
+    def _assemble(
+        cls,
+        wall_cold: Wall,
+        wall_hot: Wall,
+        cold_side: tuple[FloatArray, FloatArray, FloatArray],
+        hot_side: tuple[FloatArray, FloatArray, FloatArray],
+    ) -> Contacts:
+        """Contacts from each particle's (E, ν, k) facing the cold and the hot neighbour."""
+        (e_b, nu_b, k_b), (e_a, nu_a, k_a) = cold_side, hot_side
         e_red = reduced_modulus(
-            np.concatenate(([wall_cold.youngs_modulus], e)),
-            np.concatenate(([wall_cold.poisson_ratio], nu)),
-            np.concatenate((e, [wall_hot.youngs_modulus])),
-            np.concatenate((nu, [wall_hot.poisson_ratio])),
+            np.concatenate(([wall_cold.youngs_modulus], e_a)),
+            np.concatenate(([wall_cold.poisson_ratio], nu_a)),
+            np.concatenate((e_b, [wall_hot.youngs_modulus])),
+            np.concatenate((nu_b, [wall_hot.poisson_ratio])),
         )
-        k_a = np.concatenate(([wall_cold.conductivity], k))
-        k_b = np.concatenate((k, [wall_hot.conductivity]))
+        k_a = np.concatenate(([wall_cold.conductivity], k_a))
+        k_b = np.concatenate((k_b, [wall_hot.conductivity]))
         return cls(e_red, k_a, k_b)
 
     @staticmethod
@@ -263,14 +357,28 @@ class Contacts:
 def validate_loads(
     chain: Chain, strain: float, t_cold: float, t_hot: float, t_ref: float | None
 ) -> tuple[float, float, float, float]:
-    """Check ε ∈ (0, 1), T > 0 K and α(T − T_ref) > −1 at both wall temperatures."""
+    """Check ε ∈ (0, 1), T > 0 K and α(T − T_ref) > −1 at both wall temperatures.
+
+    For a temperature-dependent material T1, T2 and T_ref must lie inside its tables'
+    range (particle temperatures lie between the wall temperatures) and
+    1 + ε_th(T) − ε_th(T_ref) > 0 at both walls.
+    """
     strain = in_open_interval("strain", strain, 0.0, 1.0)
     t_cold = temperature("t_cold", t_cold)
     t_hot = temperature("t_hot", t_hot)
     t_ref = t_cold if t_ref is None else temperature("t_ref", t_ref)
     for m in chain.materials:
+        if m.temperature_dependent:
+            for name, t in (("t_cold", t_cold), ("t_hot", t_hot), ("t_ref", t_ref)):
+                m.check_temperatures(t, name)
         for name, t in (("t_cold", t_cold), ("t_hot", t_hot)):
-            expansion_factor(m.expansion, t, t_ref, name=f"{name} for material {m.name}")
+            if m.thermal_strain_table is None:
+                expansion_factor(m.expansion, t, t_ref, name=f"{name} for material {m.name}")
+            elif not float(m.thermal_strain(0.0, t, t_ref)) > -1.0:
+                raise ParameterError(
+                    f"{name} for material {m.name}: thermal strain must be > -1 (radius "
+                    "stays positive)"
+                )
     return strain, t_cold, t_hot, t_ref
 
 
@@ -285,6 +393,7 @@ def solve_pma(
     conductance_law: str = "batchelor-obrien",
     rtol: float = 1e-10,
     max_iter: int = 200,
+    property_temperature: str = "particle",
 ) -> PMAResult:
     """Steady state of a compressed, heated chain (Eqs 1–10).
 
@@ -298,6 +407,9 @@ def solve_pma(
         conductance_law: a name from ``analysis.contact.CONDUCTANCE_LAWS``.
         rtol: required relative residual of force and heat balance.
         max_iter: iteration limit.
+        property_temperature: for temperature-dependent materials, ``particle`` (each
+            particle's E, ν, k at its own temperature) or ``contact`` (both bodies of a
+            contact at (T^m + T^n)/2, Eq 20); no effect on constant-property materials.
 
     Returns:
         The converged ``PMAResult``; Q > 0 when heat flows from the wall at x = L to x = 0.
@@ -311,24 +423,32 @@ def solve_pma(
     choice("conductance", conductance_law, CONDUCTANCE_LAWS)
     rtol = positive("rtol", rtol)
     max_iter = integer_at_least("max_iter", max_iter, 1)
-    contacts = Contacts.of(chain, *resolve_walls(wall, chain))
+    choice("property_temperature", property_temperature, PROPERTY_TEMPERATURES)
+    walls = resolve_walls(wall, chain, t_cold, t_hot)
+    dependent = chain.temperature_dependent
+    fixed = None if dependent else Contacts.of(chain, *walls)
     r_ref = np.asarray(chain.radii_ref, dtype=float)
-    alpha = chain.prop("expansion")
     gap = chain.initial_length * (1.0 - strain)
     x0 = chain.initial_positions
     dt_walls = t_hot - t_cold
-    t_offset = t_cold - t_ref
 
     # temperatures are carried as offsets θ = T − T1 so that small drops keep their digits
     def radii(theta: FloatArray) -> FloatArray:
-        return thermal_radius(r_ref, alpha, theta, -t_offset)
+        return r_ref * (1.0 + chain.thermal_strain(theta, t_cold, t_ref))
 
     def closure(theta: FloatArray) -> float:
-        # 2ΣR − L = 2Σ R_ref [ε + α(T − T_ref)], evaluated without cancellation
-        return 2.0 * float(np.sum(r_ref * (strain + alpha * (theta + t_offset))))
+        # 2ΣR − L = 2Σ R_ref [ε + ε_th(T) − ε_th(T_ref)], evaluated without cancellation
+        return 2.0 * float(np.sum(r_ref * (strain + chain.thermal_strain(theta, t_cold, t_ref))))
+
+    def contacts_at(theta: FloatArray) -> Contacts:
+        """The contacts with properties at the temperatures T1 + θ (fixed if constant)."""
+        if fixed is not None:
+            return fixed
+        return Contacts.of(chain, *walls, t_cold + theta, (t_cold, t_hot), property_temperature)
 
     def state(theta: FloatArray) -> tuple[float, float, FloatArray, FloatArray]:
         """F, Q, overlaps γ_c and temperature drops δ_c implied by the radii at θ."""
+        contacts = contacts_at(theta)
         r_a, r_b = Contacts.bodies(radii(theta))
         fill = closure(theta)
         if not fill > 0.0:
@@ -354,7 +474,14 @@ def solve_pma(
         iteration += 1
         theta = np.cumsum(drops)[:-1]
         residuals, h = _residuals(
-            contacts, radii(theta), closure(theta), force, heat, gamma, drops, conductance_law
+            contacts_at(theta),
+            radii(theta),
+            closure(theta),
+            force,
+            heat,
+            gamma,
+            drops,
+            conductance_law,
         )
         worst = max(residuals.values())
         # stop when converged, at the iteration limit, or when round-off stalls progress
