@@ -107,8 +107,8 @@ def test_304ss_t_equals_the_paper_at_300_K_and_is_monotone():
     assert np.all(np.diff(m.youngs_modulus_at(t)) < 0)
     assert np.all(np.diff(m.yield_strength_at(t)) <= 0)
     assert np.all(np.diff(m.thermal_strain(t - 300.0, 300.0, 300.0)) > 0)
-    # EN 1993-1-2 Eq C.3 shape: k(1000 °C)/k(27 °C) = (14.6 + 12.7)/(14.6 + 0.342)
-    assert float(m.conductivity_at(1273.15)) / 15.0 == pytest.approx(27.3 / 14.94205, rel=1e-9)
+    # EN 1993-1-2 Eq C.3 shape: k(1000 °C)/k(27 °C) = (14.6 + 12.7)/(14.6 + 0.340995)
+    assert float(m.conductivity_at(1273.15)) / 15.0 == pytest.approx(27.3 / 14.940995, rel=1e-9)
 
 
 def test_tabulated_radius_law_renders_as_an_engine_expression():
