@@ -9,6 +9,7 @@ from analysis.report.claims import (
     claims_by_readings,
     claims_table,
     eq26_reduces_to_eq16,
+    icma_heat_is_6pct,
     icma_heat_within_6pct,
     verdict_matrix_markdown,
 )
@@ -92,7 +93,7 @@ def test_claims_under_the_default_readings(setup, loads):
 
 def test_verdict_follows_the_number(setup, loads):
     r = icma_heat_within_6pct(Evidence(setup, loads))
-    assert r.holds == (r.found < 0.065)
+    assert r.holds == (r.found <= 0.06)
     assert r.found > 0.0
 
 
@@ -148,3 +149,38 @@ def test_verdict_matrix_markdown(setup, loads):
     assert len(lines) == 2 + len(CLAIMS)
     assert all(line.count("|") == 2 + 11 for line in lines)
     assert "(changed)" in text
+
+
+def test_claims_state_their_conditions_and_use_the_paper_case(steel, loads):
+    small = Setup(steel, 3, 1e-3, 300.0, 300.0)
+    paper = claims_table(small, loads).set_index("claim")
+    assert (paper["n_particles"] == 10).all()
+    assert paper["judged_on"].eq("paper case (N = 10)").all()
+    assert paper["wall"].eq("same").all() and paper["readings"].eq("default").all()
+    own = claims_table(small, loads, paper_case=False).set_index("claim")
+    assert (own["n_particles"] == 3).all()
+    assert own["judged_on"].str.contains("not the paper's").all()
+    rigid = claims_table(small.with_readings(Readings(wall="rigid")), loads)
+    assert rigid["wall"].eq("rigid").all() and rigid["readings"].eq("wall=rigid").all()
+
+
+def test_six_percent_reported_both_ways(setup, loads):
+    ev = Evidence(setup, loads)
+    bound, value = icma_heat_within_6pct(ev), icma_heat_is_6pct(ev)
+    assert bound.found == value.found == pytest.approx(0.0297, abs=5e-4)
+    assert bound.holds and not value.holds
+
+
+def test_hidden_cases_are_exposed(setup, loads):
+    table = claims_table(setup, loads).set_index("claim")
+    # Fig 4a: under 1 % of the panel's largest force, but tens of percent locally at ε = 0.001
+    panel = table.loc["icma_overlaps_cma_low_dT"]
+    local = table.loc["icma_overlaps_cma_low_dT_local"]
+    assert panel["holds"] and not local["holds"]
+    assert local["found"] > 10 * panel["found"]
+    # the CMA force is closer to the PMA at low ΔT (ε = 0.005) and everywhere at ε = 0.05
+    low = table.loc["icma_force_closer_pointwise_eps_0.005"]
+    assert 0.0 < low["found"] < 1.0 and "100" in low["measure"]
+    assert table.loc["icma_force_closer_pointwise_eps_0.05", "found"] == 0.0
+    elastic = table.loc["elastic_share_of_map"]
+    assert elastic["found"] == 0.0 and not elastic["holds"]

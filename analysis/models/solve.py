@@ -61,12 +61,15 @@ def solve_model(
     material: Material = STAINLESS_304,
     t_ref: float | None = None,
     readings: Readings = DEFAULT_READINGS,
+    rtol: float = 1e-10,
 ) -> ModelResult:
     """Solve ``model`` ∈ {pma, cma, icma} for a column of N spheres of radius R_ref.
 
     The continuum models use L_i = 2 N R_ref and report T(X_m), u(X_m) at the PMA's
     reference sites X_m = (2m − 1) R_ref. For ``icma`` the reported α̃ is Eq 22 (or 23,
     per ``readings.alpha_tilde``) at the mean wall temperature and the model's stress.
+    ``rtol`` is the PMA's required relative residual of Eqs 1, 2 and 6 (``solve_pma``);
+    the closed-form continuum models ignore it.
     """
     choice("model", model, MODELS)
     if not isinstance(readings, Readings):
@@ -86,6 +89,7 @@ def solve_model(
             t_ref=t_ref,
             wall=readings.wall,
             conductance_law=readings.conductance,
+            rtol=rtol,
         )
         return ModelResult(
             model,

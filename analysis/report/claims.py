@@ -3,8 +3,11 @@
 A claim is a function of the column (``Setup``, including its readings) and the loads of
 the paper's figures (``ClaimLoads``). It returns the number found, the number it is
 compared with where the statement is a comparison, the criterion applied and whether it
-holds. ``claims_by_readings`` re-checks every claim under each alternative reading of
-``analysis.readings.ALTERNATIVES`` to show which verdicts depend on a reading.
+holds, and the conditions it was judged under (N, wall model, readings). The paper's
+claims are judged on the paper's case, N = 10 (``PAPER_N``), whatever N the setup has,
+unless ``paper_case=False``; the ``judged_on`` column says which. ``claims_by_readings``
+re-checks every claim under each alternative reading of ``analysis.readings.ALTERNATIVES``
+to show which verdicts depend on a reading.
 """
 
 from __future__ import annotations
@@ -19,9 +22,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.models.cma import cma_column, cma_stress_eq16
 from analysis.models.icma import icma_column
+from analysis.models.pma import solve_pma
 from analysis.models.solve import ModelResult
+from analysis.models.validity import pma_validity
+from analysis.readings import DEFAULT_READINGS, Readings
 from analysis.report.tables import Setup, alternatives, grid
 from analysis.validation import ParameterError
+
+#: The paper's chain (Sec 2.3, Figs 2–8): ten spheres per column.
+PAPER_N = 10
 
 FloatArray = NDArray[np.float64]
 
@@ -90,6 +99,20 @@ class ClaimResult:
     compared_to: float
     criterion: str
     holds: bool
+    n_particles: int = PAPER_N
+    wall: str = "same"
+    readings: str = "default"
+    judged_on: str = "paper case (N = 10)"
+
+
+def readings_label(readings: Readings) -> str:
+    """``default`` or the readings that differ from the defaults, ``field=value,...``."""
+    changed = [
+        f"{f}={getattr(readings, f)}"
+        for f in readings.__dataclass_fields__
+        if getattr(readings, f) != getattr(DEFAULT_READINGS, f)
+    ]
+    return ",".join(changed) if changed else "default"
 
 
 def _relerr(a: ArrayLike, b: ArrayLike) -> FloatArray:
@@ -119,10 +142,29 @@ class Evidence:
         """``Setup.solve`` through the memo."""
         rd = self.setup.readings
         key_readings = (rd.conductance, rd.wall) if model == "pma" else rd
-        key = (model, key_readings, float(eps), float(dt))
+        key = (model, self.setup.n_particles, key_readings, float(eps), float(dt))
         if key not in self._memo:
             self._memo[key] = self.setup.solve(model, eps, dt)
         return self._memo[key]
+
+    def validity(self, eps: float, dt: float) -> dict[str, object]:
+        """``pma_validity`` of the PMA at (ε, ΔT) (memoised like ``solve``)."""
+        s = self.setup
+        key = ("validity", s.n_particles, s.readings.conductance, s.readings.wall, eps, dt)
+        if key not in self._memo:
+            chain = s.chain
+            t2 = s.t_cold + dt
+            r = solve_pma(
+                chain,
+                eps,
+                s.t_cold,
+                t2,
+                t_ref=s.t_ref,
+                wall=s.readings.wall,
+                conductance_law=s.readings.conductance,
+            )
+            self._memo[key] = pma_validity(r, chain, s.t_cold, t2, wall=s.readings.wall)  # type: ignore[assignment]
+        return self._memo[key]  # type: ignore[return-value]
 
     def strain_sweep(self, model: str, dt: float) -> FloatArray:
         """(F, Q) of ``model`` along the strain sweep at fixed ΔT, shape (2, n)."""
@@ -206,6 +248,58 @@ def icma_overlaps_cma_low_load(ev: Evidence) -> ClaimResult:
         "found < 2% (indistinguishable on the figure)",
         found < 0.02,
     )
+
+
+def icma_overlaps_cma_low_load_local(ev: Evidence) -> ClaimResult:
+    """Fig 4a judged locally: |F_ICMA − F_CMA| relative to F_CMA at each strain."""
+    dt = ev.loads.low_thermal_load
+    f_i = ev.strain_sweep("icma", dt)[0]
+    f_c = ev.strain_sweep("cma", dt)[0]
+    local = _relerr(f_i, f_c)
+    worst = int(np.argmax(local))
+    return ClaimResult(
+        "icma_overlaps_cma_low_dT_local",
+        "Fig 4a",
+        f"At ΔT = {dt:g} K the Improved-CMA force curve overlaps the CMA curve.",
+        "max over ε of |F_ICMA/F_CMA − 1| (local; the max-normalised row hides it), "
+        f"largest at ε = {ev.loads.strains[worst]:g}",
+        float(local[worst]),
+        0.02,
+        "found < 2% at every strain",
+        bool(local[worst] < 0.02),
+    )
+
+
+def _pointwise_better(ev: Evidence, eps: float, source: str) -> ClaimResult:
+    """Share of the ΔT > 0 sweep at ε where the Improved-CMA force is closer to the PMA."""
+    dts = ev.loads.thermal_loads[ev.loads.thermal_loads > 0.0]
+    f_p = ev.load_sweep("pma", eps, dts)[0]
+    err_i = _relerr(ev.load_sweep("icma", eps, dts)[0], f_p)
+    err_c = _relerr(ev.load_sweep("cma", eps, dts)[0], f_p)
+    worse = dts[err_i >= err_c]
+    share = float(np.mean(err_i < err_c))
+    where = ", ".join(f"{d:g}" for d in worse) if worse.size else "none"
+    return ClaimResult(
+        f"icma_force_closer_pointwise_eps_{eps:g}",
+        source,
+        f"At ε = {eps:g} the Improved-CMA force is closer to the PMA than the CMA's.",
+        "share of ΔT > 0 in the sweep where |F_ICMA/F_PMA − 1| < |F_CMA/F_PMA − 1|; "
+        f"the CMA is closer at ΔT = {where} K",
+        share,
+        1.0,
+        "found = 1 (closer at every ΔT)",
+        share == 1.0,
+    )
+
+
+def icma_force_closer_pointwise_low_strain(ev: Evidence) -> ClaimResult:
+    """Fig 5a point by point: where along ΔT the Improved-CMA force beats the CMA's."""
+    return _pointwise_better(ev, ev.loads.low_strain, "Fig 5a")
+
+
+def icma_force_closer_pointwise_high_strain(ev: Evidence) -> ClaimResult:
+    """Fig 5b point by point: where along ΔT the Improved-CMA force beats the CMA's."""
+    return _pointwise_better(ev, ev.loads.high_strain, "Fig 5b")
 
 
 def icma_force_better_high_load(ev: Evidence) -> ClaimResult:
@@ -299,23 +393,63 @@ def heat_agreement(ev: Evidence) -> ClaimResult:
     )
 
 
+def _fig7b_heat_error(ev: Evidence) -> float:
+    dt = ev.loads.high_thermal_load
+    return float(np.max(_relerr(ev.strain_sweep("icma", dt)[1], ev.strain_sweep("pma", dt)[1])))
+
+
 def icma_heat_within_6pct(ev: Evidence) -> ClaimResult:
-    """Fig 7b: the Improved-CMA and PMA heat flux differ by at most 6%."""
-    loads = ev.loads
-    dt = loads.high_thermal_load
-    q_i = ev.strain_sweep("icma", dt)[1]
-    q_p = ev.strain_sweep("pma", dt)[1]
-    found = float(np.max(_relerr(q_i, q_p)))
+    """Fig 7b read as a bound: the Improved-CMA and PMA heat flux differ by at most 6%."""
+    dt = ev.loads.high_thermal_load
+    found = _fig7b_heat_error(ev)
     return ClaimResult(
         "icma_pma_heat_max_6pct",
         "Fig 7b",
         f"At ΔT = {dt:g} K the maximum difference between the Improved-CMA and the PMA "
-        "heat flux over the strain sweep is 6%.",
+        "heat flux over the strain sweep is 6% (read as: at most 6%).",
         "max over ε of |Q_ICMA/Q_PMA − 1|",
         found,
         0.06,
-        "found ≤ 6% (rounded to a whole percent: < 6.5%)",
-        found < 0.065,
+        "found ≤ 6%",
+        found <= 0.06,
+    )
+
+
+def icma_heat_is_6pct(ev: Evidence) -> ClaimResult:
+    """Fig 7b read as a value: the maximum difference is 6% (to a whole percent)."""
+    dt = ev.loads.high_thermal_load
+    found = _fig7b_heat_error(ev)
+    return ClaimResult(
+        "icma_pma_heat_is_6pct",
+        "Fig 7b",
+        f"At ΔT = {dt:g} K the maximum difference between the Improved-CMA and the PMA "
+        "heat flux over the strain sweep is 6% (read as: equals 6%).",
+        "max over ε of |Q_ICMA/Q_PMA − 1|",
+        found,
+        0.06,
+        "5.5% ≤ found < 6.5% (6% to a whole percent)",
+        0.055 <= found < 0.065,
+    )
+
+
+def elastic_share_of_map(ev: Evidence) -> ClaimResult:
+    """Sec 2.1 (Hertz, Eq 10): share of the Fig 2/3 map where every contact is elastic."""
+    lo = ev.loads
+    points = [(float(e), float(t)) for e in lo.map_strains for t in lo.map_thermal_loads]
+    blocks = [ev.validity(e, t) for e, t in points]
+    share = float(np.mean([b["elastic"] for b in blocks]))
+    worst = max(float(b["max_pressure_to_yield_ratio"]) for b in blocks)
+    least = min(float(b["max_pressure_to_yield_ratio"]) for b in blocks)
+    return ClaimResult(
+        "elastic_share_of_map",
+        "Sec 2.1 (Hertz contacts)",
+        "The particles deform elastically (Hertz) over the map of Figs 2 and 3.",
+        "share of the Fig 2/3 grid with every contact's p0 = 3F/(2πa²) below "
+        f"p_y = 1.6 σ_y(T); max p0/p_y ranges {least:.3g}–{worst:.3g}",
+        share,
+        1.0,
+        "reported, not judged: holds only if found = 1",
+        share == 1.0,
     )
 
 
@@ -433,30 +567,63 @@ CLAIMS: tuple[Callable[[Evidence], ClaimResult], ...] = (
     discrepancy_force_corner,
     discrepancy_heat_corner,
     icma_overlaps_cma_low_load,
+    icma_overlaps_cma_low_load_local,
     icma_force_better_high_load,
     icma_force_improves_fig5a,
+    icma_force_closer_pointwise_low_strain,
+    icma_force_closer_pointwise_high_strain,
     continuum_differs_zero_load,
     heat_agreement,
     icma_heat_within_6pct,
+    icma_heat_is_6pct,
     cma_position_40pct,
     icma_displacement_better,
+    elastic_share_of_map,
 )
 
 
 CLAIMS_MEMO = dict[tuple[object, ...], ModelResult]
 
 
-def claims_table(setup: Setup, loads: ClaimLoads, memo: CLAIMS_MEMO | None = None) -> pd.DataFrame:
+def paper_setup(setup: Setup) -> Setup:
+    """``setup`` with the paper's N = 10 spheres per column (everything else kept)."""
+    if setup.n_particles == PAPER_N:
+        return setup
+    return Setup(setup.material, PAPER_N, setup.radius, setup.t_cold, setup.t_ref, setup.readings)
+
+
+def claims_table(
+    setup: Setup,
+    loads: ClaimLoads,
+    memo: CLAIMS_MEMO | None = None,
+    *,
+    paper_case: bool = True,
+) -> pd.DataFrame:
     """Every claim checked under the setup's readings, one row each.
 
+    With ``paper_case`` (default) the claims are judged on the paper's N = 10 whatever
+    ``setup.n_particles`` is; otherwise on the setup's N, and ``judged_on`` says so.
     ``memo`` shares model solutions between calls (see ``Evidence``).
     """
-    ev = Evidence(setup, loads, memo)
-    return pd.DataFrame([vars(check(ev)) for check in CLAIMS])
+    judged = paper_setup(setup) if paper_case else setup
+    n = judged.n_particles
+    where = f"paper case (N = {n})" if n == PAPER_N else f"config case (N = {n}), not the paper's"
+    ev = Evidence(judged, loads, memo)
+    conditions = {
+        "n_particles": n,
+        "wall": judged.readings.wall,
+        "readings": readings_label(judged.readings),
+        "judged_on": where,
+    }
+    return pd.DataFrame([{**vars(check(ev)), **conditions} for check in CLAIMS])
 
 
 def claims_by_readings(
-    setup: Setup, loads: ClaimLoads, base: pd.DataFrame | None = None
+    setup: Setup,
+    loads: ClaimLoads,
+    base: pd.DataFrame | None = None,
+    *,
+    paper_case: bool = True,
 ) -> pd.DataFrame:
     """Every claim under the base readings and under each alternative reading.
 
@@ -466,10 +633,10 @@ def claims_by_readings(
     """
     memo: CLAIMS_MEMO = {}
     if base is None:
-        base = claims_table(setup, loads, memo)
+        base = claims_table(setup, loads, memo, paper_case=paper_case)
     frames = [base.assign(reading="default")]
     for label, readings in alternatives(setup.readings):
-        table = claims_table(setup.with_readings(readings), loads, memo)
+        table = claims_table(setup.with_readings(readings), loads, memo, paper_case=paper_case)
         frames.append(table.assign(reading=label))
     table = pd.concat(frames, ignore_index=True)[["reading", "claim", "found", "holds"]]
     verdict = dict(zip(base["claim"], base["holds"], strict=True))
