@@ -156,19 +156,22 @@ def test_claims_state_their_conditions_and_use_the_paper_case(steel, loads):
     paper = claims_table(small, loads).set_index("claim")
     assert (paper["n_particles"] == 10).all()
     assert paper["judged_on"].eq("paper case (N = 10)").all()
-    assert paper["wall"].eq("same").all() and paper["readings"].eq("default").all()
+    assert paper["wall"].eq("same").all()
+    assert paper["readings"].eq("default").all()
     own = claims_table(small, loads, paper_case=False).set_index("claim")
     assert (own["n_particles"] == 3).all()
     assert own["judged_on"].str.contains("not the paper's").all()
     rigid = claims_table(small.with_readings(Readings(wall="rigid")), loads)
-    assert rigid["wall"].eq("rigid").all() and rigid["readings"].eq("wall=rigid").all()
+    assert rigid["wall"].eq("rigid").all()
+    assert rigid["readings"].eq("wall=rigid").all()
 
 
 def test_six_percent_reported_both_ways(setup, loads):
     ev = Evidence(setup, loads)
     bound, value = icma_heat_within_6pct(ev), icma_heat_is_6pct(ev)
     assert bound.found == value.found == pytest.approx(0.0297, abs=5e-4)
-    assert bound.holds and not value.holds
+    assert bound.holds
+    assert not value.holds
 
 
 def test_hidden_cases_are_exposed(setup, loads):
@@ -176,11 +179,14 @@ def test_hidden_cases_are_exposed(setup, loads):
     # Fig 4a: under 1 % of the panel's largest force, but tens of percent locally at ε = 0.001
     panel = table.loc["icma_overlaps_cma_low_dT"]
     local = table.loc["icma_overlaps_cma_low_dT_local"]
-    assert panel["holds"] and not local["holds"]
+    assert panel["holds"]
+    assert not local["holds"]
     assert local["found"] > 10 * panel["found"]
     # the CMA force is closer to the PMA at low ΔT (ε = 0.005) and everywhere at ε = 0.05
     low = table.loc["icma_force_closer_pointwise_eps_0.005"]
-    assert 0.0 < low["found"] < 1.0 and "100" in low["measure"]
+    assert 0.0 < low["found"] < 1.0
+    assert "100" in low["measure"]
     assert table.loc["icma_force_closer_pointwise_eps_0.05", "found"] == 0.0
     elastic = table.loc["elastic_share_of_map"]
-    assert elastic["found"] == 0.0 and not elastic["holds"]
+    assert elastic["found"] == 0.0
+    assert not elastic["holds"]
