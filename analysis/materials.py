@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -262,10 +263,19 @@ STAINLESS_304_T = Material(
     yield_strength_table=_TABLES_304["yield_strength"],
 )
 
-MATERIALS: dict[str, Material] = {m.name: m for m in (STAINLESS_304, STAINLESS_304_T)}
+#: 304 stainless steel with only its thermal strain tabulated (k, E, ν constant): what the
+#: DEM engines can represent (their radius update takes the table; moduli and
+#: conductivities are per atom type), so DEM validates the tabulated R(T) law alone.
+STAINLESS_304_ALPHA_T = dataclasses.replace(
+    STAINLESS_304, name="304ss-alpha-t", thermal_strain_table=_TABLES_304["thermal_strain"]
+)
+
+MATERIALS: dict[str, Material] = {
+    m.name: m for m in (STAINLESS_304, STAINLESS_304_T, STAINLESS_304_ALPHA_T)
+}
 
 #: Where the tabulated 304 data come from.
-SOURCES: dict[str, str] = {STAINLESS_304_T.name: EN1993_1_2}
+SOURCES: dict[str, str] = {STAINLESS_304_T.name: EN1993_1_2, STAINLESS_304_ALPHA_T.name: EN1993_1_2}
 
 
 def get_material(name: str) -> Material:

@@ -27,6 +27,7 @@ from analysis.dem.reference import reference
 from analysis.dem.result import lattice_view
 from analysis.geometry.io import read_data, write_data
 from analysis.geometry.lattice import SimpleCubic
+from analysis.materials import get_material
 from analysis.validation import ParameterError
 
 pytestmark = pytest.mark.engine
@@ -213,3 +214,19 @@ def test_input_values_must_be_typed(engine):
         common_values(case, injected, eng.files)
     with pytest.raises(jinja2.UndefinedError):
         render(eng.dialect, eng.template)
+
+
+def test_tabulated_thermal_strain_reaches_the_pma(engine, tmp_path):
+    """The engines render the one R(T) law with a tabulated thermal strain (304ss-alpha-t):
+    the PMA under the same law is met to the tolerance, and the table matters (+15 % F)."""
+    material = get_material("304ss-alpha-t")
+    case = check_case(_case(0.005, 1000.0, material=material), engine)
+    res = simulate(case, engine, tmp_path)
+    _agree(res, reference(case), rtol=1e-6)
+    constant = reference(check_case(_case(0.005, 1000.0), engine))
+    assert res.force_N / constant.force_N - 1.0 > 0.1
+
+
+def test_temperature_dependent_moduli_are_refused(engine):
+    with pytest.raises(ParameterError, match="carried by the PMA and the network solver only"):
+        check_case(_case(0.005, 1000.0, material=get_material("304ss-t")), engine)

@@ -30,12 +30,11 @@ from analysis.contact import CONDUCTANCE_LAWS
 from analysis.geometry.io import read_data
 from analysis.geometry.lattice import SimpleCubic
 from analysis.geometry.packing import Packing
-from analysis.materials import STAINLESS_304, Material, get_material, thermal_radius
+from analysis.materials import STAINLESS_304, Material, get_material, material_radius
 from analysis.models.pma import WALL_MODELS, Chain, Wall, resolve_walls
 from analysis.validation import (
     ParameterError,
     choice,
-    expansion_factor,
     in_open_interval,
     integer_at_least,
     positive,
@@ -252,12 +251,19 @@ class DEMCase:
                            ("laws", Laws), ("control", RunControl)):  # fmt: skip
             if not isinstance(getattr(self, name), kind):
                 raise ParameterError(f"{name} must be a {kind}, got {getattr(self, name)!r}")
-        alpha = self.laws.material.expansion
-        for name in ("t_cold", "t_hot"):
-            expansion_factor(alpha, getattr(self.loads, name), self.t_ref, name=name)
+        mat = self.laws.material
+        walls = (self.loads.t_cold, self.loads.t_hot)
+        mat.check_temperatures([*walls, self.t_ref], "the wall and reference temperatures")
+        for name, t in zip(("t_cold", "t_hot"), walls, strict=True):
+            strain = float(mat.thermal_strain(t - self.t_ref, self.t_ref, self.t_ref))
+            if not strain > -1.0:
+                raise ParameterError(
+                    f"{name}: the thermal strain must be > -1 (radius stays positive), got "
+                    f"{strain!r}"
+                )
         if isinstance(self.bed, LatticeBed):
             bed = self.bed
-            coldest = float(thermal_radius(bed.radius, alpha, self._t_extreme(False), self.t_ref))
+            coldest = float(self._radius(bed.radius, self._t_extreme(False)))
             closure = 2.0 * bed.n_particles * (coldest - bed.radius * (1.0 - bed.strain))
             if not closure > 0.0:
                 raise ParameterError(
@@ -305,9 +311,9 @@ class DEMCase:
 
     def _t_extreme(self, largest: bool) -> float:
         """Wall temperature at which the spheres are largest (or smallest)."""
-        lo, hi = sorted((self.loads.t_cold, self.loads.t_hot))
-        grows = self.laws.material.expansion >= 0.0
-        return hi if grows == largest else lo
+        walls = (self.loads.t_cold, self.loads.t_hot)
+        radii = [float(self._radius(1.0, t)) for t in walls]
+        return walls[int(np.argmax(radii))] if largest else walls[int(np.argmin(radii))]
 
     @property
     def t_max_radius(self) -> float:
@@ -319,8 +325,7 @@ class DEMCase:
         """The simple-cubic lattice of a ``LatticeBed`` (None for other packings)."""
         if not isinstance(self.bed, LatticeBed):
             return None
-        alpha = self.laws.material.expansion
-        hottest = float(thermal_radius(self.bed.radius, alpha, self.t_max_radius, self.t_ref))
+        hottest = float(self._radius(self.bed.radius, self.t_max_radius))
         return self.bed.lattice(hottest)
 
     @cached_property
@@ -336,12 +341,17 @@ class DEMCase:
 
     @property
     def expansion(self) -> FloatArray:
-        """α of every particle [1/K]."""
+        """α of every particle [1/K] (the constant coefficient, or the table's at T_ref)."""
         return np.full(self.packing.n, self.laws.material.expansion)
 
+    def _radius(self, r_ref: FloatArray | float, t: FloatArray | float) -> FloatArray:
+        """The one R(T) law (``analysis.materials.material_radius``)."""
+        t = np.asarray(t, dtype=float)
+        return material_radius(self.laws.material, r_ref, t - self.t_ref, self.t_ref, self.t_ref)
+
     def radius_at(self, t: FloatArray | float) -> FloatArray:
-        """Radius of every particle at temperature(s) ``t`` (``thermal_radius``)."""
-        return thermal_radius(self.packing.radii_ref, self.expansion, t, self.t_ref)
+        """Radius of every particle at temperature(s) ``t``."""
+        return self._radius(self.packing.radii_ref, t)
 
     def chain(self) -> Chain:
         """One column of a lattice as a PMA chain (``ParameterError`` for other packings)."""

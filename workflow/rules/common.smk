@@ -9,6 +9,7 @@ from snakemake.utils import min_version, validate
 from analysis.dem.api import check_engine, lattice_case
 from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.dem.errors import EngineNotFoundError
+from analysis.materials import MATERIALS
 from analysis.models.solve import Setup
 from analysis.report.claims import ClaimLoads
 
@@ -19,12 +20,14 @@ configfile: "config/config.yaml"
 
 
 def registry_schema():
-    """The config schema with the engines and their laws filled in from the registry.
+    """The config schema with the engines and their laws filled in from the registry, and
+    the materials from analysis.materials.MATERIALS.
 
     Written to .snakemake/alphatilde/ (atomically: concurrent runs write the same text).
     """
     source = Path(workflow.basedir, "workflow/schemas/config.schema.yaml")
     schema = yaml.safe_load(source.read_text())
+    schema["properties"]["material"]["enum"] = list(MATERIALS)
     dem = schema["properties"]["dem"]["properties"]
     dem["engines"]["items"]["enum"] = list(ENGINES)
     dem["engines"]["maxItems"] = len(ENGINES)

@@ -6,9 +6,13 @@ type: object
 additionalProperties: false
 properties:
   material:
-    description: Particle material, a preset of analysis.materials.MATERIALS.
+    description: >-
+      Particle material, a preset of analysis.materials.MATERIALS (the allowed names are
+      filled in from it when the workflow loads): 304ss (constant properties, the
+      paper's), 304ss-t (temperature-dependent k, thermal strain, E and yield strength;
+      models only, the DEM engines refuse it), 304ss-alpha-t (only the thermal strain
+      tabulated; models and DEM).
     type: string
-    enum: ["304ss"]
     default: "304ss"
   n_particles:
     description: Spheres per column N (the paper's chain, Fig 1).

@@ -295,7 +295,21 @@ class TemplateEngine:
     # -- the contract -------------------------------------------------------------------
 
     def check_case(self, case: DEMCase) -> DEMCase:
-        """The case with the engine's law as default, or ``ParameterError``."""
+        """The case with the engine's law as default, or ``ParameterError``.
+
+        The engines hold moduli and conductivities per atom type: a material with
+        temperature-dependent k, E or ν is carried by the PMA and the network solver
+        only; a tabulated thermal strain is rendered into the radius update.
+        """
+        mat = case.laws.material
+        tabulated = [f for f in ("conductivity", "youngs_modulus", "poisson_ratio")
+                     if getattr(mat, f"{f}_table") is not None]  # fmt: skip
+        if tabulated:
+            raise ParameterError(
+                f"material {mat.name}: the DEM engines hold {', '.join(tabulated)} per atom "
+                "type, so temperature-dependent values are carried by the PMA and the "
+                "network solver only; use a material whose only table is its thermal strain"
+            )
         if case.laws.conductance is None:
             case = case.with_conductance(self.law)
         self.refuse(case)

@@ -171,7 +171,11 @@ class LammpsEngine(TemplateEngine):
             "walls": walls,
             "heat_capacities": [input_number(numerics.heat_capacity_J_kgK) for _ in types],
             "radius_law": thermal_radius_expression(
-                "d_rref", "d_alpha", "c_temp", input_number(case.t_ref)
+                "d_rref",
+                "d_alpha",
+                "c_temp",
+                input_number(case.t_ref),
+                strain_table=case.laws.material.thermal_strain_table,
             ),
             "force_cold_expr": total(1, ""),
             "heat_cold_expr": total(2, "-"),

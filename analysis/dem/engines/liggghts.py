@@ -168,7 +168,11 @@ class LiggghtsEngine(TemplateEngine):
             "type_pairs": list(range(n_types * n_types)),
             "mid": input_number(0.5 * (packing.box_lo[0] + packing.box_hi[0])),
             "radius_law": thermal_radius_expression(
-                "f_rref", input_number(mat.expansion), "f_Temp", input_number(case.t_ref)
+                "f_rref",
+                input_number(mat.expansion),
+                "f_Temp",
+                input_number(case.t_ref),
+                strain_table=case.laws.material.thermal_strain_table,
             ),
             "youngs_modulus": input_number(mat.youngs_modulus),
             "poisson_ratio": input_number(mat.poisson_ratio),
