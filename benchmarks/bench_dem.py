@@ -26,14 +26,17 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.dem.case import DEMCase, DEMResult, choose_numerics, simulate
+from analysis.dem.api import check_case, simulate
+from analysis.dem.case import DEMCase
+from analysis.dem.numerics import choose_numerics
+from analysis.dem.result import DEMResult
 
 ENGINES = ("lammps", "liggghts")
 
 
 def run(engine: str, **kw: object) -> DEMResult:
     with tempfile.TemporaryDirectory() as tmp:
-        return simulate(DEMCase(engine=engine, t_cold=300.0, t_hot=1300.0, **kw), Path(tmp))
+        return simulate(DEMCase.lattice(t_cold=300.0, t_hot=1300.0, **kw), engine, Path(tmp))
 
 
 def steady_state(engines: tuple[str, ...]) -> None:
@@ -76,7 +79,8 @@ def heat_capacity_speedup(engines: tuple[str, ...]) -> None:
     print("\nautomatic heat-capacity scaling vs physical heat capacity (extrapolated)")
     for engine in engines:
         for n, factors in ((10, (1, 4, 16, 64)), (50, (1, 4, 16))):
-            case = DEMCase(engine=engine, n_particles=n, strain=0.05, t_cold=300.0, t_hot=1300.0)
+            case = DEMCase.lattice(n_particles=n, strain=0.05, t_cold=300.0, t_hot=1300.0)
+            case = check_case(case, engine)
             auto = choose_numerics(case).heat_capacity_scale
             scales, steps = [], []
             for f in factors:

@@ -34,7 +34,7 @@ def check_case(case: DEMCase, name: str) -> DEMCase:
     return engine(name).check_case(case)
 
 
-def write_case(case: DEMCase, workdir: Path, name: str = "lammps") -> Path:
+def write_case(case: DEMCase, workdir: Path, name: str = ENGINES[0]) -> Path:
     """Write the case directory for engine ``name``; returns the input path."""
     return engine(name).write_case(case, Path(workdir))
 
@@ -50,7 +50,7 @@ def parse_case(workdir: Path) -> DEMResult:
 
 
 def simulate(
-    case: DEMCase, name: str = "lammps", workdir: Path | None = None, np: int = 1
+    case: DEMCase, name: str = ENGINES[0], workdir: Path | None = None, np: int = 1
 ) -> DEMResult:
     """``write_case``, ``run_case`` and ``parse_case`` in sequence (a temp dir by default)."""
     if workdir is None:

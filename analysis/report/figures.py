@@ -20,14 +20,18 @@ import pandas as pd
 from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
 
+from analysis.dem.engines import REGISTRY
+
 MODEL_STYLE: dict[str, dict[str, object]] = {
     "pma": {"label": "PMA", "color": "black", "linestyle": "-"},
     "cma": {"label": "CMA", "color": "tab:blue", "linestyle": "--"},
     "icma": {"label": "Improved-CMA", "color": "tab:red", "linestyle": "-."},
 }
+#: Marker and colour of each registered engine's DEM points, in registry order.
+_ENGINE_LOOKS = (("o", "tab:green"), ("s", "tab:purple"), ("D", "tab:orange"), ("v", "tab:brown"))
 ENGINE_STYLE: dict[str, dict[str, object]] = {
-    "lammps": {"label": "DEM (LAMMPS)", "marker": "o", "color": "tab:green"},
-    "liggghts": {"label": "DEM (LIGGGHTS)", "marker": "s", "color": "tab:purple"},
+    name: {"label": f"DEM ({engine.label})", "marker": marker, "color": color}
+    for (name, engine), (marker, color) in zip(REGISTRY.items(), _ENGINE_LOOKS, strict=False)
 }
 QUANTITY: dict[str, tuple[str, str, float]] = {
     # column, axis label, scale to the plotted unit

@@ -142,6 +142,8 @@ class Engine(Protocol):
 
     #: Registry name (CLI choice, config value, wildcard).
     name: str
+    #: Display name (tables, figures).
+    label: str
     #: The contact-conductance law the engine computes natively (its default).
     law: str
     #: Every conductance law the engine can represent.
@@ -247,6 +249,7 @@ class TemplateEngine:
     """
 
     name: ClassVar[str]
+    label: ClassVar[str]
     law: ClassVar[str]
     laws: ClassVar[tuple[str, ...]]
     dialect: ClassVar[str]

@@ -87,6 +87,7 @@ class LammpsEngine(TemplateEngine):
     name = "lammps"
     law = "batchelor-obrien"
     laws = tuple(law for law in CONDUCTANCE_LAWS if _representable(law))
+    label = "LAMMPS"
     dialect = "lammps"
     files = CaseFiles("lammps", atoms="particles.yaml")
     install_hint = "install the LAMMPS wheel with MPI support: pip install 'lammps[mpi]'"

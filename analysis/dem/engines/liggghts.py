@@ -81,6 +81,7 @@ class LiggghtsEngine(TemplateEngine):
     #: The only contact-conductance law ``fix heat/gran/conduction`` has.
     law = "liggghts"
     laws = ("liggghts",)
+    label = "LIGGGHTS"
     dialect = "liggghts"
     files = CaseFiles("liggghts", atoms="particles.jsonl")
     install_hint = "install it with: apt-get update && apt-get install -y liggghts"
