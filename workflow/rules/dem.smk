@@ -2,6 +2,17 @@
 #
 # The three per-case rules share the group ``dem`` so that a cluster run submits the
 # cases of a connected group together (profiles/slurm sets how many per job).
+#
+# A case's MPI ranks (dem.np > 1) are SLURM tasks: ``dem_run`` then asks for ``tasks=np``
+# with ``mpi="srun"`` (one CPU each) and ``analysis.dem.cluster`` starts the engine with
+# srun inside such a job; memory and wall time come from the case's size.
+
+from analysis.dem.cluster import case_resources, mpi_resources
+
+
+def dem_run_resources(wildcards):
+    """``mem_mb`` and ``runtime`` of one case from its particles, step limit and ranks."""
+    return case_resources(dem_case(case_params(wildcards)), config["dem"]["np"])
 
 
 rule dem_write:
@@ -34,8 +45,9 @@ rule dem_run:
         ENV
     threads: config["dem"]["np"]
     resources:
-        mem_mb=1000,
-        runtime=30,
+        **mpi_resources(config["dem"]["np"]),
+        mem_mb=lambda wc: dem_run_resources(wc)["mem_mb"],
+        runtime=lambda wc: dem_run_resources(wc)["runtime"],
     script:
         "../scripts/dem_run.py"
 

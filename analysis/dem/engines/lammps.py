@@ -42,6 +42,7 @@ from analysis.dem.case import (
     UnconvergedError,
     assemble_result,
 )
+from analysis.dem.cluster import mpi_launcher
 from analysis.dem.engines.base import (
     LOST_ATOMS,
     NON_NUMERIC,
@@ -235,7 +236,7 @@ def run_case(workdir: Path, *, np: int = 1) -> None:
     check_ranks(np)
     cmd = [str(find_lmp()), "-in", INPUT_FILE, "-log", LOG_FILE, "-nocite"]
     if np > 1:
-        cmd = [str(find_mpiexec()), "-np", str(np), *cmd]
+        cmd = [*mpi_launcher("lammps", np, lambda: [str(find_mpiexec()), "-np", str(np)]), *cmd]
     status = launch(cmd, workdir, FILES, np, dict(os.environ, OMP_NUM_THREADS="1"))
     if status == 0:
         return

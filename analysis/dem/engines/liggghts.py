@@ -44,6 +44,7 @@ from analysis.dem.case import (
     UnconvergedError,
     assemble_result,
 )
+from analysis.dem.cluster import mpi_launcher
 from analysis.dem.engines.base import (
     LOST_ATOMS,
     NON_NUMERIC,
@@ -190,7 +191,7 @@ def run_case(workdir: Path, *, np: int = 1) -> None:
     check_ranks(np)
     cmd = [str(find_liggghts()), "-in", INPUT_FILE, "-log", LOG_FILE, "-echo", "none"]
     if np > 1:
-        cmd = [str(find_mpirun()), "-np", str(np), *cmd]
+        cmd = [*mpi_launcher("liggghts", np, lambda: [str(find_mpirun()), "-np", str(np)]), *cmd]
     # Open MPI refuses to start as root unless told; one thread per rank
     env = dict(
         os.environ,

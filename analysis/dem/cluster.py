@@ -1,0 +1,104 @@
+"""A DEM case on a batch cluster: its resources from its size, and who starts its MPI ranks.
+
+``case_resources`` sizes one case's job (memory and wall-time limit) from its particle
+count, its step limit and its MPI ranks. ``mpi_launcher`` chooses the command that starts
+the ranks: inside a SLURM job whose allocation holds the ranks as tasks (the Snakemake
+SLURM executor's MPI jobs, ``resources: tasks=np, mpi="srun"``), ``srun`` starts them as
+SLURM tasks; everywhere else the engine's own launcher does (``mpiexec`` of the LAMMPS
+wheel, Open MPI's ``mpirun`` for Debian's LIGGGHTS).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from collections.abc import Callable, Mapping, Sequence
+
+from analysis.dem.case import DEMCase, choose_numerics
+
+#: Environment variable naming the MPI starter wanted for the ranks (``srun`` or, for the
+#: engine's own launcher, anything else); the ``dem_run`` rule sets it from its ``mpi``
+#: resource.
+STARTER_ENV = "ALPHATILDE_MPI_STARTER"
+
+#: srun's PMI plugin for each engine's MPI library: the LAMMPS wheel is linked against
+#: MPICH (PMI-2), Debian's LIGGGHTS against Open MPI (PMIx; slurm's mpi/pmix plugin
+#: needs Debian's ``libpmix-dev``, which provides the library it loads).
+SRUN_PMI = {"lammps": "pmi2", "liggghts": "pmix"}
+
+#: Sizing of one case (measured on a 2-core development machine, serial: 0.34 µs per
+#: atom-step for LAMMPS at N = 100, 0.78 µs for LIGGGHTS at 100 atoms, 0.3–0.6 s engine
+#: start-up, engine peak resident memory 89 MB at up to 100 atoms). The runtime bound uses
+#: the case's step limit, which a converged run does not reach (it stopped after 5–7 % of
+#: it in those runs), with a margin for slower nodes.
+SECONDS_PER_ATOM_STEP = 2.0e-6
+START_UP_S = 60.0
+JOB_MB = 400  # snakemake in the job and the Python script around the engine
+RANK_MB = 200  # one engine process
+ATOM_MB = 0.01  # per particle and rank-share (10 kB, generous for ~100 doubles)
+MIN_RUNTIME_MIN = 5
+
+
+def case_resources(case: DEMCase, np: int = 1) -> dict[str, int]:
+    """``mem_mb`` and ``runtime`` (minutes) of one case's job on ``np`` ranks.
+
+    The wall-time limit bounds the run by its step limit: atoms × max_steps ×
+    ``SECONDS_PER_ATOM_STEP`` spread over the ranks, plus start-up.
+    """
+    if isinstance(np, bool) or not isinstance(np, int) or np < 1:
+        raise ValueError(f"np (MPI ranks) must be an integer >= 1, got {np!r}")
+    atoms = case.packing().n
+    steps = choose_numerics(case).max_steps
+    seconds = START_UP_S + atoms * steps * SECONDS_PER_ATOM_STEP / np
+    mem = JOB_MB + np * RANK_MB + math.ceil(atoms * ATOM_MB)
+    return {"mem_mb": int(mem), "runtime": max(MIN_RUNTIME_MIN, math.ceil(seconds / 60.0))}
+
+
+def in_slurm_allocation(np: int, env: Mapping[str, str]) -> bool:
+    """Whether this process is a SLURM batch script whose allocation holds ``np`` tasks.
+
+    Inside a job step (``SLURM_STEP_ID`` set, e.g. the executor's ``srun -n1`` around a
+    non-MPI job) the tasks are taken already, so a nested ``srun`` could not start.
+    """
+    if "SLURM_JOB_ID" not in env or "SLURM_STEP_ID" in env:
+        return False
+    try:
+        return int(env.get("SLURM_NTASKS", "1")) >= np
+    except ValueError:
+        return False
+
+
+def mpi_launcher(
+    engine: str,
+    np: int,
+    own: Callable[[], Sequence[str]],
+    env: Mapping[str, str] | None = None,
+) -> list[str]:
+    """The command prefix that starts ``np`` ranks of ``engine``.
+
+    ``srun --ntasks np --mpi <pmi> --kill-on-bad-exit=1`` when ``$ALPHATILDE_MPI_STARTER``
+    is ``srun``, ``srun`` is on PATH and this is a SLURM batch script with at least ``np``
+    tasks; otherwise ``own()``, the engine's launcher with its rank count (for example
+    ``["mpiexec", "-np", "2"]``). Serial runs (``np == 1``) get no prefix.
+    """
+    env = os.environ if env is None else env
+    if np == 1:
+        return []
+    srun = shutil.which("srun", path=env.get("PATH"))
+    if env.get(STARTER_ENV) == "srun" and srun and in_slurm_allocation(np, env):
+        pmi = SRUN_PMI.get(engine, "pmi2")
+        return [srun, "--ntasks", str(np), f"--mpi={pmi}", "--kill-on-bad-exit=1"]
+    return list(own())
+
+
+def mpi_resources(np: int) -> dict[str, int | str]:
+    """Snakemake resources of a job running one case on ``np`` ranks.
+
+    ``np > 1``: ``tasks=np``, ``cpus_per_task=1`` and ``mpi="srun"``, which the SLURM
+    executor submits as ``--ntasks=np`` and runs without its ``srun -n1`` wrapper, so that
+    ``mpi_launcher`` can start the ranks as the job's tasks. ``np == 1``: ``tasks=1``.
+    """
+    if np == 1:
+        return {"tasks": 1}
+    return {"tasks": np, "cpus_per_task": 1, "mpi": "srun"}
