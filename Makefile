@@ -2,6 +2,9 @@
 # As root (CI, a fresh machine) the Debian LIGGGHTS package is installed with apt-get.
 # Without it the pipeline stops before any job, and the LIGGGHTS tests skip, each saying
 # how to install it; under CI a missing LIGGGHTS is an error.
+# The same goes for SLURM and munge (Debian's slurm-wlm, munge and libpmix-dev, which the
+# `slurm` tests start as a one-node cluster): installed as root, else the tests skip saying
+# how to install them, and under CI they fail.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -9,6 +12,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CORES ?= 2
+SLURM_PACKAGES := slurm-wlm munge libpmix-dev
 
 .PHONY: setup run test lint
 
@@ -22,6 +26,9 @@ setup: $(VENV)/.installed
 	@if command -v liggghts >/dev/null; then echo "liggghts: $$(command -v liggghts)"; \
 	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq liggghts; \
 	else echo "liggghts not installed (run: sudo apt-get update && sudo apt-get install -y liggghts)"; fi
+	@if dpkg -s $(SLURM_PACKAGES) >/dev/null 2>&1; then echo "slurm: $$(command -v sbatch)"; \
+	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(SLURM_PACKAGES); \
+	else echo "$(SLURM_PACKAGES) not installed (run: sudo apt-get update && sudo apt-get install -y $(SLURM_PACKAGES))"; fi
 
 run: setup
 	snakemake --cores $(CORES) --report results/report.html --report-after-run

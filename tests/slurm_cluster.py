@@ -7,10 +7,13 @@ daemon is known by its PID and stopped by it. Process tracking is ``proctrack/li
 CPUs and memory that ``slurmd -C`` reports for this machine. Clients (``sbatch``,
 ``squeue``, ``srun``, the Snakemake SLURM executor) find the cluster through the
 ``SLURM_CONF`` variable of ``cluster.env()``; the system's own SLURM and munge
-configuration (``/etc/slurm``, ``/run/munge``) is neither read nor touched.
+configuration is not read, and ``/run/munge`` is not touched; ``/etc/slurm/slurm.conf``,
+which must not exist, is a link to the generated file while the cluster runs (commands
+inside the executor's jobs look there; ``DEFAULT_CONF``).
 
 Needs root (slurmd runs jobs as their submitting user). ``MISSING`` names the executables
-that are absent; ``INSTALL`` is the command that installs them.
+(and the PMIx library srun needs for Open MPI ranks) that are absent; ``INSTALL`` is
+the command that installs them.
 """
 
 from __future__ import annotations
@@ -27,10 +30,15 @@ from pathlib import Path
 
 DAEMONS = {"munged": "munge", "slurmctld": "slurm-wlm", "slurmd": "slurm-wlm"}
 CLIENTS = ("sbatch", "squeue", "sinfo", "scancel", "srun", "scontrol")
-INSTALL = "apt-get update && apt-get install -y slurm-wlm munge"
+INSTALL = "apt-get update && apt-get install -y slurm-wlm munge libpmix-dev"
 #: Finished jobs stay visible to ``squeue`` this long: the executor's status query needs
 #: at least 3 × its first status interval (there is no accounting database to ask).
 MIN_JOB_AGE_S = 600
+#: Where SLURM commands look when ``SLURM_CONF`` is unset. The executor's job step runs
+#: its command with ``SLURM_CONF`` removed, so an ``srun`` inside a job finds the cluster
+#: only here: while the cluster runs this is a link to its ``slurm.conf`` (never a file
+#: of the machine's own, which makes ``start`` refuse).
+DEFAULT_CONF = Path("/etc/slurm/slurm.conf")
 
 
 def _find(name: str) -> str | None:
@@ -39,7 +47,14 @@ def _find(name: str) -> str | None:
     )
 
 
+def _has_pmix() -> bool:
+    """slurm's mpi/pmix plugin (srun of Open MPI ranks) loads the unversioned libpmix.so."""
+    return any(Path("/usr/lib").glob("*/libpmix.so")) or Path("/usr/lib/libpmix.so").exists()
+
+
 MISSING = [n for n in (*DAEMONS, *CLIENTS) if _find(n) is None]
+if not _has_pmix():
+    MISSING.append("libpmix.so (libpmix-dev)")
 
 
 class ClusterError(RuntimeError):
@@ -71,6 +86,7 @@ class SlurmCluster:
         self.conf = self.root / "slurm.conf"
         self.munge_socket = self.root / "munge" / "munge.socket"
         self.hardware = node_hardware()
+        self.linked = False
 
     # -- configuration -------------------------------------------------------------------
     def env(self, base: Mapping[str, str] | None = None) -> dict[str, str]:
@@ -154,7 +170,14 @@ class SlurmCluster:
 
     def start(self, timeout: float = 60) -> SlurmCluster:
         """Start the three daemons and wait until the node is idle."""
+        if DEFAULT_CONF.is_symlink() and not DEFAULT_CONF.exists():
+            DEFAULT_CONF.unlink()  # left by a test cluster that is gone
+        if DEFAULT_CONF.exists() or DEFAULT_CONF.is_symlink():
+            raise ClusterError(f"{DEFAULT_CONF} exists: this machine has a SLURM of its own")
         self._write_config()
+        DEFAULT_CONF.parent.mkdir(parents=True, exist_ok=True)
+        DEFAULT_CONF.symlink_to(self.conf)
+        self.linked = True
         m = self.root / "munge"
         self._spawn(
             "munged",
@@ -217,6 +240,9 @@ class SlurmCluster:
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait(timeout)
+        if self.linked and DEFAULT_CONF.is_symlink():
+            DEFAULT_CONF.unlink()
+            self.linked = False
 
     def __enter__(self) -> SlurmCluster:
         try:

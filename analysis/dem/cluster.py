@@ -55,16 +55,16 @@ def case_resources(case: DEMCase, np: int = 1) -> dict[str, int]:
     return {"mem_mb": int(mem), "runtime": max(MIN_RUNTIME_MIN, math.ceil(seconds / 60.0))}
 
 
-def in_slurm_allocation(np: int, env: Mapping[str, str]) -> bool:
-    """Whether this process is a SLURM batch script whose allocation holds ``np`` tasks.
+def in_slurm_job(np: int, env: Mapping[str, str]) -> bool:
+    """Whether this process runs in a SLURM job that can hold ``np`` tasks.
 
-    Inside a job step (``SLURM_STEP_ID`` set, e.g. the executor's ``srun -n1`` around a
-    non-MPI job) the tasks are taken already, so a nested ``srun`` could not start.
+    The executor's job step hands its command only the job's identity (``SLURM_JOB_ID``),
+    not the allocation's task count; where ``SLURM_NTASKS`` is set it must be ≥ ``np``.
     """
-    if "SLURM_JOB_ID" not in env or "SLURM_STEP_ID" in env:
+    if "SLURM_JOB_ID" not in env:
         return False
     try:
-        return int(env.get("SLURM_NTASKS", "1")) >= np
+        return int(env.get("SLURM_NTASKS", str(np))) >= np
     except ValueError:
         return False
 
@@ -78,15 +78,15 @@ def mpi_launcher(
     """The command prefix that starts ``np`` ranks of ``engine``.
 
     ``srun --ntasks np --mpi <pmi> --kill-on-bad-exit=1`` when ``$ALPHATILDE_MPI_STARTER``
-    is ``srun``, ``srun`` is on PATH and this is a SLURM batch script with at least ``np``
-    tasks; otherwise ``own()``, the engine's launcher with its rank count (for example
+    is ``srun``, ``srun`` is on PATH and this runs in a SLURM job (``in_slurm_job``);
+    otherwise ``own()``, the engine's launcher with its rank count (for example
     ``["mpiexec", "-np", "2"]``). Serial runs (``np == 1``) get no prefix.
     """
     env = os.environ if env is None else env
     if np == 1:
         return []
     srun = shutil.which("srun", path=env.get("PATH"))
-    if env.get(STARTER_ENV) == "srun" and srun and in_slurm_allocation(np, env):
+    if env.get(STARTER_ENV) == "srun" and srun and in_slurm_job(np, env):
         pmi = SRUN_PMI.get(engine, "pmi2")
         return [srun, "--ntasks", str(np), f"--mpi={pmi}", "--kill-on-bad-exit=1"]
     return list(own())
@@ -97,8 +97,10 @@ def mpi_resources(np: int) -> dict[str, int | str]:
 
     ``np > 1``: ``tasks=np``, ``cpus_per_task=1`` and ``mpi="srun"``, which the SLURM
     executor submits as ``--ntasks=np`` and runs without its ``srun -n1`` wrapper, so that
-    ``mpi_launcher`` can start the ranks as the job's tasks. ``np == 1``: ``tasks=1``.
+    ``mpi_launcher`` can start the ranks as the job's tasks. ``np == 1``: none (a serial
+    case is one CPU, its rule's ``threads``; a ``tasks`` resource would add up over the
+    cases bundled in one group job).
     """
     if np == 1:
-        return {"tasks": 1}
+        return {}
     return {"tasks": np, "cpus_per_task": 1, "mpi": "srun"}

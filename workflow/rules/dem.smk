@@ -4,8 +4,9 @@
 # cases of a connected group together (profiles/slurm sets how many per job).
 #
 # A case's MPI ranks (dem.np > 1) are SLURM tasks: ``dem_run`` then asks for ``tasks=np``
-# with ``mpi="srun"`` (one CPU each) and ``analysis.dem.cluster`` starts the engine with
-# srun inside such a job; memory and wall time come from the case's size.
+# with ``mpi="srun"`` (one CPU each), is a job of its own (out of the group, whose
+# parallel members would add up their tasks) and ``analysis.dem.cluster`` starts the
+# engine with srun inside it; memory and wall time come from the case's size.
 
 from analysis.dem.cluster import case_resources, mpi_resources
 
@@ -40,7 +41,7 @@ rule dem_run:
     benchmark:
         f"{RESULTS}/benchmarks/dem/{{engine}}/{{case}}.tsv"
     group:
-        "dem"
+        "dem" if config["dem"]["np"] == 1 else None
     conda:
         ENV
     threads: config["dem"]["np"]
