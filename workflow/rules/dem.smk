@@ -2,6 +2,19 @@
 #
 # The three per-case rules share the group ``dem`` so that a cluster run submits the
 # cases of a connected group together (profiles/slurm sets how many per job).
+#
+# A case's MPI ranks (dem.np > 1) are SLURM tasks: ``dem_run`` then asks for ``tasks=np``
+# with ``mpi="srun"`` (one CPU each), is a job of its own (out of the group, whose
+# parallel members would add up their tasks) and ``analysis.dem.cluster`` starts the
+# engine with srun inside it; memory and wall time come from the case's size.
+
+from analysis.dem.cluster import case_resources, mpi_resources
+
+
+def dem_run_resources(wildcards):
+    """``mem_mb`` and ``runtime`` of one case from its particles, step limit and ranks."""
+    case = lattice_case(wildcards.engine, case_params(wildcards))
+    return case_resources(case, config["dem"]["np"])
 
 
 rule dem_write:
@@ -29,13 +42,14 @@ rule dem_run:
     benchmark:
         f"{RESULTS}/benchmarks/dem/{{engine}}/{{case}}.tsv"
     group:
-        "dem"
+        "dem" if config["dem"]["np"] == 1 else None
     conda:
         ENV
     threads: config["dem"]["np"]
     resources:
-        mem_mb=1000,
-        runtime=30,
+        **mpi_resources(config["dem"]["np"]),
+        mem_mb=lambda wc: dem_run_resources(wc)["mem_mb"],
+        runtime=lambda wc: dem_run_resources(wc)["runtime"],
     script:
         "../scripts/dem_run.py"
 

@@ -144,6 +144,8 @@ class Engine(Protocol):
     name: str
     #: Display name (tables, figures).
     label: str
+    #: srun's PMI plugin for the engine's MPI library (ranks as the tasks of a SLURM job).
+    srun_mpi: str
     #: The contact-conductance law the engine computes natively (its default).
     law: str
     #: Every conductance law the engine can represent.
@@ -250,6 +252,7 @@ class TemplateEngine:
 
     name: ClassVar[str]
     label: ClassVar[str]
+    srun_mpi: ClassVar[str]
     law: ClassVar[str]
     laws: ClassVar[tuple[str, ...]]
     dialect: ClassVar[str]
