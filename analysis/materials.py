@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.models.properties import (
+from analysis.properties import (
     EN1993_1_2,
     PropertyTable,
     stainless_304_tables,
@@ -33,7 +33,7 @@ class Material:
 
     The scalar properties are the constant-property values: the CMA, the Improved-CMA and
     the engines' per-type coefficients use them, and so does every solver for a property
-    that has no table. A table (``analysis.models.properties.PropertyTable``) replaces its
+    that has no table. A table (``analysis.properties.PropertyTable``) replaces its
     scalar wherever the solver evaluates properties at a temperature (the PMA).
 
     Attributes:
@@ -224,7 +224,7 @@ def thermal_radius_expression(
     the engine input writer; the text is the same for LAMMPS and LIGGGHTS variables. With a
     ``strain_table`` (a material's ``thermal_strain_table``) the law is
     R_ref [1 + ε_th(T) − ε_th(T_ref)] with the piecewise-linear ε_th written out by
-    ``analysis.models.properties.thermal_strain_expression``; ``alpha`` is then unused.
+    ``analysis.properties.thermal_strain_expression``; ``alpha`` is then unused.
     """
     if strain_table is None:
         return f"{r_ref}*(1.0+{alpha}*({temperature}-{t_ref}))"

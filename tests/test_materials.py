@@ -13,7 +13,7 @@ from analysis.materials import (
     thermal_radius_expression,
 )
 from analysis.models.pma import Chain, solve_pma
-from analysis.models.properties import PropertyTable
+from analysis.properties import PropertyTable
 from analysis.validation import ParameterError
 
 
@@ -59,7 +59,7 @@ def test_invalid_material_rejected(field, value, message):
 
 
 def test_unknown_material_name():
-    with pytest.raises(ParameterError, match="unknown material 'steel'; allowed: 304ss, 304ss-t"):
+    with pytest.raises(ParameterError, match="unknown material 'steel'; allowed: 304ss, 304ss-alpha-t, 304ss-t"):
         get_material("steel")
 
 
