@@ -248,15 +248,9 @@ STAINLESS_304 = Material(
 _TABLES_304 = stainless_304_tables()
 #: 304 stainless steel with temperature-dependent k, thermal strain, E and σ_y
 #: (EN 1993-1-2:2005 Annex C shapes, equal to the paper's values at 300 K; ν constant).
-STAINLESS_304_T = Material(
+STAINLESS_304_T = dataclasses.replace(
+    STAINLESS_304,
     name="304ss-t",
-    youngs_modulus=193e9,
-    poisson_ratio=0.29,
-    conductivity=15.0,
-    expansion=17.3e-6,
-    density=8000.0,
-    heat_capacity=500.0,
-    yield_strength=215e6,
     conductivity_table=_TABLES_304["conductivity"],
     thermal_strain_table=_TABLES_304["thermal_strain"],
     youngs_modulus_table=_TABLES_304["youngs_modulus"],
