@@ -59,7 +59,9 @@ def test_invalid_material_rejected(field, value, message):
 
 
 def test_unknown_material_name():
-    with pytest.raises(ParameterError, match="unknown material 'steel'; allowed: 304ss, 304ss-alpha-t, 304ss-t"):
+    with pytest.raises(
+        ParameterError, match="unknown material 'steel'; allowed: 304ss, 304ss-alpha-t, 304ss-t"
+    ):
         get_material("steel")
 
 

@@ -16,6 +16,8 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
+from analysis.config import config_schema, write_config_schema
+from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.models.solve import solve_model
 from analysis.report.figures import FIGURES
 
@@ -69,14 +71,21 @@ def run_ok(workdir: Path, *args: str, timeout: float = 300) -> subprocess.Comple
     return proc
 
 
-def test_config_defaults_are_the_default_config():
-    """config/config.yaml spells out the schema defaults (runs from anywhere agree)."""
+def test_config_defaults_are_the_default_config(tmp_path):
+    """config/config.yaml spells out the schema defaults (runs from anywhere agree), with
+    the engines, their laws and the materials filled in from the package."""
+    schema = write_config_schema(SCHEMA, tmp_path / "schema.yaml")
     filled: dict = {}
-    validate(filled, str(SCHEMA))
+    validate(filled, str(schema))
     assert filled == yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     test = yaml.safe_load(TEST_CONFIG.read_text())
-    validate(test, str(SCHEMA))
-    assert test["dem"]["engines"] == ["lammps", "liggghts"]
+    validate(test, str(schema))
+    assert test["dem"]["engines"] == list(ENGINES)
+    filled_schema = config_schema(SCHEMA)
+    laws = filled_schema["properties"]["dem"]["properties"]["conductance"]["properties"]
+    assert {name: law["default"] for name, law in laws.items()} == {
+        name: engine.law for name, engine in REGISTRY.items()
+    }
 
 
 def _walk(schema: dict, path: str):
@@ -90,7 +99,7 @@ def _walk(schema: dict, path: str):
 
 
 def test_schema_documents_every_key():
-    schema = yaml.safe_load(SCHEMA.read_text())
+    schema = config_schema(SCHEMA)
     for path, node in _walk(schema, "config"):
         assert node.get("description"), path
         assert "type" in node, path

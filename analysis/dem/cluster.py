@@ -88,6 +88,16 @@ def mpi_launcher(
     return list(own())
 
 
+def serial_environment(env: Mapping[str, str]) -> dict[str, str]:
+    """``env`` without the SLURM job step's and PMI's variables, for a serial engine run.
+
+    Inside a job step an MPI library that finds them believes srun started the process and
+    waits for srun's PMI (Open MPI asks for PMIx and aborts; the MPICH singleton of the
+    LAMMPS wheel exits with status 15); without them it initialises as a singleton.
+    """
+    return {k: v for k, v in env.items() if not k.startswith(("SLURM_", "PMIX_", "PMI_"))}
+
+
 def mpi_resources(np: int) -> dict[str, int | str]:
     """Snakemake resources of a job running one case on ``np`` ranks.
 

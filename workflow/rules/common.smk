@@ -1,15 +1,13 @@
 # Config loading and validation, DEM case naming, parameter slices and target lists.
 
-import os
 from pathlib import Path
 
-import yaml
 from snakemake.utils import min_version, validate
 
 from analysis.dem.api import check_engine, lattice_case
-from analysis.dem.engines import ENGINES, REGISTRY
+from analysis.config import write_config_schema
+from analysis.dem.engines import ENGINES
 from analysis.dem.errors import EngineNotFoundError
-from analysis.materials import MATERIALS
 from analysis.models.solve import Setup
 from analysis.report.claims import ClaimLoads
 
@@ -19,37 +17,15 @@ min_version("8.20")
 configfile: "config/config.yaml"
 
 
-def registry_schema():
-    """The config schema with the engines and their laws filled in from the registry, and
-    the materials from analysis.materials.MATERIALS.
-
-    Written to .snakemake/alphatilde/ (atomically: concurrent runs write the same text).
-    """
-    source = Path(workflow.basedir, "workflow/schemas/config.schema.yaml")
-    schema = yaml.safe_load(source.read_text())
-    schema["properties"]["material"]["enum"] = list(MATERIALS)
-    dem = schema["properties"]["dem"]["properties"]
-    dem["engines"]["items"]["enum"] = list(ENGINES)
-    dem["engines"]["maxItems"] = len(ENGINES)
-    dem["engines"]["default"] = list(ENGINES)
-    dem["conductance"]["properties"] = {
-        name: {
-            "description": f"Conductance law of the {name} cases.",
-            "type": "string",
-            "enum": list(engine.laws),
-            "default": engine.law,
-        }
-        for name, engine in REGISTRY.items()
-    }
-    path = Path(workflow.basedir, ".snakemake", "alphatilde", "config.schema.yaml")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
-    tmp.write_text(yaml.safe_dump(schema, allow_unicode=True))
-    tmp.replace(path)
-    return str(path)
-
-
-validate(config, registry_schema())
+validate(
+    config,
+    str(
+        write_config_schema(
+            Path(workflow.basedir, "workflow/schemas/config.schema.yaml"),
+            Path(workflow.basedir, ".snakemake/alphatilde/config.schema.yaml"),
+        )
+    ),
+)
 
 
 report: "../report/workflow.rst"

@@ -36,7 +36,7 @@ import pandas as pd
 
 from analysis.contact import CONDUCTANCE_LAWS, conductance, contact_radius
 from analysis.dem.case import DEMCase
-from analysis.dem.cluster import mpi_launcher
+from analysis.dem.cluster import mpi_launcher, serial_environment
 from analysis.dem.engines.base import (
     CaseFiles,
     TemplateEngine,
@@ -124,8 +124,11 @@ class LammpsEngine(TemplateEngine):
     def launcher(self, np: int) -> tuple[list[str], dict[str, str]]:
         """``mpiexec -np K`` for K > 1 (``srun`` as the tasks of a SLURM job,
         ``analysis.dem.cluster.mpi_launcher``); one OpenMP thread per rank."""
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        if np == 1:
+            return [], serial_environment(env)
         own = lambda: [str(self.find_mpiexec()), "-np", str(np)]  # noqa: E731
-        return mpi_launcher(self.srun_mpi, np, own), dict(os.environ, OMP_NUM_THREADS="1")
+        return mpi_launcher(self.srun_mpi, np, own), env
 
     def refuse(self, case: DEMCase) -> None:
         """``heat radius`` represents only conductance laws of the form H = 2 a k(k_m, k_n)."""

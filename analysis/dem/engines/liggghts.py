@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.dem.case import DEMCase
-from analysis.dem.cluster import mpi_launcher
+from analysis.dem.cluster import mpi_launcher, serial_environment
 from analysis.dem.engines.base import (
     CaseFiles,
     TemplateEngine,
@@ -120,9 +120,7 @@ class LiggghtsEngine(TemplateEngine):
         )
         if np > 1:
             return mpi_launcher(self.srun_mpi, np, lambda: [str(_mpirun()), "-np", str(np)]), env
-        # a serial run inside a SLURM job step would make Open MPI believe srun started it
-        # and ask for PMIx; without the step's variables it initialises as a singleton
-        env = {k: v for k, v in env.items() if not k.startswith(("SLURM_", "PMIX_"))}
+        env = serial_environment(env)
         unbuffered = shutil.which("stdbuf") is not None
         return (["stdbuf", "-o0", "-e0"] if unbuffered else []), env
 
