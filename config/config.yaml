@@ -39,4 +39,5 @@ dem:
   conductance: {lammps: "batchelor-obrien", liggghts: "liggghts"}
   tolerance: 1.0e-6
   max_steps: 0
+  batch: 16
   np: 1

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 from slurm_cluster import DEFAULT_CONF, INSTALL, MISSING, SlurmCluster, alive
 
 pytestmark = [pytest.mark.slurm, pytest.mark.workflow]
@@ -145,7 +146,7 @@ def test_the_test_config_on_slurm_gives_the_local_tables_byte_for_byte(slurm_run
     assert jobs, "no SLURM job was submitted"
     assert {j["state"] for j in jobs.values()} == {"COMPLETED"}, jobs
     rules = " ".join(j["comment"] for j in jobs.values())
-    for rule in ("dem_run", "model_curves", "claims", "dem_validation", "cross_engine"):
+    for rule in ("dem_batch", "model_curves", "claims", "dem_validation", "cross_engine"):
         assert rule in rules, rules
     local = sorted(p.name for p in (local_run / "results" / "tables").iterdir())
     remote = sorted(p.name for p in (workdir / "results" / "tables").iterdir())
@@ -167,12 +168,15 @@ def test_two_rank_cases_run_as_slurm_tasks_under_srun_and_equal_serial(
     cluster, local_run, tmp_path
 ):
     np2 = tmp_path / "np2.yaml"
-    np2.write_text("dem:\n  np: 2\n")
+    np2.write_text("dem:\n  np: 2\n  batch: 1\n")  # one case per job
     before = set(_jobs(cluster))
-    targets = [f"results/dem/{e}/{MPI_CASE}/record.json" for e in ("lammps", "liggghts")]
+    config = yaml.safe_load(TEST_CONFIG.read_text())["dem"]
+    order = [f"eps{e:g}_dT{t:g}" for e in config["strains"] for t in config["thermal_loads"]]
+    batch = order.index(MPI_CASE)
+    targets = [f"results/dem/{e}/batch{batch}.json" for e in ("lammps", "liggghts")]
     _on_slurm(cluster, tmp_path, "--configfile", str(TEST_CONFIG), str(np2), *targets)
     jobs = {k: v for k, v in _jobs(cluster).items() if k not in before}
-    runs = [j for j in jobs.values() if "dem_run" in j["comment"]]
+    runs = [j for j in jobs.values() if "dem_batch" in j["comment"]]
     assert len(runs) == 2, jobs
     assert all(j["tasks"] == "2" and j["state"] == "COMPLETED" for j in runs), runs
     for engine, tol in (("lammps", 1e-9), ("liggghts", 1e-6)):

@@ -3,7 +3,6 @@
 import importlib.util
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -292,20 +291,23 @@ def test_report_has_every_figure_and_table(full_run: Path):
         assert caption in html, caption
 
 
-def _job_outputs(log: str, rule: str) -> list[str]:
-    """Outputs of the ``rule`` jobs listed in a Snakemake (dry-)run log."""
-    blocks = re.split(r"^\s*(?:local)?rule ", log, flags=re.M)[1:]
-    return [
-        m.group(1)
-        for b in blocks
-        if b.startswith(f"{rule}:")
-        for m in [re.search(r"^\s+output: (\S+)$", b, flags=re.M)]
-        if m
-    ]
-
-
 def _records(workdir: Path) -> list[Path]:
     return sorted((workdir / "results" / "dem").glob("*/*/record.json"))
+
+
+def _runs(workdir: Path) -> list[Path]:
+    return sorted((workdir / "results" / "dem").glob("*/*/run.json"))
+
+
+def _complete(path: Path) -> bool:
+    try:
+        return json.loads(path.read_text())["result"]["converged"] is True
+    except (OSError, ValueError, KeyError):
+        return False
+
+
+def _batch_logs(workdir: Path) -> str:
+    return "".join(p.read_text() for p in (workdir / "results" / "logs" / "dem").glob("*/*.log"))
 
 
 def test_interrupted_run_resumes_without_redoing_cases(full_run: Path, tmp_path: Path):
@@ -326,17 +328,17 @@ def test_interrupted_run_resumes_without_redoing_cases(full_run: Path, tmp_path:
     assert 2 <= len(_records(tmp_path)) < total
 
     run_ok(tmp_path, "--unlock", "--configfile", str(TEST_CONFIG))
-    dry = run_ok(tmp_path, "-n", "--cores", "2", "--configfile", str(TEST_CONFIG))
-    planned = {tmp_path / p for p in _job_outputs(dry.stdout + dry.stderr, "dem_parse")}
-    done = {p: p.stat().st_mtime_ns for p in _records(tmp_path) if p not in planned}
+    done = {p: p.stat().st_mtime_ns for p in _records(tmp_path) if _complete(p)}
+    runs = {p: p.stat().st_mtime_ns for p in _runs(tmp_path)}
     assert done, "no case completed before the kill"
-    runs_planned = len(_job_outputs(dry.stdout + dry.stderr, "dem_run"))
 
     rerun = run_ok(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG))
-    assert len(_job_outputs(rerun.stdout + rerun.stderr, "dem_run")) == runs_planned
-    assert runs_planned <= total - len(done)
+    assert "kept (its record holds this case)" in _batch_logs(tmp_path)
     for path, mtime in done.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
+        run = path.parent / "run.json"
+        assert run.stat().st_mtime_ns == runs[run], f"{run}: the engine ran again"
+    assert rerun.returncode == 0
     assert len(_records(tmp_path)) == total
     for name in TABLES:
         a = (full_run / "results" / "tables" / f"{name}.csv").read_bytes()

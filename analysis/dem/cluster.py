@@ -51,6 +51,15 @@ def case_resources(case: DEMCase, np: int = 1) -> dict[str, int]:
     return {"mem_mb": int(mem), "runtime": max(MIN_RUNTIME_MIN, math.ceil(seconds / 60.0))}
 
 
+def batch_resources(cases: Sequence[DEMCase], np: int = 1) -> dict[str, int]:
+    """``mem_mb`` (the largest case's) and ``runtime`` (the sum, minutes) of a batch job."""
+    each = [case_resources(case, np) for case in cases]
+    return {
+        "mem_mb": max(r["mem_mb"] for r in each),
+        "runtime": sum(r["runtime"] for r in each),
+    }
+
+
 def in_slurm_job(np: int, env: Mapping[str, str]) -> bool:
     """Whether this process runs in a SLURM job that can hold ``np`` tasks.
 

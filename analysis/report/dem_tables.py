@@ -90,6 +90,20 @@ def read_records(paths: Iterable[str | Path]) -> list[tuple[str, dict[str, Any]]
     return records
 
 
+def read_batches(paths: Iterable[str | Path]) -> list[tuple[str, dict[str, Any]]]:
+    """(file name, record) of every record the batch manifests at ``paths`` list."""
+    listed = []
+    for path in paths:
+        try:
+            listed += list(json.loads(Path(path).read_text())["records"].values())
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise RecordError(
+                f"{path}: not a readable DEM batch list ({exc!r}); delete it and the pipeline "
+                "re-runs that batch (cases with a complete record are kept)"
+            ) from None
+    return read_records(listed)
+
+
 def dem_tables(
     records: Iterable[tuple[str, Mapping[str, Any]]],
 ) -> tuple[pd.DataFrame, pd.DataFrame]:

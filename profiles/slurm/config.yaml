@@ -12,11 +12,8 @@ rerun-incomplete: true
 show-failed-logs: true
 # No -A of the executor's own: sbatch takes $SBATCH_ACCOUNT, else the user's default account.
 slurm-no-account: true
-# The DEM cases are small: bundle up to 25 connected write/run/parse groups in one job.
-group-components:
-  - dem=25
-# Every rule but dem_run, whose memory and wall time follow its case's size
-# (analysis.dem.cluster.case_resources).
+# Every rule but dem_batch, whose memory and wall time follow its cases' sizes
+# (analysis.dem.cluster.batch_resources); dem.batch sets the cases per job.
 default-resources:
   mem_mb: 2000
   runtime: 30

@@ -155,18 +155,18 @@ def dem_case_params(strain, delta_t, engine):
     }
 
 
-def case_params(wildcards):
-    """``dem_case_params`` for a rule's {engine} and {case} wildcards."""
-    strain, delta_t = dem_loads()[wildcards.case]
-    return dem_case_params(strain, delta_t, wildcards.engine)
+def dem_batches():
+    """The DEM case ids in batches of ``dem.batch`` (the same for every engine)."""
+    ids, size = list(dem_loads()), config["dem"]["batch"]
+    return [ids[i : i + size] for i in range(0, len(ids), size)]
 
 
 def dem_results():
-    """Every DEM case's parsed result file."""
+    """Every DEM batch's list of records."""
     return [
-        f"{DEM_DIR}/{engine}/{case}/record.json"
+        f"{DEM_DIR}/{engine}/batch{b}.json"
         for engine in config["dem"]["engines"]
-        for case in dem_loads()
+        for b in range(len(dem_batches()))
     ]
 
 
@@ -189,4 +189,4 @@ check_config()
 
 wildcard_constraints:
     engine="|".join(ENGINES),
-    case=r"eps[0-9.e+-]+_dT[0-9.e+-]+",
+    batch=r"[0-9]+",

@@ -1,73 +1,47 @@
-# DEM cases: write each case's input, run the engine, parse, aggregate and validate.
+# DEM cases: run them in batches (one job per batch of one engine), aggregate, validate.
 #
-# The three per-case rules share the group ``dem`` so that a cluster run submits the
-# cases of a connected group together (profiles/slurm sets how many per job).
-#
-# A case's MPI ranks (dem.np > 1) are SLURM tasks: ``dem_run`` then asks for ``tasks=np``
-# with ``mpi="srun"`` (one CPU each), is a job of its own (out of the group, whose
-# parallel members would add up their tasks) and ``analysis.dem.cluster`` starts the
-# engine with srun inside it; memory and wall time come from the case's size.
+# A batch job runs its cases one after the other in one process (analysis.dem.batch): one
+# directory and record.json per case, a case whose record already holds it is kept, so an
+# interrupted run resumes per case. `dem.batch` sets the cases per job. A case's MPI ranks
+# (dem.np > 1) are SLURM tasks: the job asks for tasks=np with mpi="srun" and
+# analysis.dem.cluster starts each case with srun inside it; memory and wall time come
+# from the cases' sizes.
 
-from analysis.dem.cluster import case_resources, mpi_resources
-
-
-def dem_run_resources(wildcards):
-    """``mem_mb`` and ``runtime`` of one case from its particles, step limit and ranks."""
-    case = lattice_case(wildcards.engine, case_params(wildcards))
-    return case_resources(case, config["dem"]["np"])
+from analysis.dem.cluster import batch_resources, mpi_resources
 
 
-rule dem_write:
+def batch_cases(wildcards):
+    """{case id: DEMCase.lattice keyword arguments} of one batch."""
+    ids = dem_batches()[int(wildcards.batch)]
+    loads = dem_loads()
+    return {cid: dem_case_params(*loads[cid], wildcards.engine) for cid in ids}
+
+
+def dem_batch_resources(wildcards):
+    """``mem_mb`` and ``runtime`` of one batch from its cases' particles, steps and ranks."""
+    params = batch_cases(wildcards).values()
+    cases = [lattice_case(wildcards.engine, p) for p in params]
+    return batch_resources(cases, config["dem"]["np"])
+
+
+rule dem_batch:
     output:
-        f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
+        f"{DEM_DIR}/{{engine}}/batch{{batch}}.json",
     log:
-        f"{LOGS}/dem/{{engine}}/{{case}}/write.log",
-    group:
-        "dem"
-    conda:
-        ENV
-    params:
-        case=case_params,
-    script:
-        "../scripts/dem_write.py"
-
-
-rule dem_run:
-    input:
-        f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
-    output:
-        touch(f"{DEM_DIR}/{{engine}}/{{case}}/run.done"),
-    log:
-        f"{LOGS}/dem/{{engine}}/{{case}}/run.log",
+        f"{LOGS}/dem/{{engine}}/batch{{batch}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/dem/{{engine}}/{{case}}.tsv"
-    group:
-        "dem" if config["dem"]["np"] == 1 else None
+        f"{RESULTS}/benchmarks/dem/{{engine}}/batch{{batch}}.tsv"
     conda:
         ENV
     threads: config["dem"]["np"]
     resources:
         **mpi_resources(config["dem"]["np"]),
-        mem_mb=lambda wc: dem_run_resources(wc)["mem_mb"],
-        runtime=lambda wc: dem_run_resources(wc)["runtime"],
+        mem_mb=lambda wc: dem_batch_resources(wc)["mem_mb"],
+        runtime=lambda wc: dem_batch_resources(wc)["runtime"],
+    params:
+        cases=batch_cases,
     script:
-        "../scripts/dem_run.py"
-
-
-rule dem_parse:
-    input:
-        case=f"{DEM_DIR}/{{engine}}/{{case}}/case.json",
-        done=f"{DEM_DIR}/{{engine}}/{{case}}/run.done",
-    output:
-        f"{DEM_DIR}/{{engine}}/{{case}}/record.json",
-    log:
-        f"{LOGS}/dem/{{engine}}/{{case}}/parse.log",
-    group:
-        "dem"
-    conda:
-        ENV
-    script:
-        "../scripts/dem_parse.py"
+        "../scripts/dem_batch.py"
 
 
 rule dem_tables:

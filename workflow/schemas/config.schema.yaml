@@ -328,6 +328,15 @@ properties:
         minimum: 0
         maximum: 1000000000
         default: 0
+      batch:
+        description: >-
+          DEM cases per pipeline job: a job runs its cases one after the other in one
+          process (one record per case, resumable per case); fewer, larger jobs cost less
+          overhead, more jobs run in parallel.
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 16
       np:
         description: MPI ranks per DEM case (mpiexec -np); raise for large beds.
         type: integer

@@ -2,9 +2,9 @@
 
 from script_log import logged
 
-from analysis.report.dem_tables import dem_tables, read_records
+from analysis.report.dem_tables import dem_tables, read_batches
 
 with logged(snakemake.log[0]):
-    cases, particles = dem_tables(read_records(snakemake.input))
+    cases, particles = dem_tables(read_batches(snakemake.input))
     cases.to_csv(snakemake.output.cases, index=False)
     particles.to_csv(snakemake.output.particles, index=False)
