@@ -30,6 +30,7 @@ continuation or a sudden start) is followed from the relaxed isothermal state at
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -38,7 +39,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import eigsh, splu
+from scipy.sparse.linalg import eigsh, lobpcg, splu
 
 from analysis.contact import (
     CONDUCTANCE_LAWS,
@@ -69,6 +70,11 @@ LATERAL: tuple[str, ...] = ("free", "locked")
 
 #: Default largest wall-temperature increment of the quasi-static path [K].
 MAX_STEP_K = 25.0
+#: Relative residual of each conjugate-gradient heat correction (Eq 2).
+HEAT_RTOL = 1e-12
+#: Bounds of the inexact-Newton forcing term: the linear solve of a Newton step reaches
+#: |K δ − f| ≤ η |f| with η = min(NEWTON_ETA, force residual), floored at NEWTON_ETA_MIN.
+NEWTON_ETA, NEWTON_ETA_MIN = 1e-3, 1e-13
 
 
 class WallOverlapError(ParameterError):
@@ -225,9 +231,11 @@ class _Bed:
     dims: IntArray  # mechanical degrees of freedom per particle: [0] or [0, 1, 2]
     law: str
     t_ref: float
+    t_base: float  # temperatures are carried as offsets θ = T − t_base (T1)
 
-    def radii(self, t: FloatArray) -> FloatArray:
-        return thermal_radius(self.packing.radii_ref, self.alpha, t, self.t_ref)
+    def radii(self, theta: FloatArray) -> FloatArray:
+        """R = R_ref [1 + α (T − T_ref)] at T = t_base + θ (the one R(T) law)."""
+        return thermal_radius(self.packing.radii_ref, self.alpha, theta, self.t_ref - self.t_base)
 
 
 def _materials(packing: Packing, materials: Material | Mapping[int, Material]) -> list[Material]:
@@ -251,6 +259,7 @@ def _bed(
     law: str,
     lateral: str,
     t_ref: float,
+    t_base: float,
 ) -> _Bed:
     by_type = _materials(packing, materials)
     prop = {
@@ -281,6 +290,7 @@ def _bed(
         np.array([0] if lateral == "locked" else [0, 1, 2]),
         law,
         t_ref,
+        t_base,
     )
 
 
@@ -306,7 +316,7 @@ def _contacts(bed: _Bed, net: ContactNetwork, x: FloatArray, r: FloatArray) -> _
     """Eqs 3–6 on every pair and wall contact of ``net`` at centres x and radii r."""
     i, j = net.pairs[:, 0], net.pairs[:, 1]
     b = net.branches(x)
-    dist = np.linalg.norm(b, axis=1)
+    dist = np.sqrt(np.einsum("ij,ij->i", b, b))
     gamma = r[i] + r[j] - dist
     e_red = reduced_modulus(bed.e[i], bed.nu[i], bed.e[j], bed.nu[j])
     r_red = reduced_radius(r[i], r[j])
@@ -399,46 +409,96 @@ def _heat(
     net: ContactNetwork,
     c: _Contacts,
     r: FloatArray,
-    t: FloatArray,
-    t_walls: tuple[float, float],
+    theta: FloatArray,
+    theta_walls: tuple[float, float],
     joined: BoolArray,
 ) -> FloatArray:
-    """Temperatures from Eq 2: L T = b on the particles joined to a wall; others keep ``t``."""
+    """Offsets θ = T − t_base from Eq 2 on the particles joined to a wall; others keep θ.
+
+    Eq 2 is linear, L θ = b, so it is solved as a correction: L δ = q, q the net heat into
+    each free particle at the current θ (Jacobi-preconditioned conjugate gradients on the
+    symmetric positive-definite graph Laplacian of the free particles, whose every cluster
+    touches a Dirichlet wall node).
+    """
     h, hw = _conductances(bed, net, c, r)
     n = net.n
     i, j = net.pairs[:, 0], net.pairs[:, 1]
-    out = t.copy()
+    out = theta.copy()
     # a perfectly conducting wall contact (H = ∞) holds its particle at the wall temperature
     ideal = np.isinf(hw)
     pinned = np.zeros(n, bool)
     pinned[net.wall_particles[ideal]] = True
-    out[net.wall_particles[ideal]] = np.asarray(t_walls)[net.wall_sides[ideal]]
+    out[net.wall_particles[ideal]] = np.asarray(theta_walls)[net.wall_sides[ideal]]
     both = net.wall_particles[ideal & (net.wall_sides == 0)]
     if np.any(np.isin(both, net.wall_particles[ideal & (net.wall_sides == 1)])):
         raise ParameterError(
             "a particle touches both perfectly conducting walls: its temperature is undefined; "
             "use a wall of finite conductivity"
         )
+    free = np.flatnonzero(joined & ~pinned)
+    if free.size == 0:
+        return out
     finite_h = np.where(ideal, 0.0, hw)
     diag = (
         np.bincount(i, h, n) + np.bincount(j, h, n) + np.bincount(net.wall_particles, finite_h, n)
     )
-    rhs = np.bincount(net.wall_particles, finite_h * np.asarray(t_walls)[net.wall_sides], n)
     lap = sp.csr_matrix(
         (np.concatenate((-h, -h)), (np.concatenate((i, j)), np.concatenate((j, i)))), shape=(n, n)
     ) + sp.diags(diag)
-    free = np.flatnonzero(joined & ~pinned)
-    fixed = np.flatnonzero(~(joined & ~pinned))
-    rhs = rhs[free] - lap[free][:, fixed] @ out[fixed]
-    if free.size:
-        out[free] = splu(lap[free][:, free].tocsc()).solve(rhs)
+    lap_free = lap[free][:, free].tocsr()
+    q = _heat_flows(net, h, hw, out, theta_walls)[0][free]
+    delta = _pcg(lap_free, q, HEAT_RTOL)
+    if delta is None:  # not reached (an SPD Laplacian); a direct solve as the safeguard
+        delta = splu(lap_free.tocsc()).solve(q)
+    out[free] += delta
     return out
+
+
+def _dot(u: FloatArray, v: FloatArray) -> float:
+    """uᵀv by numpy's own loop (no BLAS call: threaded BLAS on short vectors costs more than
+    it saves on a loaded machine)."""
+    return float(np.einsum("i,i->", u, v))
+
+
+def _pcg(a: sp.csr_matrix, b: FloatArray, rtol: float) -> FloatArray | None:
+    """Jacobi-preconditioned conjugate gradients for A x = b, |A x − b| ≤ rtol |b|.
+
+    Returns None when A shows a direction of non-positive curvature (pᵀ A p ≤ 0: A is not
+    positive definite) or the iteration limit (2000 + size/10) is reached.
+    """
+    d = a.diagonal()
+    x = np.zeros(b.size)
+    goal = rtol**2 * _dot(b, b)
+    if goal == 0.0:
+        return x
+    if np.any(d <= 0.0):
+        return None
+    m_inv = 1.0 / d
+    res = b.copy()
+    z = m_inv * res
+    p = z.copy()
+    rz = _dot(res, z)
+    for _ in range(2000 + b.size // 10):
+        ap = a @ p
+        curvature = _dot(p, ap)
+        if curvature <= 0.0:
+            return None
+        step = rz / curvature
+        x += step * p
+        res -= step * ap
+        if _dot(res, res) <= goal:
+            return x
+        z = m_inv * res
+        rz_next = _dot(res, z)
+        p = z + (rz_next / rz) * p
+        rz = rz_next
+    return None
 
 
 @dataclass
 class _State:
     x: FloatArray
-    t: FloatArray
+    theta: FloatArray  # T − t_base
     net: ContactNetwork
     net_x: FloatArray
     net_r: FloatArray
@@ -465,6 +525,18 @@ def _inertia(k: sp.csc_matrix) -> tuple[Any, int]:
     if not np.array_equal(lu.perm_r, lu.perm_c):
         return lu, -1  # off-diagonal pivots: the inertia is unknown
     return lu, int(np.count_nonzero(lu.U.diagonal() < 0.0))
+
+
+def _shifted_step(k: sp.csr_matrix, f: FloatArray) -> tuple[FloatArray, int]:
+    """Newton step (K + μ I)⁻¹ f with the smallest doubling Levenberg shift μ ≥ 0 that makes
+    K + μ I positive definite; returns it and the number of negative eigenvalues of K."""
+    kk = k.tocsc()
+    lu, neg = _inertia(kk)
+    negative, shift = max(neg, 0), 0.0
+    while neg > 0:  # (−1: off-diagonal pivots, inertia unknown; the step is taken as is)
+        shift = max(2.0 * shift, 1e-3 * float(np.abs(kk.diagonal()).mean()))
+        lu, neg = _inertia((kk + shift * sp.identity(kk.shape[0], format="csc")).tocsc())
+    return lu.solve(f), negative
 
 
 def _relax(
@@ -496,16 +568,13 @@ def _relax(
         best = min(best, res)
         if res <= tol or stalled >= 12:
             return it, negative
-        kk = k[dof][:, dof].tocsc()
-        lu, neg = _inertia(kk)
-        shift = 0.0
-        while neg > 0:
+        kk = k[dof][:, dof].tocsr()
+        step = _pcg(kk, f[dof], min(NEWTON_ETA, max(res, NEWTON_ETA_MIN)))
+        if step is None:  # not positive definite (or CG stalled): LU with its inertia
+            step, neg = _shifted_step(kk, f[dof])
             negative = max(negative, neg)
-            shift = max(2.0 * shift, 1e-3 * float(np.abs(kk.diagonal()).mean()))
-            lu, neg = _inertia((kk + shift * sp.identity(dof.size, format="csc")).tocsc())
-        if shift > 0.0:
-            stalled = 0  # away from a minimum: damped steps may raise |F| on the way down
-        step = lu.solve(f[dof])
+            if neg > 0:
+                stalled = 0  # away from a minimum: damped steps may raise |F| on the way down
         norm0 = float(np.linalg.norm(f[dof]))
         energy0 = _energy(c)
         lam = 1.0
@@ -583,7 +652,7 @@ def _residuals(
     mean_f = _mean_force(c)
     return {
         "force": float(np.max(np.abs(f[joined]), initial=0.0)) / mean_f if mean_f else math.inf,
-        "heat": float(np.max(np.abs(q[joined]), initial=0.0)) / scale,
+        "heat": float(np.max(np.abs(q[joined]), initial=0.0) / scale),
     }
 
 
@@ -602,11 +671,15 @@ def _solve_state(
     rtol: float,
     max_iter: int,
 ) -> tuple[dict[str, float], int, int, BoolArray]:
-    """Alternate mechanics and heat at fixed wall temperatures until both residuals ≤ rtol."""
+    """Alternate mechanics and heat at fixed wall temperatures until both residuals ≤ rtol.
+
+    ``t_walls`` are the wall temperatures as offsets from ``bed.t_base``.
+    """
+    shown = tuple(bed.t_base + t for t in t_walls)
     iterations, negative = 0, 0
     best, stalled = math.inf, 0
     for _ in range(max_iter):
-        r = bed.radii(state.t)
+        r = bed.radii(state.theta)
         its, neg = _relax(bed, state, r, skin, 0.1 * rtol, max_iter)
         iterations += its
         negative = max(negative, neg)
@@ -616,12 +689,12 @@ def _solve_state(
         if not spans:
             raise UnjammedError(
                 f"no cluster of closed contacts joins the cold and the hot wall at wall "
-                f"temperatures {t_walls[0]:.6g} K, {t_walls[1]:.6g} K: the packing has no load "
+                f"temperatures {shown[0]:.6g} K, {shown[1]:.6g} K: the packing has no load "
                 "path between the walls (unjammed)"
             )
         _check_overlaps(bed, net, c, r)
-        state.t = _heat(bed, net, c, r, state.t, t_walls, joined)
-        res = _residuals(bed, net, state.x, state.t, t_walls, joined)
+        state.theta = _heat(bed, net, c, r, state.theta, t_walls, joined)
+        res = _residuals(bed, net, state.x, state.theta, t_walls, joined)
         worst = max(res.values())
         stalled = stalled + 1 if worst >= best else 0
         best = min(best, worst)
@@ -630,7 +703,7 @@ def _solve_state(
     if worst > rtol:
         raise NetworkConvergenceError(
             f"network solver did not converge to rtol={rtol:g} at wall temperatures "
-            f"{t_walls[0]:.6g} K, {t_walls[1]:.6g} K after {iterations} Newton iterations: "
+            f"{shown[0]:.6g} K, {shown[1]:.6g} K after {iterations} Newton iterations: "
             f"force residual {res['force']:.2e}, heat residual {res['heat']:.2e}"
         )
     return res, iterations, negative, joined
@@ -694,7 +767,7 @@ def solve_network(
     max_step = positive("max_step", max_step, "K")
     rtol = positive("rtol", rtol)
     max_iter = integer_at_least("max_iter", max_iter, 1)
-    bed = _bed(packing, materials, wall, conductance_law, lateral, t_ref)
+    bed = _bed(packing, materials, wall, conductance_law, lateral, t_ref, t_cold)
     for name, t in (("t_cold", t_cold), ("t_hot", t_hot)):
         for a in np.unique(bed.alpha):
             expansion_factor(float(a), t, t_ref, name=name)
@@ -708,33 +781,35 @@ def solve_network(
             f"x = {x0[k, 0]!r} m, walls at {cold!r} and {hot!r} m)"
         )
     skin = 0.1 * float(packing.radii_ref.min())
-    t0 = np.full(packing.n, t_ref)
+    t0 = np.full(packing.n, t_ref - t_cold)  # offsets from T1
     r0 = bed.radii(t0)
     state = _State(
         x0.copy(), t0, ContactNetwork.build(packing, x0, r0, margin=skin), x0.copy(), r0.copy()
     )
 
     # the isothermal state at T_ref
-    res0 = _residuals(bed, state.net, x0, t0, (t_ref, t_ref), np.ones(packing.n, bool))
+    isothermal = (t_ref - t_cold, t_ref - t_cold)
+    res0 = _residuals(bed, state.net, x0, t0, isothermal, np.ones(packing.n, bool))
     relaxed = not res0["force"] <= rtol
-    res, iterations, _, joined = _solve_state(bed, state, (t_ref, t_ref), skin, rtol, max_iter)
+    res, iterations, _, joined = _solve_state(bed, state, isothermal, skin, rtol, max_iter)
     relaxation = float(np.max(np.linalg.norm(state.x - x0, axis=1)))
 
     span = max(abs(t_cold - t_ref), abs(t_hot - t_ref))
     steps = 1 if path == "sudden" else max(1, math.ceil(span / max_step))
     events: list[Rearrangement] = []
     changes: list[ContactChange] = []
-    c = _contacts(bed, state.net, state.x, bed.radii(state.t))
+    c = _contacts(bed, state.net, state.x, bed.radii(state.theta))
     closed = _closed_set(state.net, c)
     for s in range(1, steps + 1):
         walls = (t_ref + (t_cold - t_ref) * s / steps, t_ref + (t_hot - t_ref) * s / steps)
+        offsets = ((t_ref - t_cold) * (1 - s / steps), t_ref - t_cold + (t_hot - t_ref) * s / steps)
         if s == steps:
-            walls = (t_cold, t_hot)
-        res, its, neg, joined = _solve_state(bed, state, walls, skin, rtol, max_iter)
+            walls, offsets = (t_cold, t_hot), (0.0, t_hot - t_cold)
+        res, its, neg, joined = _solve_state(bed, state, offsets, skin, rtol, max_iter)
         iterations += its
         if neg:
             events.append(Rearrangement(walls[0], walls[1], neg))
-        c = _contacts(bed, state.net, state.x, bed.radii(state.t))
+        c = _contacts(bed, state.net, state.x, bed.radii(state.theta))
         now = _closed_set(state.net, c)
         if now != closed:
             changes.append(ContactChange(walls[0], walls[1], len(closed - now), len(now - closed)))
@@ -756,6 +831,12 @@ def solve_network(
     )
 
 
+#: Stiffness sizes (degrees of freedom) up to which λ_min is computed densely, or by
+#: shift-invert Lanczos on a sparse LU (both exact); larger ones get a LOBPCG upper bound
+#: after ``LOBPCG_ITER`` iterations.
+DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 3_000, 40
+
+
 def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts, joined: BoolArray) -> float:
     """Smallest eigenvalue of the stiffness on the moving degrees of freedom [N/m]."""
     k = _stiffness(bed, net, c)
@@ -763,10 +844,19 @@ def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts, joined: BoolAr
     if bed.dims.size == 3:
         first = np.flatnonzero(active)[0] // 3
         active[first * 3 + 1 : first * 3 + 3] = False
-    kk = k[np.flatnonzero(active)][:, np.flatnonzero(active)].tocsc()
-    if kk.shape[0] <= 2:
+    kk = k[np.flatnonzero(active)][:, np.flatnonzero(active)].tocsr()
+    if kk.shape[0] <= DENSE_EIGEN:
         return float(np.linalg.eigvalsh(kk.toarray()).min())
-    return float(eigsh(kk, k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0])
+    if kk.shape[0] <= SHIFT_INVERT_EIGEN:
+        return float(eigsh(kk.tocsc(), k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0])
+    # LOBPCG, Jacobi-preconditioned, from a seeded start: its Rayleigh quotient bounds
+    # λ_min from above (a negative value proves an unstable state)
+    block = np.random.default_rng(0).standard_normal((kk.shape[0], 3))
+    jacobi = sp.diags(1.0 / np.abs(kk.diagonal()))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "not reaching the requested tolerance"
+        values = lobpcg(kk, block, M=jacobi, largest=False, tol=1e-4, maxiter=LOBPCG_ITER)[0]
+    return float(np.min(values))
 
 
 def _result(
@@ -785,14 +875,15 @@ def _result(
     iterations: int,
 ) -> NetworkResult:
     packing = bed.packing
-    r = bed.radii(state.t)
+    r = bed.radii(state.theta)
     net = state.net
     c = _contacts(bed, net, state.x, r)
     h, hw = _conductances(bed, net, c, r)
     pair_on = c.gamma > 0.0
     wall_on = c.w_gamma > 0.0
     wp, ws = net.wall_particles[wall_on], net.wall_sides[wall_on]
-    q_wall = _heat_flows(net, h, hw, state.t, t_walls)[1][wall_on]  # into the bed
+    offsets = (t_walls[0] - bed.t_base, t_walls[1] - bed.t_base)
+    q_wall = _heat_flows(net, h, hw, state.theta, offsets)[1][wall_on]  # into the bed
     force_on = c.w_force[wall_on]
     # Love–Weber stress, compression positive: σ = (1/V) Σ F |l| n ⊗ n
     n_on = c.normal[pair_on]
@@ -803,7 +894,7 @@ def _result(
         ids=packing.ids,
         positions_m=state.x,
         radii_m=r,
-        temperatures_K=state.t,
+        temperatures_K=bed.t_base + state.theta,
         pairs=net.pairs[pair_on],
         shifts_m=net.shifts[pair_on],
         overlaps_m=c.gamma[pair_on],
