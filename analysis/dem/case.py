@@ -53,20 +53,29 @@ LATERAL_CONSTRAINTS: tuple[str, ...] = ("locked", "free")
 #: (the paper's Section 2.1 assumption).
 LATERAL_CLEARANCE = 1e-3
 
+#: Heating paths: ``quasi-static`` (both wall temperatures ramp linearly from T_ref to T1,
+#: T2 together, then hold until converged: the reference path) and ``sudden`` (walls at T1,
+#: T2 from the first step, particles starting on the linear profile between them).
+HEATING_PATHS: tuple[str, ...] = ("quasi-static", "sudden")
+
 
 @dataclass(frozen=True)
 class Loads:
-    """Wall temperatures [K]: T1 (``t_cold``) at x_lo, T2 (``t_hot``) at x_hi, T_ref."""
+    """Wall temperatures [K]: T1 (``t_cold``) at x_lo, T2 (``t_hot``) at x_hi, T_ref, and
+    the heating path (one of ``HEATING_PATHS``; None: the bed's default, see ``DEMCase``)."""
 
     t_cold: float
     t_hot: float
     t_ref: float | None = None
+    path: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "t_cold", temperature("t_cold", self.t_cold))
         object.__setattr__(self, "t_hot", temperature("t_hot", self.t_hot))
         t_ref = self.t_cold if self.t_ref is None else temperature("t_ref", self.t_ref)
         object.__setattr__(self, "t_ref", t_ref)
+        if self.path is not None:
+            choice("path", self.path, HEATING_PATHS)
 
     @property
     def delta_t(self) -> float:
@@ -106,6 +115,8 @@ class RunControl:
             used by the automatic heat-capacity scaling, in (0, 1).
         timestep_safety: time step as a fraction of the explicit integrator's bound
             2/ω_max, in (0, 1).
+        ramp_times: length of the quasi-static wall-temperature ramp in slowest relaxation
+            times (the larger of the thermal and mechanical one), ≥ 1.
     """
 
     tolerance: float = 1e-6
@@ -114,6 +125,7 @@ class RunControl:
     heat_capacity_scale: float | None = None
     thermal_safety: float = 0.5
     timestep_safety: float = 0.25
+    ramp_times: float = 50.0
 
     def __post_init__(self) -> None:
         tol = in_open_interval("tolerance", self.tolerance, 0.0, 1.0)
@@ -130,6 +142,10 @@ class RunControl:
             object.__setattr__(self, "heat_capacity_scale", scale)
         for name in ("thermal_safety", "timestep_safety"):
             object.__setattr__(self, name, in_open_interval(name, getattr(self, name), 0.0, 1.0))
+        ramp = positive("ramp_times", self.ramp_times)
+        if ramp < 1.0:
+            raise ParameterError(f"ramp_times must be >= 1 relaxation time, got {ramp!r}")
+        object.__setattr__(self, "ramp_times", ramp)
 
 
 @dataclass(frozen=True)
@@ -237,6 +253,12 @@ Bed = LatticeBed | PackingBed
 class DEMCase:
     """One steady-state case: bed, loads, laws and run control (SI units).
 
+    The heating path defaults to ``quasi-static`` for a packing bed (a random packing can
+    rearrange as it heats, so its state depends on the path; the ramp is the reference
+    path) and to ``sudden`` for a lattice bed (a lattice does not rearrange, both paths
+    reach the same state, and the sudden start is the shorter run and keeps the chain runs
+    as they were).
+
     Raises ``ParameterError`` at construction if a radius would become non-positive at a
     wall temperature, or a lattice's spheres would not fill the gap at the coldest state.
     """
@@ -251,6 +273,9 @@ class DEMCase:
                            ("laws", Laws), ("control", RunControl)):  # fmt: skip
             if not isinstance(getattr(self, name), kind):
                 raise ParameterError(f"{name} must be a {kind}, got {getattr(self, name)!r}")
+        if self.loads.path is None:
+            default = "sudden" if isinstance(self.bed, LatticeBed) else "quasi-static"
+            object.__setattr__(self, "loads", replace(self.loads, path=default))
         mat = self.laws.material
         walls = (self.loads.t_cold, self.loads.t_hot)
         mat.check_temperatures([*walls, self.t_ref], "the wall and reference temperatures")
@@ -284,6 +309,7 @@ class DEMCase:
         columns: tuple[int, int] = (1, 1),
         radius: float = 1e-3,
         lateral_pitch: float | None = None,
+        path: str | None = None,
         material: Material = STAINLESS_304,
         wall: str = "same",
         conductance: str | None = None,
@@ -292,7 +318,7 @@ class DEMCase:
         """A simple-cubic case from flat keyword arguments (``control``: ``RunControl``'s)."""
         return cls(
             LatticeBed(strain, n_particles, columns, radius, lateral_pitch),
-            Loads(t_cold, t_hot, t_ref),
+            Loads(t_cold, t_hot, t_ref, path),
             Laws(material, wall, conductance),
             RunControl(**control),
         )
@@ -303,6 +329,11 @@ class DEMCase:
     def t_ref(self) -> float:
         """T_ref [K]."""
         return float(self.loads.t_ref)  # type: ignore[arg-type]
+
+    @property
+    def path(self) -> str:
+        """The heating path (``quasi-static`` or ``sudden``)."""
+        return str(self.loads.path)
 
     @property
     def lateral(self) -> str:

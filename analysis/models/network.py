@@ -70,6 +70,9 @@ LATERAL: tuple[str, ...] = ("free", "locked")
 
 #: Default largest wall-temperature increment of the quasi-static path [K].
 MAX_STEP_K = 25.0
+#: Linear systems up to this size are solved directly (sparse LU, the stiffness with its
+#: inertia at every Newton step); larger ones by conjugate gradients.
+DIRECT_DOFS = 2000
 #: Relative residual of each conjugate-gradient heat correction (Eq 2).
 HEAT_RTOL = 1e-12
 #: Bounds of the inexact-Newton forcing term: the linear solve of a Newton step reaches
@@ -447,8 +450,8 @@ def _heat(
     ) + sp.diags(diag)
     lap_free = lap[free][:, free].tocsr()
     q = _heat_flows(net, h, hw, out, theta_walls)[0][free]
-    delta = _pcg(lap_free, q, HEAT_RTOL)
-    if delta is None:  # not reached (an SPD Laplacian); a direct solve as the safeguard
+    delta = _pcg(lap_free, q, HEAT_RTOL) if free.size > DIRECT_DOFS else None
+    if delta is None:  # small (or CG stalled): a direct solve
         delta = splu(lap_free.tocsc()).solve(q)
     out[free] += delta
     return out
@@ -569,8 +572,10 @@ def _relax(
         if res <= tol or stalled >= 12:
             return it, negative
         kk = k[dof][:, dof].tocsr()
-        step = _pcg(kk, f[dof], min(NEWTON_ETA, max(res, NEWTON_ETA_MIN)))
-        if step is None:  # not positive definite (or CG stalled): LU with its inertia
+        step = None
+        if dof.size > DIRECT_DOFS:
+            step = _pcg(kk, f[dof], min(NEWTON_ETA, max(res, NEWTON_ETA_MIN)))
+        if step is None:  # small, not positive definite or CG stalled: LU with its inertia
             step, neg = _shifted_step(kk, f[dof])
             negative = max(negative, neg)
             if neg > 0:

@@ -168,6 +168,29 @@ class Engine(Protocol):
         ...
 
 
+def ramp_windows(case: DEMCase, numerics: Numerics) -> int:
+    """Convergence windows of the quasi-static wall-temperature ramp (0 for ``sudden``).
+
+    The ramp lasts ``control.ramp_times`` slowest relaxation times, max(τ_thermal, τ_mech),
+    rounded up to whole windows; no ramp when both walls stay at T_ref.
+    """
+    loads = case.loads
+    if case.path == "sudden" or loads.t_cold == loads.t_hot == case.t_ref:
+        return 0
+    slowest = max(numerics.tau_thermal_s, numerics.tau_mechanical_s)
+    steps = case.control.ramp_times * slowest / numerics.timestep_s
+    return max(1, math.ceil(steps / numerics.window_steps))
+
+
+def initial_numerics(case: DEMCase) -> Numerics:
+    """``choose_numerics`` with the initial temperatures of the heating path: the linear
+    profile between T1 and T2 for ``sudden``, T_ref everywhere for ``quasi-static``."""
+    numerics = choose_numerics(case)
+    if case.path == "sudden":
+        return numerics
+    return replace(numerics, initial_temperature_K=np.full(case.packing.n, case.t_ref))
+
+
 def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[str, object]:
     """Template values every engine dialect takes: geometry, loads, numerics, criterion."""
     packing = case.packing
@@ -208,6 +231,8 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
         "max_windows": input_count(numerics.max_steps // window),
         "max_steps": input_count(numerics.max_steps),
         "heat_capacity_scale": input_number(numerics.heat_capacity_scale),
+        "ramp_windows": input_count(ramp_windows(case, numerics)),
+        "ramp_steps": int(input_count(ramp_windows(case, numerics) * window)),
     }
 
 
@@ -323,7 +348,7 @@ class TemplateEngine:
         (``packing.data``). ``case.json`` records the engine, the case and the numerics.
         """
         case = self.check_case(case)
-        numerics = choose_numerics(case)
+        numerics = initial_numerics(case)
         workdir = Path(workdir)
         workdir.mkdir(parents=True, exist_ok=True)
         files = self.files
@@ -348,6 +373,10 @@ class TemplateEngine:
             "engine": self.name,
             "case": case.to_dict(),
             "numerics": numerics.to_dict(),
+            "heating": {
+                "path": case.path,
+                "ramp_steps": ramp_windows(case, numerics) * numerics.window_steps,
+            },
             "files": {"input": files.input, "data": files.data},
         }
         (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))

@@ -1,0 +1,47 @@
+"""Seeded polydisperse random packings for the network and DEM tests.
+
+A jittered FCC bed squeezed along x between the walls (radii uniform in ±10 % of R),
+periodic in y and z, then relaxed to force balance at T_ref with ``solve_network``, so the
+packing is the jammed isothermal state the heating path starts from.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analysis.geometry.packing import Packing
+from analysis.materials import STAINLESS_304
+from analysis.models.network import solve_network
+
+R = 1e-3
+
+
+def jittered_fcc(
+    seed: int, cells: tuple[int, int, int] = (3, 3, 3), squeeze: float = 0.03
+) -> Packing:
+    """4 · Πcells spheres on an FCC lattice of pitch 2√2 R, jittered by 0.05 R, x squeezed by
+    ``squeeze``, radii R (1 ± 0.1) uniform; walls at the squeezed x bounds."""
+    rng = np.random.default_rng(seed)
+    a = 2 * np.sqrt(2) * R
+    base = np.array([[0, 0, 0], [0, 0.5, 0.5], [0.5, 0, 0.5], [0.5, 0.5, 0]])
+    grid = np.array(np.meshgrid(*[np.arange(c) for c in cells], indexing="ij")).reshape(3, -1).T
+    pos = ((grid[:, None, :] + base[None]) * a).reshape(-1, 3) + a / 4
+    pos += rng.normal(0, 0.05 * R, pos.shape)
+    pos[:, 0] *= 1 - squeeze
+    gap = cells[0] * a * (1 - squeeze)
+    pos[:, 0] = np.clip(pos[:, 0], 0.3 * R, gap - 0.3 * R)
+    n = pos.shape[0]
+    return Packing(
+        pos,
+        R * rng.uniform(0.9, 1.1, n),
+        np.ones(n, int),
+        (0, 0, 0),
+        (gap, cells[1] * a, cells[2] * a),
+    )
+
+
+def jammed_bed(seed: int, law: str = "batchelor-obrien", t_ref: float = 300.0) -> Packing:
+    """``jittered_fcc(seed)`` relaxed to force balance at ``t_ref`` (304SS, ``same`` walls)."""
+    p = jittered_fcc(seed)
+    relaxed = solve_network(p, STAINLESS_304, t_ref, t_ref, conductance_law=law)
+    return p.with_positions(relaxed.positions_m)
