@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -295,3 +297,35 @@ def test_non_convergence_names_the_residual():
 def test_bad_parameters(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         solve_network(chain_packing(np.full(3, R), 0.01), STAINLESS_304, T1, T1, **kwargs)
+
+
+@pytest.mark.parametrize("dt", [1e-3, 0.1])
+def test_small_temperature_differences_keep_their_digits(dt):
+    """Temperatures are carried as offsets from T1: a millikelvin drop still balances."""
+    res = solve_network(
+        chain_packing(np.full(N, R), 0.005),
+        STAINLESS_304,
+        T1,
+        T1 + dt,
+        lateral="locked",
+        path="sudden",
+        rtol=1e-12,
+    )
+    pma = solve_pma(Chain.uniform(N, R, STAINLESS_304), 0.005, T1, T1 + dt, rtol=1e-13)
+    assert_equals_pma(res, pma)
+    assert res.residuals["heat"] <= 1e-12
+
+
+def test_data_file_round_trip(tmp_path):
+    from analysis.geometry.io import write_data
+    from analysis.models.network import solve_data_file
+
+    p = sc_bed(2, 1, 0.01, 2.5 * R)
+    path = write_data(p, tmp_path / "bed.data", densities={1: STAINLESS_304.density})
+    kw = {"lateral": "locked", "path": "sudden", "t_ref": T1}
+    from_file = solve_data_file(path, STAINLESS_304, T1, T1 + 200.0, **kw).to_dict()
+    direct = solve_network(p, STAINLESS_304, T1, T1 + 200.0, **kw).to_dict()
+    assert set(from_file) >= KEYS
+    for key in ("force_N", "heat_W", "temperatures_K", "positions_m"):
+        np.testing.assert_allclose(from_file[key], direct[key], rtol=1e-12, atol=0)
+    assert json.loads(json.dumps(from_file)) == from_file

@@ -33,6 +33,7 @@ import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -48,6 +49,7 @@ from analysis.contact import (
     reduced_modulus,
     reduced_radius,
 )
+from analysis.geometry.io import read_data
 from analysis.geometry.network import ContactNetwork
 from analysis.geometry.packing import Packing
 from analysis.materials import Material, thermal_radius
@@ -930,3 +932,17 @@ def _result(
         increments=steps,
         iterations=iterations,
     )
+
+
+def solve_data_file(
+    data_file: Path,
+    materials: Material | Mapping[int, Material],
+    t_cold: float,
+    t_hot: float,
+    **options: Any,
+) -> NetworkResult:
+    """``solve_network`` on a LAMMPS data file (``atom_style sphere``, y and z periodic; the
+    x box bounds are the walls, the diameters 2 R_ref at T_ref); ``options`` are
+    ``solve_network``'s keywords. ``result.to_dict()`` holds the JSON keys of
+    ``alphatilde solve --model network``."""
+    return solve_network(read_data(Path(data_file)).packing, materials, t_cold, t_hot, **options)
