@@ -1,0 +1,689 @@
+"""Seeded random consolidated packings between two flat walls, periodic in y and z.
+
+The bed: n spheres (reference radii R_ref at T_ref, one material) in an orthogonal box,
+walls normal to x at ``box_lo[0] = 0`` (cold) and ``box_hi[0] = L`` (hot), periodic y and z
+of width W. Contacts are frictionless Hertz (Eq 3), F = (4/3) E* (R*)^{1/2} γ^{3/2}, with
+E* = [2(1 − ν²)/E]^{-1} for two particles and for a particle on a ``same`` wall (a flat
+body of the particle material, R* = R), R* = R_m R_n/(R_m + R_n) between spheres. The
+elastic energy of a contact is U = (8/15) E* (R*)^{1/2} γ^{5/2}.
+
+Protocol (every step is deterministic for a given seed):
+
+1. radii: R̄ (1 + p u), u uniform in [−1, 1] (monodisperse for p = 0); with a size ratio
+   r, half the spheres (a seeded choice) are large, R_l = r R_s, R̄ = (R_s + R_l)/2 their
+   number mean, each species spread by ±p the same way;
+2. centres uniform in a box of width W = (V_s/(a φ₀))^{1/3} (V_s the sphere volume, a the
+   aspect L/W, φ₀ = 0.6) and gap V_s/(φ_init W²), φ_init = 0.3 (dilute, overlaps allowed);
+3. jamming: minimise the enthalpy H = U + σ_J A L (the hot wall a degree of freedom under
+   the small stress σ_J = 10⁻⁹ E*, A = W²) — the bed is consolidated by the hot wall;
+   its gap L_J defines the strain of the bed, ε = 1 − L/L_J (for a simple-cubic bed
+   L_J = 2 N R and this is the lattice's strain);
+4. loading: either minimise H at the target wall stress σ (the gap follows), or scale the
+   x coordinates affinely to L = L_J (1 − ε) and minimise U at that fixed gap.
+
+Minimisation is FIRE (Bitzek et al., PRL 97, 170201 (2006)) on a Verlet neighbour list
+(``scipy.spatial.cKDTree``, periodic in y, z), finished by Newton steps on the sparse
+Hessian of H (exact Hertz stiffness, Levenberg shift for the two free lateral translations
+and the rattlers), until every particle is in force balance to ``force_tol`` × ⟨f⟩ and, under
+a stress target, the wall stress equals σ to ``force_tol`` relative.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cached_property
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+from scipy.optimize import minimize
+from scipy.spatial import cKDTree
+
+from analysis.contact import reduced_modulus
+from analysis.geometry.io import write_data
+from analysis.geometry.packing import Packing
+from analysis.materials import STAINLESS_304, Material
+from analysis.validation import ParameterError, finite, integer_at_least, positive
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: σ_J/E*: the wall stress at which the bed is jammed and L_J measured.
+JAMMING_STRESS_RATIO = 1e-7
+#: σ/E* of the first consolidation of the random start (then unloaded to σ_J in 3 steps).
+CONSOLIDATION_STRESS_RATIO = 1e-5
+#: Bounds of the target wall stress, as multiples of E*.
+STRESS_RANGE = (1e-7, 1e-2)
+#: Bounds of the target strain ε = 1 − L/L_J.
+STRAIN_RANGE = (1e-5, 0.1)
+#: A contact bears load when its force exceeds this fraction of the mean contact force.
+LOAD_BEARING = 1e-6
+#: Fewer load-bearing contacts than this (walls included) make a particle a rattler (d + 1).
+RATTLER_CONTACTS = 4
+#: Edges of the P(f/⟨f⟩) histogram (the last bin also counts everything above it).
+FORCE_BINS = np.linspace(0.0, 4.0, 17)
+
+_PHI_INIT = 0.7
+
+
+def _in_range(name: str, value: float, low: float, high: float, unit: str = "") -> float:
+    x = finite(name, value)
+    if not low <= x <= high:
+        u = f" {unit}" if unit else ""
+        raise ParameterError(f"{name} must lie in [{low:g}, {high:g}]{u}, got {x!r}")
+    return x
+
+
+@dataclass(frozen=True)
+class PackingSpec:
+    """What to generate (SI units); exactly one of ``stress`` and ``strain`` is given.
+
+    Attributes:
+        n: number of spheres, in [100, 100000].
+        seed: seed of ``numpy.random.default_rng``, an integer ≥ 0.
+        radius: number-mean reference radius R̄ [m], > 0.
+        polydispersity: p, radii uniform in R̄ (1 ± p) (per species), in [0, 0.5); 0 is
+            monodisperse.
+        size_ratio: r = R_l/R_s of a 50:50 (by number) bidisperse bed, in (1, 3], or None.
+        stress: target wall stress σ [Pa], in [1e-7, 1e-2] × E*.
+        strain: target strain ε = 1 − L/L_J, in [1e-5, 0.1].
+        aspect: L/W, gap over lateral width (estimated at jamming), in [0.25, 8].
+        material: particle (and ``same`` wall) material.
+        force_tol: force-balance tolerance, max_i |F_i|/⟨f⟩, in [1e-12, 1e-3].
+    """
+
+    n: int
+    seed: int
+    radius: float = 1e-3
+    polydispersity: float = 0.1
+    size_ratio: float | None = None
+    stress: float | None = None
+    strain: float | None = None
+    aspect: float = 1.0
+    material: Material = STAINLESS_304
+    force_tol: float = 1e-9
+
+    def __post_init__(self) -> None:
+        n = integer_at_least("n", self.n, 100)
+        if n > 100000:
+            raise ParameterError(f"n must lie in [100, 100000], got {n}")
+        integer_at_least("seed", self.seed, 0)
+        positive("radius", self.radius, "m")
+        p = _in_range("polydispersity", self.polydispersity, 0.0, 0.5)
+        if p == 0.5:
+            raise ParameterError("polydispersity must lie in [0, 0.5), got 0.5")
+        if self.size_ratio is not None:
+            r = finite("size_ratio", self.size_ratio)
+            if not 1.0 < r <= 3.0:
+                raise ParameterError(f"size_ratio must lie in (1, 3] or be None, got {r!r}")
+        if (self.stress is None) == (self.strain is None):
+            raise ParameterError("give exactly one of stress (Pa) and strain (-)")
+        e_red = self.contact_modulus
+        if self.stress is not None:
+            low, high = (f * e_red for f in STRESS_RANGE)
+            _in_range("stress", self.stress, low, high, "Pa (1e-7 to 1e-2 E*)")
+        if self.strain is not None:
+            _in_range("strain", self.strain, *STRAIN_RANGE)
+        _in_range("aspect", self.aspect, 0.25, 8.0)
+        _in_range("force_tol", self.force_tol, 1e-12, 1e-3)
+
+    @property
+    def contact_modulus(self) -> float:
+        """E* [Pa]: Eq 5 for two bodies of the material (sphere–sphere and ``same`` wall)."""
+        m = self.material
+        e, nu = m.youngs_modulus, m.poisson_ratio
+        return float(reduced_modulus(e, nu, e, nu))
+
+
+@dataclass(frozen=True)
+class PackingStats:
+    """Structure and forces of a packing (SI units).
+
+    Attributes:
+        n: number of spheres.
+        packing_fraction: φ = Σ (4/3)π R³/(L A) (no correction for overlap lenses).
+        coordination: Z = (2 N_pp + N_pw)/N_nr over the non-rattlers: load-bearing
+            sphere–sphere contacts N_pp and wall contacts N_pw between non-rattlers.
+        coordination_all: the same over all spheres and all load-bearing contacts.
+        rattler_fraction: rattlers/n; a rattler has fewer than 4 load-bearing contacts
+            (walls count), removed iteratively with its contacts until none is left.
+        n_contacts: load-bearing sphere–sphere contacts (all spheres).
+        n_wall_contacts: load-bearing wall contacts (cold, hot).
+        force_mean: ⟨f⟩ [N] over the load-bearing sphere–sphere contacts.
+        force_std: their standard deviation [N].
+        force_bins: edges of the f/⟨f⟩ histogram.
+        force_pdf: P(f/⟨f⟩), a probability density on ``force_bins`` (the last bin holds
+            everything ≥ its lower edge).
+        overlap_mean: ⟨γ/R*⟩ over the load-bearing sphere–sphere contacts.
+        wall_stress: (F_cold + F_hot)/(2A) [Pa], F the x force on each wall.
+        wall_stress_cold: F_cold/A [Pa].
+        wall_stress_hot: F_hot/A [Pa].
+        lateral_stress: (σ_yy + σ_zz)/2 [Pa] from the contact virial σ_ab = Σ f r n_a n_b/V.
+        gap: L [m].
+        width: W (lateral box size, y and z) [m].
+        force_residual: max_i |F_i|/⟨f⟩, the force balance of the worst sphere.
+    """
+
+    n: int
+    packing_fraction: float
+    coordination: float
+    coordination_all: float
+    rattler_fraction: float
+    n_contacts: int
+    n_wall_contacts: tuple[int, int]
+    force_mean: float
+    force_std: float
+    force_bins: tuple[float, ...]
+    force_pdf: tuple[float, ...]
+    overlap_mean: float
+    wall_stress: float
+    wall_stress_cold: float
+    wall_stress_hot: float
+    lateral_stress: float
+    gap: float
+    width: float
+    force_residual: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready values (tuples become lists)."""
+        d = asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+
+@dataclass(frozen=True, eq=False)
+class GeneratedPacking:
+    """A generated packing, its statistics and how it was made.
+
+    Attributes:
+        packing: the isothermal state at T_ref (positions in force balance, radii R_ref).
+        stats: its ``PackingStats``.
+        spec: the request.
+        jamming_gap: L_J [m], the gap at σ_J = 10⁻⁹ E*.
+        steps: FIRE steps and Newton steps used (jamming + loading).
+    """
+
+    packing: Packing
+    stats: PackingStats
+    spec: PackingSpec
+    jamming_gap: float
+    steps: tuple[int, int] = field(default=(0, 0))
+
+    @property
+    def strain(self) -> float:
+        """ε = 1 − L/L_J."""
+        return 1.0 - self.packing.gap / self.jamming_gap
+
+    def to_dict(self) -> dict[str, Any]:
+        """Statistics plus the request, the jamming gap and the strain."""
+        s = self.spec
+        return {
+            **self.stats.to_dict(),
+            "seed": s.seed,
+            "radius_m": s.radius,
+            "polydispersity": s.polydispersity,
+            "size_ratio": s.size_ratio,
+            "target_stress_Pa": s.stress,
+            "target_strain": s.strain,
+            "material": s.material.name,
+            "jamming_gap_m": self.jamming_gap,
+            "strain": self.strain,
+            "lbfgs_steps": self.steps[0],
+            "newton_steps": self.steps[1],
+        }
+
+
+# --------------------------------------------------------------------------- mechanics
+
+
+@dataclass(frozen=True, eq=False)
+class _Bed:
+    """Radii and contact modulus: everything but the centres and the box."""
+
+    radii: FloatArray
+    e_red: float
+
+    def pairs(self, x: FloatArray, gap: float, width: float, reach: float) -> IntArray:
+        """Sphere pairs (i < j, sorted) with centre distance < R_i + R_j + reach."""
+        r_max = float(self.radii.max())
+        cut = 2.0 * r_max + reach
+        span = gap + 2.0 * (r_max + cut)
+        pts = np.empty_like(x)
+        pts[:, 0] = np.clip(x[:, 0] + r_max + cut, 0.0, span)
+        pts[:, 1:] = _wrap(x, width)[:, 1:]
+        tree = cKDTree(pts, boxsize=[2.0 * span + cut, width, width])
+        ij = tree.query_pairs(cut, output_type="ndarray").astype(np.int64).reshape(-1, 2)
+        ij = np.sort(ij, axis=1)
+        ij = ij[np.lexsort((ij[:, 1], ij[:, 0]))]
+        d = _separation(x, ij, width)
+        near = np.linalg.norm(d, axis=1) < self.radii[ij[:, 0]] + self.radii[ij[:, 1]] + reach
+        return ij[near]
+
+    def contacts(self, x: FloatArray, gap: float, width: float, ij: IntArray) -> _Contacts:
+        """Overlapping pairs of ``ij`` and the wall contacts at x = 0 and x = ``gap``."""
+        d = _separation(x, ij, width)
+        r = np.linalg.norm(d, axis=1)
+        gamma = self.radii[ij[:, 0]] + self.radii[ij[:, 1]] - r
+        on = gamma > 0.0
+        ij, d, r, gamma = ij[on], d[on], r[on], gamma[on]
+        ri, rj = self.radii[ij[:, 0]], self.radii[ij[:, 1]]
+        g_lo = self.radii - x[:, 0]
+        g_hi = self.radii + x[:, 0] - gap
+        lo, hi = np.flatnonzero(g_lo > 0.0), np.flatnonzero(g_hi > 0.0)
+        return _Contacts(
+            self.e_red,
+            x,
+            gap,
+            ij,
+            d,
+            r,
+            gamma,
+            ri * rj / (ri + rj),
+            lo,
+            hi,
+            g_lo[lo],
+            g_hi[hi],
+            self.radii[lo],
+            self.radii[hi],
+        )
+
+
+def _separation(x: FloatArray, ij: IntArray, width: float) -> FloatArray:
+    """Minimum-image x_j − x_i (periodic in y and z)."""
+    d = x[ij[:, 1]] - x[ij[:, 0]]
+    d[:, 1:] -= width * np.rint(d[:, 1:] / width)
+    return d
+
+
+def _wrap(x: FloatArray, width: float) -> FloatArray:
+    """y and z wrapped into [0, W)."""
+    out = x.copy()
+    out[:, 1:] = np.mod(out[:, 1:], width)
+    out[:, 1:][out[:, 1:] >= width] = 0.0
+    return out
+
+
+def _hertz(e_red: float, r_red: FloatArray, gamma: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """f = (4/3) E* √R* γ^{3/2} and k = df/dγ = 2 E* √R* γ^{1/2}."""
+    sq = e_red * np.sqrt(r_red * gamma)
+    return 4.0 / 3.0 * sq * gamma, 2.0 * sq
+
+
+@dataclass(frozen=True, eq=False)
+class _Contacts:
+    """The contacts of one configuration, with Hertz forces f and stiffnesses k."""
+
+    e_red: float
+    x: FloatArray
+    gap: float
+    ij: IntArray
+    d: FloatArray
+    r: FloatArray
+    gamma: FloatArray
+    r_red: FloatArray
+    lo: IntArray
+    hi: IntArray
+    g_lo: FloatArray
+    g_hi: FloatArray
+    r_lo: FloatArray
+    r_hi: FloatArray
+
+    @cached_property
+    def normals(self) -> FloatArray:
+        """n = (x_j − x_i)/r."""
+        return self.d / self.r[:, None]
+
+    @cached_property
+    def pair(self) -> tuple[FloatArray, FloatArray]:
+        """(f, k) of the sphere pairs."""
+        return _hertz(self.e_red, self.r_red, self.gamma)
+
+    @cached_property
+    def cold(self) -> tuple[FloatArray, FloatArray]:
+        """(f, k) of the cold-wall contacts."""
+        return _hertz(self.e_red, self.r_lo, self.g_lo)
+
+    @cached_property
+    def hot(self) -> tuple[FloatArray, FloatArray]:
+        """(f, k) of the hot-wall contacts."""
+        return _hertz(self.e_red, self.r_hi, self.g_hi)
+
+    def energy(self) -> float:
+        """U = Σ (8/15) E* √R* γ^{5/2} over sphere pairs and wall contacts."""
+        u = 0.0
+        for r_red, gamma in (
+            (self.r_red, self.gamma),
+            (self.r_lo, self.g_lo),
+            (self.r_hi, self.g_hi),
+        ):
+            u += float(np.sum(np.sqrt(r_red) * gamma**2.5))
+        return 8.0 / 15.0 * self.e_red * u
+
+    def mean_force(self) -> float:
+        """⟨f⟩ over all contacts, walls included (0 if none)."""
+        f = np.concatenate([self.pair[0], self.cold[0], self.hot[0]])
+        return float(f.mean()) if f.size else 0.0
+
+    def forces(self, n: int) -> FloatArray:
+        """Net contact force on every sphere, shape (n, 3)."""
+        fv = self.pair[0][:, None] * self.normals
+        out = np.zeros((n, 3))
+        for a in range(3):
+            out[:, a] = np.bincount(self.ij[:, 1], fv[:, a], n) - np.bincount(
+                self.ij[:, 0], fv[:, a], n
+            )
+        out[:, 0] += np.bincount(self.lo, self.cold[0], n) - np.bincount(self.hi, self.hot[0], n)
+        return out
+
+    def virial(self) -> FloatArray:
+        """V σ_aa (a = x, y, z) = Σ_pairs f d_a²/r + (walls, x only) Σ f × lever arm.
+
+        The lever arm is x_i at the cold wall and L − x_i at the hot wall, so that
+        ℓ_a ∂U/∂ℓ_a = −V σ_aa for an affine stretch of the box length ℓ_a.
+        """
+        f = self.pair[0]
+        s = np.sum((f / self.r)[:, None] * self.d**2, axis=0)
+        s[0] += np.sum(self.cold[0] * self.x[self.lo, 0])
+        s[0] += np.sum(self.hot[0] * (self.gap - self.x[self.hi, 0]))
+        return s
+
+    def hessian(self, n: int, wall_dof: bool) -> sp.csr_matrix:
+        """Sparse Hessian of U in the centres (and the hot-wall position, last, if ``wall_dof``).
+
+        Pair block K = k n nᵀ − (f/r)(I − n nᵀ) at (i, i), (j, j), −K at (i, j), (j, i);
+        a wall adds k at (x_i, x_i); the hot wall X adds −k at (x_i, X), (X, x_i) and k at (X, X).
+        """
+        f, k = self.pair
+        nv = self.normals
+        nn = nv[:, :, None] * nv[:, None, :]
+        K = k[:, None, None] * nn - (f / self.r)[:, None, None] * (np.eye(3)[None] - nn)
+        i3 = 3 * self.ij[:, 0, None] + np.arange(3)[None]
+        j3 = 3 * self.ij[:, 1, None] + np.arange(3)[None]
+        rows, cols, vals = [], [], []
+        for a, b, sign in ((i3, i3, 1.0), (j3, j3, 1.0), (i3, j3, -1.0), (j3, i3, -1.0)):
+            rows.append(np.repeat(a, 3, axis=1).ravel())
+            cols.append(np.tile(b, (1, 3)).ravel())
+            vals.append(sign * K.ravel())
+        k_hi = self.hot[1]
+        rows += [3 * self.lo, 3 * self.hi]
+        cols += [3 * self.lo, 3 * self.hi]
+        vals += [self.cold[1], k_hi]
+        size = 3 * n + int(wall_dof)
+        if wall_dof:
+            w = np.full(self.hi.size, 3 * n)
+            rows += [3 * self.hi, w, np.array([3 * n])]
+            cols += [w, 3 * self.hi, np.array([3 * n])]
+            vals += [-k_hi, -k_hi, np.array([k_hi.sum()])]
+        return sp.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), (size, size)
+        )
+
+
+@dataclass
+class _State:
+    """Centres and box (gap L, width W), the variables of a minimisation."""
+
+    x: FloatArray
+    gap: float
+    width: float
+
+
+class _Minimiser:
+    """L-BFGS, then Newton, on U at a fixed box or on H = U + σ A L with the hot wall free.
+
+    ``mode``: ``"fixed"`` (U at fixed L and W) or ``"wall"`` (H = U + σ A L, σ = ``stress``,
+    the hot-wall position L a variable, W fixed).
+    """
+
+    def __init__(self, bed: _Bed, mode: str, stress: float, r_mean: float) -> None:
+        self.bed, self.mode, self.stress, self.n = bed, mode, stress, bed.radii.size
+        self.r_mean = r_mean
+        self.skin = 0.2 * r_mean
+
+    def _contacts(self, s: _State, ij: IntArray | None = None) -> _Contacts:
+        if ij is None:
+            ij = self.bed.pairs(s.x, s.gap, s.width, self.skin)
+        return self.bed.contacts(s.x, s.gap, s.width, ij)
+
+    def _residual(self, s: _State, c: _Contacts) -> float:
+        """max(max_i |F_i|/⟨f⟩, |F_hot/A − σ|/σ under a stress target)."""
+        f_mean = c.mean_force()
+        if f_mean <= 0.0:
+            return math.inf
+        res = float(np.abs(c.forces(self.n)).max()) / f_mean
+        if self.mode == "wall":
+            res = max(res, abs(float(c.hot[0].sum()) / s.width**2 - self.stress) / self.stress)
+        return res
+
+    def lbfgs(self, s: _State, f_scale: float, max_steps: int) -> int:
+        """Minimise U (or H) with L-BFGS-B in units of R̄ and f_scale R̄; returns iterations.
+
+        U = Σ (8/15) E* √R* γ^{5/2} over sphere pairs and walls; the neighbour list
+        (reach R_i + R_j + 0.2 R̄) is rebuilt when a centre has moved by 0.1 R̄.
+        """
+        n, r0, wall = self.n, self.r_mean, self.mode == "wall"
+        area = s.width**2
+        lists = {"ref": s.x.copy(), "ij": self.bed.pairs(s.x, s.gap, s.width, self.skin)}
+
+        def unpack(z: FloatArray) -> _State:
+            return _State(z[: 3 * n].reshape(n, 3) * r0, z[-1] * r0 if wall else s.gap, s.width)
+
+        def objective(z: FloatArray) -> tuple[float, FloatArray]:
+            t = unpack(z)
+            d = t.x - lists["ref"]
+            d[:, 1:] -= s.width * np.rint(d[:, 1:] / s.width)
+            if np.abs(d).max() > 0.5 * self.skin:
+                lists["ref"], lists["ij"] = (
+                    t.x.copy(),
+                    self.bed.pairs(t.x, t.gap, t.width, self.skin),
+                )
+            c = self._contacts(t, lists["ij"])
+            g = -c.forces(n).ravel()
+            h = c.energy()
+            if wall:
+                h += self.stress * area * t.gap
+                g = np.append(g, self.stress * area - float(c.hot[0].sum()))
+            return h / (f_scale * r0), g / f_scale
+
+        z0 = s.x.ravel() / r0
+        if wall:
+            z0 = np.append(z0, s.gap / r0)
+        out = minimize(
+            objective,
+            z0,
+            jac=True,
+            method="L-BFGS-B",
+            options={"maxiter": max_steps, "gtol": 1e-10, "ftol": 1e-16, "maxcor": 20},
+        )
+        t = unpack(out.x)
+        s.x, s.gap = _wrap(t.x, s.width), t.gap
+        return int(out.nit)
+
+    def newton(self, s: _State, tol: float, max_steps: int) -> int:
+        """Newton steps on the sparse Hessian (Levenberg shift μ) until the residual < tol.
+
+        Modes ``fixed`` and ``wall`` (the hot wall position a variable, ∂H/∂X = σA − F_hot).
+        Returns the steps taken, or −1 if no step lowers the residual.
+        """
+        n, wall = self.n, self.mode == "wall"
+        area = s.width**2
+        for step in range(max_steps):
+            c = self._contacts(s)
+            res = self._residual(s, c)
+            if res < tol:
+                return step
+            H = c.hessian(n, wall)
+            rhs = c.forces(n).ravel()
+            if wall:
+                rhs = np.append(rhs, float(c.hot[0].sum()) - self.stress * area)
+            diag = H.diagonal()
+            mu = 1e-10 * float(diag[diag > 0].mean())
+            eye = sp.identity(H.shape[0], format="csr")
+            for _ in range(12):
+                dx = spla.spsolve((H + mu * eye).tocsc(), rhs)
+                gap = s.gap + float(dx[-1]) if wall else s.gap
+                trial = _State(_wrap(s.x + dx[: 3 * n].reshape(n, 3), s.width), gap, s.width)
+                if self._residual(trial, self._contacts(trial)) < res:
+                    s.x, s.gap = trial.x, trial.gap
+                    break
+                mu *= 100.0
+            else:
+                return -1
+        return -1
+
+
+def _draw_radii(spec: PackingSpec, rng: np.random.Generator) -> FloatArray:
+    """R̄ (1 + p u) or the bidisperse species R_s, R_l = r R_s, each spread by ±p."""
+    base = np.full(spec.n, spec.radius)
+    if spec.size_ratio is not None:
+        r_small = 2.0 * spec.radius / (1.0 + spec.size_ratio)
+        large = rng.permutation(spec.n) < spec.n // 2
+        base = np.where(large, spec.size_ratio * r_small, r_small)
+    return base * (1.0 + spec.polydispersity * rng.uniform(-1.0, 1.0, spec.n))
+
+
+def _per_contact(stress: float, r_mean: float) -> float:
+    """Force scale of one contact under ``stress``: σ (2R̄)²."""
+    return stress * 4.0 * r_mean**2
+
+
+def generate_packing(spec: PackingSpec) -> GeneratedPacking:
+    """A jammed random packing between the walls at the target stress or strain.
+
+    The packing returned is in force balance (max_i |F_i| ≤ ``force_tol`` ⟨f⟩, checked on
+    the returned positions); a stress target is met to ``force_tol`` relative. Raises
+    ``RuntimeError`` if the minimisation does not converge.
+    """
+    rng = np.random.default_rng(spec.seed)
+    radii = _draw_radii(spec, rng)
+    volume = float(np.sum(4.0 / 3.0 * np.pi * radii**3))
+    width = (volume / (spec.aspect * _PHI_INIT)) ** (1.0 / 3.0)
+    if width <= 2.0 * (2.0 * radii.max() + 0.2 * spec.radius):
+        raise ParameterError(
+            f"n = {spec.n} gives a lateral width {width:.3g} m below 2(2 R_max + 0.2 R); "
+            "use a larger n or a smaller aspect"
+        )
+    gap = spec.aspect * width
+    x = rng.uniform(0.0, 1.0, (spec.n, 3)) * np.array([gap, width, width])
+    bed = _Bed(radii, spec.contact_modulus)
+    state = _State(_wrap(x, width), gap, width)
+    r_mean = spec.radius
+    steps = newton_steps = 0
+    for ratio in np.geomspace(CONSOLIDATION_STRESS_RATIO, JAMMING_STRESS_RATIO, 3):
+        jam = _Minimiser(bed, "wall", float(ratio) * bed.e_red, r_mean)
+        steps += jam.lbfgs(state, _per_contact(jam.stress, r_mean), 100000)
+        k = jam.newton(state, 1e-8, 60)
+        if k < 0:
+            raise RuntimeError(
+                f"jamming at {jam.stress:.3g} Pa did not converge (seed {spec.seed})"
+            )
+        newton_steps += k
+    jamming_gap = state.gap
+    if spec.stress is not None:
+        load = _Minimiser(bed, "wall", spec.stress, r_mean)
+        f_scale = _per_contact(spec.stress, r_mean)
+    else:
+        target = jamming_gap * (1.0 - spec.strain)
+        state.x[:, 0] *= target / state.gap
+        state.gap = target
+        load = _Minimiser(bed, "fixed", 0.0, r_mean)
+        f_scale = _per_contact(bed.e_red * spec.strain**1.5, r_mean)
+    steps += load.lbfgs(state, f_scale, 100000)
+    k = load.newton(state, spec.force_tol, 60)
+    if k < 0:
+        raise RuntimeError(f"loading did not converge (seed {spec.seed})")
+    newton_steps += k
+    packing = Packing(
+        positions=state.x,
+        radii_ref=radii,
+        types=np.ones(spec.n, dtype=np.int64),
+        box_lo=(0.0, 0.0, 0.0),
+        box_hi=(state.gap, state.width, state.width),
+    )
+    stats = packing_statistics(packing, spec.material)
+    if not stats.force_residual <= spec.force_tol:
+        raise RuntimeError(
+            f"force residual {stats.force_residual:.3g} above force_tol {spec.force_tol:g}"
+        )
+    return GeneratedPacking(packing, stats, spec, jamming_gap, (steps, newton_steps))
+
+
+def _rattlers(n: int, ij: IntArray, walls: IntArray) -> NDArray[np.bool_]:
+    """Iteratively: a sphere with < 4 load-bearing contacts (walls count) is a rattler."""
+    rattler = np.zeros(n, dtype=bool)
+    while True:
+        keep = ~(rattler[ij[:, 0]] | rattler[ij[:, 1]])
+        z = np.bincount(ij[keep].ravel(), minlength=n) + np.bincount(walls, minlength=n)
+        new = (z < RATTLER_CONTACTS) & ~rattler
+        if not new.any():
+            return rattler
+        rattler |= new
+
+
+def packing_statistics(packing: Packing, material: Material = STAINLESS_304) -> PackingStats:
+    """``PackingStats`` of any packing with frictionless Hertz contacts of ``material``.
+
+    Uses ``same`` walls at the x bounds and periodic y, z (as ``Packing.periodic``).
+    """
+    if packing.periodic != (False, True, True) or packing.lengths[1] != packing.lengths[2]:
+        raise ParameterError("packing_statistics needs periodic y, z of equal width")
+    e, nu = material.youngs_modulus, material.poisson_ratio
+    width = float(packing.lengths[1])
+    x = packing.positions - np.asarray(packing.box_lo)
+    bed = _Bed(packing.radii_ref, float(reduced_modulus(e, nu, e, nu)))
+    c = bed.contacts(x, packing.gap, width, bed.pairs(x, packing.gap, width, 0.0))
+    n = packing.n
+    f_pair, f_cold, f_hot = c.pair[0], c.cold[0], c.hot[0]
+    f_all_mean = c.mean_force()
+    residual = float(np.abs(c.forces(n)).max()) / f_all_mean
+    threshold = LOAD_BEARING * f_all_mean
+    bear = f_pair > threshold
+    ij = c.ij[bear]
+    lo, hi = c.lo[f_cold > threshold], c.hi[f_hot > threshold]
+    walls = np.concatenate([lo, hi])
+    rattler = _rattlers(n, ij, walls)
+    keep = ~(rattler[ij[:, 0]] | rattler[ij[:, 1]])
+    n_nr = int(np.count_nonzero(~rattler))
+    z_nr = (2.0 * np.count_nonzero(keep) + np.count_nonzero(~rattler[walls])) / max(n_nr, 1)
+    f = f_pair[bear]
+    f_mean = float(f.mean())
+    counts, _ = np.histogram(np.minimum(f / f_mean, FORCE_BINS[-1] - 1e-12), FORCE_BINS)
+    pdf = counts / (f.size * np.diff(FORCE_BINS))
+    area = packing.cross_section
+    volume = area * packing.gap
+    virial = c.virial()
+    force_cold, force_hot = float(f_cold.sum()), float(f_hot.sum())
+    return PackingStats(
+        n=n,
+        packing_fraction=float(np.sum(4.0 / 3.0 * np.pi * packing.radii_ref**3)) / volume,
+        coordination=float(z_nr),
+        coordination_all=(2.0 * ij.shape[0] + walls.size) / n,
+        rattler_fraction=float(np.count_nonzero(rattler)) / n,
+        n_contacts=int(ij.shape[0]),
+        n_wall_contacts=(int(lo.size), int(hi.size)),
+        force_mean=f_mean,
+        force_std=float(f.std()),
+        force_bins=tuple(float(b) for b in FORCE_BINS),
+        force_pdf=tuple(float(p) for p in pdf),
+        overlap_mean=float(np.mean(c.gamma[bear] / c.r_red[bear])),
+        wall_stress=0.5 * (force_cold + force_hot) / area,
+        wall_stress_cold=force_cold / area,
+        wall_stress_hot=force_hot / area,
+        lateral_stress=0.5 * float(virial[1] + virial[2]) / volume,
+        gap=packing.gap,
+        width=width,
+        force_residual=residual,
+    )
+
+
+def write_packing(generated: GeneratedPacking, path: Path) -> Path:
+    """Write the packing as a LAMMPS ``atom_style sphere`` data file (``write_data``)."""
+    s = generated.spec
+    title = (
+        f"alphatilde random packing n={s.n} seed={s.seed} p={s.polydispersity!r} "
+        f"size_ratio={s.size_ratio!r} stress={s.stress!r} strain={s.strain!r}"
+    )
+    return write_data(generated.packing, path, densities={1: s.material.density}, title=title)
