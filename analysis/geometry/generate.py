@@ -31,8 +31,8 @@ a stress target, the wall stress equals σ to ``force_tol`` relative.
 from __future__ import annotations
 
 import math
-from functools import cached_property
 from dataclasses import asdict, dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
