@@ -40,7 +40,8 @@ def test_geometry_inside_box_and_walls(bed):
     assert np.all(p.positions >= np.asarray(p.box_lo))
     assert np.all(p.positions <= np.asarray(p.box_hi))
     x = p.positions[:, 0]
-    assert np.all(x > 0.0) and np.all(x < p.gap)  # no wall overlap beyond a radius
+    assert np.all(x > 0.0)  # no wall overlap beyond a radius
+    assert np.all(x < p.gap)
     r = p.radii_ref
     assert np.all(np.abs(r / 1e-3 - 1.0) <= 0.1)
 
