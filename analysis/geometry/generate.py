@@ -12,16 +12,15 @@ Protocol (every step is deterministic for a given seed):
 1. radii: R̄ (1 + p u), u uniform in [−1, 1] (monodisperse for p = 0); with a size ratio
    r, half the spheres (a seeded choice) are large, R_l = r R_s, R̄ = (R_s + R_l)/2 their
    number mean, each species spread by ±p the same way;
-2. centres uniform in a box of width W = (V_s/(a φ₀))^{1/3} (V_s the sphere volume, a the
-   aspect L/W, φ₀ = 0.6) and gap V_s/(φ_init W²), φ_init = 0.3 (dilute, overlaps allowed);
-3. jamming: minimise the enthalpy H = U + σ_J A L (the hot wall a degree of freedom under
-   the small stress σ_J = 10⁻⁹ E*, A = W²) — the bed is consolidated by the hot wall;
-   its gap L_J defines the strain of the bed, ε = 1 − L/L_J (for a simple-cubic bed
-   L_J = 2 N R and this is the lattice's strain);
+2. centres uniform in a box of φ = 0.7 and aspect a = L/W (an overlapping start);
+3. consolidation: minimise the enthalpy H = U + σ A L (the hot wall a variable, A = W² fixed)
+   at σ = 10⁻⁵ E*, then unload to σ_J = 10⁻⁷ E* in two steps; the gap there, L_J, defines
+   the strain of the bed, ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the
+   lattice's strain);
 4. loading: either minimise H at the target wall stress σ (the gap follows), or scale the
    x coordinates affinely to L = L_J (1 − ε) and minimise U at that fixed gap.
 
-Minimisation is FIRE (Bitzek et al., PRL 97, 170201 (2006)) on a Verlet neighbour list
+Each minimisation is L-BFGS-B (``scipy.optimize``) on a Verlet neighbour list
 (``scipy.spatial.cKDTree``, periodic in y, z), finished by Newton steps on the sparse
 Hessian of H (exact Hertz stiffness, Levenberg shift for the two free lateral translations
 and the rattlers), until every particle is in force balance to ``force_tol`` × ⟨f⟩ and, under
