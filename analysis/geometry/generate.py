@@ -202,7 +202,7 @@ class GeneratedPacking:
         stats: its ``PackingStats``.
         spec: the request.
         jamming_gap: L_J [m], the gap at σ_J = 10⁻⁹ E*.
-        steps: FIRE steps and Newton steps used (jamming + loading).
+        steps: L-BFGS iterations and Newton steps used (jamming + loading).
     """
 
     packing: Packing
