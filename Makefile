@@ -1,5 +1,5 @@
 # Two entry points (see README): `make run` and `make test`. Both set everything up first.
-# As root (CI, a fresh machine) the Debian LIGGGHTS package is installed with apt-get.
+# As root (CI, a fresh machine) the Debian LIGGGHTS and YADE packages are installed with apt-get.
 # Without it the pipeline stops before any job, and the LIGGGHTS tests skip, each saying
 # how to install it; under CI a missing LIGGGHTS is an error.
 # The same goes for SLURM and munge (Debian's slurm-wlm, munge and libpmix-dev, which the
@@ -26,6 +26,9 @@ setup: $(VENV)/.installed
 	@if command -v liggghts >/dev/null; then echo "liggghts: $$(command -v liggghts)"; \
 	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq liggghts; \
 	else echo "liggghts not installed (run: sudo apt-get update && sudo apt-get install -y liggghts)"; fi
+	@if command -v yade >/dev/null; then echo "yade: $$(command -v yade)"; \
+	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade; \
+	else echo "yade not installed (run: sudo apt-get update && sudo apt-get install -y yade)"; fi
 	@if dpkg -s $(SLURM_PACKAGES) >/dev/null 2>&1; then echo "slurm: $$(command -v sbatch)"; \
 	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(SLURM_PACKAGES); \
 	else echo "$(SLURM_PACKAGES) not installed (run: sudo apt-get update && sudo apt-get install -y $(SLURM_PACKAGES))"; fi
@@ -41,6 +44,9 @@ lint: setup
 test: setup lint
 	@if [ -n "$${CI:-}" ] && ! command -v liggghts >/dev/null; then \
 		echo "CI must run the LIGGGHTS tests: apt-get update && apt-get install -y liggghts" >&2; \
+		exit 1; fi
+	@if [ -n "$${CI:-}" ] && ! command -v yade >/dev/null; then \
+		echo "CI must run the YADE tests: apt-get update && apt-get install -y yade" >&2; \
 		exit 1; fi
 	status=0; $(PY) -m pytest || status=$$?; \
 	if [ $$status -eq 5 ]; then echo "pytest collected no tests: failing" >&2; exit 1; fi; \

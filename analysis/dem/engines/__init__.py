@@ -8,12 +8,12 @@ derives from ``REGISTRY``. Adding an engine is one module implementing
 
 from __future__ import annotations
 
-from analysis.dem.engines import lammps, liggghts
+from analysis.dem.engines import lammps, liggghts, yade
 from analysis.dem.engines.base import Engine
 
 #: Engine name → engine, in the order tables and figures show them (the first is the
 #: reference of the cross-engine comparison).
-REGISTRY: dict[str, Engine] = {e.name: e for e in (lammps.ENGINE, liggghts.ENGINE)}
+REGISTRY: dict[str, Engine] = {e.name: e for e in (lammps.ENGINE, liggghts.ENGINE, yade.ENGINE)}
 
 #: The registered engine names.
 ENGINES: tuple[str, ...] = tuple(REGISTRY)

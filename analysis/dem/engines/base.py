@@ -263,6 +263,8 @@ class TemplateEngine:
     options: ClassVar[tuple[str, ...]] = ()
     #: Exit status of the input when the step limit is reached, if it has one.
     unconverged_status: ClassVar[int | None] = None
+    #: Whether the engine runs on several MPI ranks (``run_case(np > 1)``).
+    mpi: ClassVar[bool] = True
 
     # -- hooks --------------------------------------------------------------------------
 
@@ -284,6 +286,12 @@ class TemplateEngine:
 
     def refuse(self, case: DEMCase) -> None:
         """Raise ``ParameterError`` for what this engine cannot run."""
+
+    def command(self) -> list[str]:
+        """The engine's command line in a case directory (without the MPI launcher)."""
+        files = self.files
+        exe = str(self.find_executable())
+        return [exe, "-in", files.input, "-log", files.log, *self.options]
 
     def data_sections(self, case: DEMCase, numerics: Numerics) -> dict[str, FloatArray] | None:
         """Per-atom sections the input reads from the data file."""
@@ -365,7 +373,9 @@ class TemplateEngine:
         workdir = Path(workdir)
         check_ranks(np)
         files = self.files
-        cmd = [str(self.find_executable()), "-in", files.input, "-log", files.log, *self.options]
+        if np > 1 and not self.mpi:
+            raise ParameterError(f"{self.name} runs on one process only, not on np = {np} ranks")
+        cmd = self.command()
         prefix, env = self.launcher(np)
         status = launch([*prefix, *cmd], workdir, files, np, env)
         result = workdir / files.result
