@@ -68,6 +68,21 @@ def _arithmetic(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
     return a * (np.asarray(k_m, dtype=float) + np.asarray(k_n, dtype=float))
 
 
+def _lens_area(r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """Area A = π a_g² of the circle in which two undeformed spheres (or a sphere and a flat
+    wall, radius inf) intersect, as LIGGGHTS evaluates it (see ``_liggghts``)."""
+    r_m, r_n = np.asarray(r_m, dtype=float), np.asarray(r_n, dtype=float)
+    # A is symmetric in the two bodies: let R_m be the smaller, so a wall is always s = 0
+    small, s = np.minimum(r_m, r_n), 1.0 / np.maximum(r_m, r_n)
+    gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
+    lens = (2.0 - gamma * s) * (2.0 * small * s + 2.0 - gamma * s)
+    lens = lens / (4.0 * (small * s + 1.0 - gamma * s) ** 2)
+    area = np.pi * np.maximum(gamma * (2.0 * small - gamma) * lens, 0.0)
+    # the engine's branch for a centre inside the other sphere (r < max R): A = π min(R)²
+    inside = (s > 0.0) & (gamma > small)
+    return np.where(inside, np.pi * small**2, area)
+
+
 def _liggghts(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
     """What LIGGGHTS 3.8 ``fix heat/gran/conduction`` (``contact_area overlap``) computes.
 
@@ -85,17 +100,41 @@ def _liggghts(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
     gets A = π min(R)². The wall conducts with the conductivity of its atom type. For small
     γ, A ≈ 2π γ R^{mn}, so H ≈ √(2π) × the batchelor-obrien value.
     """
+    return 2.0 * harmonic_conductivity(k_m, k_n) * np.sqrt(_lens_area(r_m, r_n, overlap))
+
+
+def _yade(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """What YADE 2023.02a ``ThermalEngine`` computes by default between two spheres.
+
+    H = 2 (k_m + k_n) R_m R_n / d with d = R_m + R_n − γ the distance of the centres
+    (pkg/pfv/Thermal.cpp, computeSolidSolidFluxes): the particle radii, not the contact
+    radius, so H does not vanish as γ → 0 (for equal spheres and small γ, H ≈ 2 k R, against
+    2 k a of Eq 7). A flat wall (R_n = inf) is the limit H = 2 (k_m + k_n) R_m; YADE itself
+    conducts only between spheres, so its walls are large spheres.
+    """
     r_m, r_n = np.asarray(r_m, dtype=float), np.asarray(r_n, dtype=float)
-    # A is symmetric in the two bodies: let R_m be the smaller, so a wall is always s = 0
-    small, s = np.minimum(r_m, r_n), 1.0 / np.maximum(r_m, r_n)
+    small, big = np.minimum(r_m, r_n), np.maximum(r_m, r_n)
+    gamma = np.asarray(overlap, dtype=float)
+    k_sum = np.asarray(k_m, dtype=float) + np.asarray(k_n, dtype=float)
+    return np.where(gamma > 0.0, 2.0 * k_sum * small / (1.0 + (small - gamma) / big), 0.0)
+
+
+def _yade_kern(k_m, k_n, r_m, r_n, overlap) -> FloatArray:  # noqa: ANN001
+    """YADE 2023.02a ``ThermalEngine`` with ``useKernMethod``: H = 2 (k_m + k_n) r_c²/d.
+
+    r_c is the radius of the circle in which the undeformed spheres intersect (Kern and
+    Bland, as in ``_lens_area``: r_c² = A/π) and d = R_m + R_n − γ the distance of the
+    centres, so H is an area over a length that grows with the sphere sizes: a wall sphere
+    of radius R_w conducts ∝ 1/R_w. YADE has no flat wall that conducts; for one
+    (R_n = inf) d is taken as the centre's distance to the plane, R_m − γ, so the law stays
+    usable by the flat-wall solvers (not what YADE computes).
+    """
+    r_m, r_n = np.asarray(r_m, dtype=float), np.asarray(r_n, dtype=float)
+    small, big = np.minimum(r_m, r_n), np.maximum(r_m, r_n)
     gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
-    lens = (2.0 - gamma * s) * (2.0 * small * s + 2.0 - gamma * s)
-    lens = lens / (4.0 * (small * s + 1.0 - gamma * s) ** 2)
-    area = np.pi * np.maximum(gamma * (2.0 * small - gamma) * lens, 0.0)
-    # the engine's branch for a centre inside the other sphere (r < max R): A = π min(R)²
-    inside = (s > 0.0) & (gamma > small)
-    area = np.where(inside, np.pi * small**2, area)
-    return 2.0 * harmonic_conductivity(k_m, k_n) * np.sqrt(area)
+    k_sum = np.asarray(k_m, dtype=float) + np.asarray(k_n, dtype=float)
+    distance = np.where(np.isinf(big), small - gamma, small + big - gamma)
+    return 2.0 * k_sum * (_lens_area(r_m, r_n, gamma) / np.pi) / distance
 
 
 ConductanceLaw = Callable[..., FloatArray]
@@ -106,6 +145,8 @@ CONDUCTANCE: dict[str, ConductanceLaw] = {
     "eq8-printed": _eq8_printed,
     "arithmetic": _arithmetic,
     "liggghts": _liggghts,
+    "yade": _yade,
+    "yade-kern": _yade_kern,
 }
 CONDUCTANCE_LAWS: tuple[str, ...] = tuple(CONDUCTANCE)
 

@@ -122,6 +122,11 @@ def test_touching_lattice_from_a_packing_file(engine, tmp_path):
 def test_two_mpi_ranks_match_one(engine, chain_run, tmp_path):
     _, _, one = chain_run
     bed = check_case(_case(0.005, 1000.0, columns=(2, 2)), engine)
+    if not REGISTRY[engine].mpi:
+        write_case(bed, tmp_path, engine)
+        with pytest.raises(ParameterError, match="one process"):
+            run_case(tmp_path, np=2)
+        return
     two = simulate(bed, engine, tmp_path, np=2)
     assert two.n_ranks == 2
     assert abs(two.force_N / 4 / one.force_N - 1.0) <= 1e-6
@@ -144,10 +149,7 @@ def test_case_directory_reproduces_with_the_plain_executable(engine, chain_run, 
     files = REGISTRY[engine].files
     for name in (files.input, files.data):
         (tmp_path / name).write_bytes((workdir / name).read_bytes())
-    exe = str(REGISTRY[engine].find_executable())
-    subprocess.run(
-        [exe, "-in", files.input, "-log", "none", "-screen", "none"], cwd=tmp_path, check=True
-    )
+    subprocess.run(REGISTRY[engine].command(), cwd=tmp_path, check=True, stdout=subprocess.DEVNULL)
     again = read_result(tmp_path / files.result)
     assert again["steps"] == res.steps
     assert again["force_cold_N"] == pytest.approx(res.force_cold_N, rel=1e-12)
@@ -195,7 +197,7 @@ def test_excessive_strain_loses_atoms(engine, tmp_path):
 
 def test_missing_executable_says_how_to_install(engine, tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))
-    for var in ("ALPHATILDE_LMP", "ALPHATILDE_LIGGGHTS"):
+    for var in ("ALPHATILDE_LMP", "ALPHATILDE_LIGGGHTS", "ALPHATILDE_YADE"):
         monkeypatch.setenv(var, str(tmp_path / "missing"))
     with pytest.raises(EngineNotFoundError, match="install"):
         simulate(_case(0.05, 40.0), engine, tmp_path / "case")

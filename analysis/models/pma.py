@@ -57,6 +57,13 @@ WALL_MODELS: tuple[str, ...] = ("same", "rigid")
 #: Where a contact's temperature-dependent properties are evaluated: ``particle`` (each
 #: body at its own temperature, default) or ``contact`` (both at (T^m + T^n)/2, Eq 20).
 PROPERTY_TEMPERATURES: tuple[str, ...] = ("particle", "contact")
+#: R(T) laws: ``linear`` R_ref [1 + ε_th(T) − ε_th(T_ref)] (the paper's), ``exponential``
+#: R_ref exp(α (T − T_ref)), what an expansion applied incrementally every step
+#: (R += α R ΔT, YADE's ThermalEngine) integrates to.
+RADIUS_LAWS: tuple[str, ...] = ("linear", "exponential")
+#: Hertz stiffness: ``current`` (Eq 3 with the current radii) or ``frozen`` at the
+#: reference radii (YADE's Mindlin kno is fixed when a contact forms).
+STIFFNESS_MODELS: tuple[str, ...] = ("current", "frozen")
 
 
 class PMAConvergenceError(RuntimeError):
@@ -330,15 +337,16 @@ class Contacts:
         return cls(e_red, k_a, k_b)
 
     @staticmethod
-    def bodies(radii: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(R_a, R_b) of every contact for particle radii ``radii``."""
-        inf = np.array([np.inf])
-        return np.concatenate((inf, radii)), np.concatenate((radii, inf))
+    def bodies(radii: FloatArray, wall_radius: float = math.inf) -> tuple[FloatArray, FloatArray]:
+        """(R_a, R_b) of every contact for particle radii ``radii`` (walls: ``wall_radius``)."""
+        wall = np.array([wall_radius])
+        return np.concatenate((wall, radii)), np.concatenate((radii, wall))
 
     def equal_force(
         self, r_a: FloatArray, r_b: FloatArray, fill: float
     ) -> tuple[float, FloatArray]:
-        """F and γ_c with one force through every contact and Σγ_c = ``fill`` = 2ΣR − L.
+        """F and γ_c with one force through every contact and Σγ_c = ``fill`` = 2ΣR − L
+        (``r_a``, ``r_b``: the radii the Hertz stiffness is evaluated with).
 
         γ_c = g_c F^{2/3}, g_c = [3/(4 E_c √R_c)]^{2/3} (Eq 3 inverted), so
         F = [fill/Σg_c]^{3/2} (Eqs 1 and 6).
@@ -394,6 +402,9 @@ def solve_pma(
     rtol: float = 1e-10,
     max_iter: int = 200,
     property_temperature: str = "particle",
+    radius_law: str = "linear",
+    stiffness: str = "current",
+    wall_radius: float = math.inf,
 ) -> PMAResult:
     """Steady state of a compressed, heated chain (Eqs 1–10).
 
@@ -410,6 +421,12 @@ def solve_pma(
         property_temperature: for temperature-dependent materials, ``particle`` (each
             particle's E, ν, k at its own temperature) or ``contact`` (both bodies of a
             contact at (T^m + T^n)/2, Eq 20); no effect on constant-property materials.
+        radius_law: ``linear`` (the paper's) or ``exponential`` R_ref exp(α(T − T_ref))
+            (constant α only), the law an incremental expansion integrates to.
+        stiffness: ``current`` (Eq 3) or ``frozen``: the Hertz stiffness of the reference
+            radii, F = 4/3 E* √(R*_ref) γ^{3/2}.
+        wall_radius: radius of the walls [m] (inf: flat, the paper's); a finite radius
+            makes them spheres tangent to the wall planes, on the chain's axis.
 
     Returns:
         The converged ``PMAResult``; Q > 0 when heat flows from the wall at x = L to x = 0.
@@ -424,6 +441,12 @@ def solve_pma(
     rtol = positive("rtol", rtol)
     max_iter = integer_at_least("max_iter", max_iter, 1)
     choice("property_temperature", property_temperature, PROPERTY_TEMPERATURES)
+    choice("radius_law", radius_law, RADIUS_LAWS)
+    choice("stiffness", stiffness, STIFFNESS_MODELS)
+    if not (isinstance(wall_radius, int | float) and wall_radius > 0.0):
+        raise ParameterError(f"wall_radius must be > 0 m (inf: flat walls), got {wall_radius!r}")
+    if radius_law == "exponential" and any(m.thermal_strain_table for m in chain.materials):
+        raise ParameterError("radius_law 'exponential' needs a constant expansion coefficient")
     walls = resolve_walls(wall, chain, t_cold, t_hot)
     dependent = chain.temperature_dependent
     fixed = None if dependent else Contacts.of(chain, *walls)
@@ -432,13 +455,22 @@ def solve_pma(
     x0 = chain.initial_positions
     dt_walls = t_hot - t_cold
 
+    alpha = chain.prop("expansion")
+    frozen = Contacts.bodies(r_ref, wall_radius) if stiffness == "frozen" else None
+
     # temperatures are carried as offsets θ = T − T1 so that small drops keep their digits
+    def growth(theta: FloatArray) -> FloatArray:
+        """R/R_ref − 1 under the radius law."""
+        if radius_law == "exponential":
+            return np.expm1(alpha * (theta + (t_cold - t_ref)))
+        return chain.thermal_strain(theta, t_cold, t_ref)
+
     def radii(theta: FloatArray) -> FloatArray:
-        return r_ref * (1.0 + chain.thermal_strain(theta, t_cold, t_ref))
+        return r_ref * (1.0 + growth(theta))
 
     def closure(theta: FloatArray) -> float:
-        # 2ΣR − L = 2Σ R_ref [ε + ε_th(T) − ε_th(T_ref)], evaluated without cancellation
-        return 2.0 * float(np.sum(r_ref * (strain + chain.thermal_strain(theta, t_cold, t_ref))))
+        # 2ΣR − L = 2Σ R_ref [ε + R/R_ref − 1], evaluated without cancellation
+        return 2.0 * float(np.sum(r_ref * (strain + growth(theta))))
 
     def contacts_at(theta: FloatArray) -> Contacts:
         """The contacts with properties at the temperatures T1 + θ (fixed if constant)."""
@@ -449,14 +481,14 @@ def solve_pma(
     def state(theta: FloatArray) -> tuple[float, float, FloatArray, FloatArray]:
         """F, Q, overlaps γ_c and temperature drops δ_c implied by the radii at θ."""
         contacts = contacts_at(theta)
-        r_a, r_b = Contacts.bodies(radii(theta))
+        r_a, r_b = Contacts.bodies(radii(theta), wall_radius)
         fill = closure(theta)
         if not fill > 0.0:
             raise ContactLostError(
                 f"the particles no longer fill the gap (2ΣR − L = {fill:.3e} m): their radii "
                 "fall below R_ref (1 − ε); raise the strain or lower T_ref"
             )
-        force, gamma = contacts.equal_force(r_a, r_b, fill)
+        force, gamma = contacts.equal_force(*(frozen or (r_a, r_b)), fill)
         _check_overlaps(gamma, r_a, r_b)
         resist = 1.0 / contacts.conductances(conductance_law, r_a, r_b, gamma)
         total = float(np.sum(resist))
@@ -482,6 +514,8 @@ def solve_pma(
             gamma,
             drops,
             conductance_law,
+            wall_radius,
+            frozen,
         )
         worst = max(residuals.values())
         # stop when converged, at the iteration limit, or when round-off stalls progress
@@ -542,6 +576,8 @@ def _residuals(
     gamma: FloatArray,
     drops: FloatArray,
     law: str,
+    wall_radius: float = math.inf,
+    stiffness_radii: tuple[FloatArray, FloatArray] | None = None,
 ) -> tuple[dict[str, float], FloatArray]:
     """Relative residuals of Eqs 1, 2 and 6 at radii r, overlaps γ_c and temperature drops δ_c.
 
@@ -550,8 +586,8 @@ def _residuals(
     must have δ_c = 0); closure: |Σγ_c − (2ΣR − L)|/(2ΣR − L) (Eq 6 summed). Also returns
     the conductances H_c at that state.
     """
-    r_a, r_b = Contacts.bodies(r)
-    f = hertz_force(contacts.e_red, reduced_radius(r_a, r_b), gamma)
+    r_a, r_b = Contacts.bodies(r, wall_radius)
+    f = hertz_force(contacts.e_red, reduced_radius(*(stiffness_radii or (r_a, r_b))), gamma)
     h = contacts.conductances(law, r_a, r_b, gamma)
     ideal = ~np.isfinite(h)
     q = np.where(ideal, heat, np.where(ideal, 0.0, h) * drops)
