@@ -26,7 +26,7 @@ def config_schema(source: Path) -> dict[str, Any]:
     dem = schema["properties"]["dem"]["properties"]
     dem["engines"]["items"]["enum"] = list(ENGINES)
     dem["engines"]["maxItems"] = len(ENGINES)
-    dem["engines"]["default"] = list(ENGINES)
+    dem["engines"]["default"] = [n for n, e in REGISTRY.items() if e.in_default_pipeline]
     dem["conductance"]["properties"] = {
         name: {
             "description": f"Conductance law of the {engine.label} cases.",

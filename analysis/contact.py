@@ -150,6 +150,13 @@ CONDUCTANCE: dict[str, ConductanceLaw] = {
 }
 CONDUCTANCE_LAWS: tuple[str, ...] = tuple(CONDUCTANCE)
 
+#: The laws the readings studies compare (``analysis.readings.ALTERNATIVES``): the paper's
+#: three readings of Eq 8 and the LIGGGHTS law, which differs from them in the conductance
+#: alone. YADE's laws come with YADE's other departures from the paper (incremental
+#: expansion, frozen stiffness, sphere walls; docs/engine-yade.md), so the law alone is not
+#: a reading of the paper's model and is left out of those studies.
+READING_LAWS: tuple[str, ...] = ("batchelor-obrien", "eq8-printed", "arithmetic", "liggghts")
+
 
 def conductance(
     law: str,

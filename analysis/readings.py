@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from analysis.contact import CONDUCTANCE_LAWS
+from analysis.contact import CONDUCTANCE_LAWS, READING_LAWS
 from analysis.models.pma import WALL_MODELS
 from analysis.validation import choice, positive
 
@@ -73,7 +73,7 @@ DEFAULT_READINGS = Readings()
 
 #: Every alternative reading, for sensitivity studies: (field, value) pairs.
 ALTERNATIVES: tuple[tuple[str, object], ...] = (
-    *(("conductance", v) for v in CONDUCTANCE_LAWS if v != "batchelor-obrien"),
+    *(("conductance", v) for v in READING_LAWS if v != "batchelor-obrien"),
     ("wall", "rigid"),
     ("packing_fraction", "compacted"),
     ("packing_fraction", "undeformed"),

@@ -173,8 +173,8 @@ def test_structured_output_and_numerics_recorded(engine, chain_run):
     assert meta["engine"] == engine
     assert DEMCase.from_dict(meta["case"]).to_dict() == case.to_dict()
     text = (workdir / REGISTRY[engine].files.input).read_text()
-    assert "{{" not in text
-    assert "}}" not in text
+    for mark in ("{{ ", " }}", "{%", "%}"):  # nothing of the template's syntax is left
+        assert mark not in text
 
 
 def test_step_limit_raises_and_yields_no_result(engine, tmp_path):

@@ -16,7 +16,7 @@ import yaml
 from snakemake.utils import validate
 
 from analysis.config import config_schema, write_config_schema
-from analysis.dem.engines import ENGINES, REGISTRY
+from analysis.dem.engines import REGISTRY
 from analysis.models.solve import solve_model
 from analysis.report.figures import FIGURES
 
@@ -79,7 +79,7 @@ def test_config_defaults_are_the_default_config(tmp_path):
     assert filled == yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     test = yaml.safe_load(TEST_CONFIG.read_text())
     validate(test, str(schema))
-    assert test["dem"]["engines"] == list(ENGINES)
+    assert test["dem"]["engines"] == [n for n, e in REGISTRY.items() if e.in_default_pipeline]
     filled_schema = config_schema(SCHEMA)
     laws = filled_schema["properties"]["dem"]["properties"]["conductance"]["properties"]
     assert {name: law["default"] for name, law in laws.items()} == {
@@ -186,7 +186,9 @@ def test_slurm_profile_resolves_the_dag(tmp_path: Path):
         str(TEST_CONFIG),
     )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    assert "Group job dem" in proc.stdout + proc.stderr
+    out = proc.stdout + proc.stderr
+    assert "rule dem_batch:" in out
+    assert "Group job" not in out  # the DEM cases are batched, not grouped
 
 
 @pytest.fixture(scope="module")
@@ -261,9 +263,9 @@ def test_cross_engine_table_explains_the_engines_by_their_laws(full_run: Path):
     for engine in ("lammps", "liggghts"):
         assert cross[f"{engine}_force_vs_pma"].abs().max() < 1e-5
     heated = cross[cross["delta_T_K"] > 0]
-    assert heated["heat_ratio"].between(2.4, 2.51).all()  # ≈ √(2π): LIGGGHTS's area law
-    assert cross["force_ratio_unexplained"].abs().max() < 1e-5
-    assert heated["heat_ratio_unexplained"].abs().max() < 1e-5
+    assert heated["liggghts_heat_ratio"].between(2.4, 2.51).all()  # ≈ √(2π): the area law
+    assert cross["liggghts_force_ratio_unexplained"].abs().max() < 1e-5
+    assert heated["liggghts_heat_ratio_unexplained"].abs().max() < 1e-5
 
 
 def test_claims_table(full_run: Path):

@@ -146,6 +146,8 @@ class Engine(Protocol):
     label: str
     #: srun's PMI plugin for the engine's MPI library (ranks as the tasks of a SLURM job).
     srun_mpi: str
+    #: Whether the pipeline runs this engine unless ``dem.engines`` says otherwise.
+    in_default_pipeline: bool
     #: The contact-conductance law the engine computes natively (its default).
     law: str
     #: Every conductance law the engine can represent.
@@ -290,6 +292,7 @@ class TemplateEngine:
     unconverged_status: ClassVar[int | None] = None
     #: Whether the engine runs on several MPI ranks (``run_case(np > 1)``).
     mpi: ClassVar[bool] = True
+    in_default_pipeline: ClassVar[bool] = True
 
     # -- hooks --------------------------------------------------------------------------
 

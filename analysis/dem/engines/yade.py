@@ -131,6 +131,9 @@ class YadeEngine(TemplateEngine):
     #: Debian's YADE is built without MPI: one process (``mpi`` False), no srun plugin.
     srun_mpi = "none"
     mpi = False
+    #: An optional third code: its native thermal model departs from the paper's
+    #: (docs/engine-yade.md), so the default pipeline leaves it out.
+    in_default_pipeline = False
     dialect = "yade"
     files = YadeFiles("yade", atoms="particles.jsonl")
     install_hint = "install it with: apt-get update && apt-get install -y yade"
