@@ -61,8 +61,8 @@ PROPERTY_TEMPERATURES: tuple[str, ...] = ("particle", "contact")
 #: R_ref exp(α (T − T_ref)), what an expansion applied incrementally every step
 #: (R += α R ΔT, YADE's ThermalEngine) integrates to.
 RADIUS_LAWS: tuple[str, ...] = ("linear", "exponential")
-#: Hertz stiffness: ``current`` (Eq 3 with the current radii) or ``frozen`` at the
-#: reference radii (YADE's Mindlin kno is fixed when a contact forms).
+#: Hertz stiffness: ``current`` (Eq 3 with the current radii) or ``frozen`` at the radii
+#: the contacts formed with (YADE's Mindlin kno is fixed when a contact forms).
 STIFFNESS_MODELS: tuple[str, ...] = ("current", "frozen")
 
 
@@ -405,6 +405,7 @@ def solve_pma(
     radius_law: str = "linear",
     stiffness: str = "current",
     wall_radius: float = math.inf,
+    frozen_radii: ArrayLike | None = None,
 ) -> PMAResult:
     """Steady state of a compressed, heated chain (Eqs 1–10).
 
@@ -423,8 +424,10 @@ def solve_pma(
             contact at (T^m + T^n)/2, Eq 20); no effect on constant-property materials.
         radius_law: ``linear`` (the paper's) or ``exponential`` R_ref exp(α(T − T_ref))
             (constant α only), the law an incremental expansion integrates to.
-        stiffness: ``current`` (Eq 3) or ``frozen``: the Hertz stiffness of the reference
-            radii, F = 4/3 E* √(R*_ref) γ^{3/2}.
+        stiffness: ``current`` (Eq 3) or ``frozen``: the Hertz stiffness of the radii the
+            contacts formed with, F = 4/3 E* √(R*_0) γ^{3/2}.
+        frozen_radii: with ``stiffness="frozen"``, the particle radii R_0 [m] the contacts
+            formed with, shape (N,) (default R_ref); the walls keep ``wall_radius``.
         wall_radius: radius of the walls [m] (inf: flat, the paper's); a finite radius
             makes them spheres tangent to the wall planes, on the chain's axis.
 
@@ -456,7 +459,12 @@ def solve_pma(
     dt_walls = t_hot - t_cold
 
     alpha = chain.prop("expansion")
-    frozen = Contacts.bodies(r_ref, wall_radius) if stiffness == "frozen" else None
+    if frozen_radii is not None and stiffness != "frozen":
+        raise ParameterError("frozen_radii needs stiffness 'frozen'")
+    r_formed = r_ref if frozen_radii is None else np.asarray(frozen_radii, dtype=float)
+    if r_formed.shape != r_ref.shape or not np.all(r_formed > 0.0):
+        raise ParameterError(f"frozen_radii must be {chain.n} radii > 0 m, one per particle")
+    frozen = Contacts.bodies(r_formed, wall_radius) if stiffness == "frozen" else None
 
     # temperatures are carried as offsets θ = T − T1 so that small drops keep their digits
     def growth(theta: FloatArray) -> FloatArray:

@@ -16,12 +16,16 @@ conductance law (see docs/engine-yade.md):
   kno = 4/3 E* √R* (YADE fixes kno when a contact forms, and its wall contact takes the
   wall as a sphere of the particle's radius, R* = R/2). Reaches the PMA.
 * ``native`` (laws ``yade`` and ``yade-kern``): YADE's ``ThermalEngine`` conducts between
-  spheres and expands them, R += α R ΔT every step (R = R_ref exp(α(T − T_ref)) from the
-  uniform start at T_ref); the walls are fixed-temperature spheres of radius
-  ``WALL_RADIUS_FACTOR`` R_ref (ThermalEngine ignores Wall and Box contacts); kno stays
-  what it was when the contact formed. ``analysis.models.pma.solve_pma`` with
-  ``radius_law="exponential"``, ``stiffness="frozen"`` and ``wall_radius`` is its exact
-  model (``native_reference``).
+  spheres and expands them, R += α R ΔT every step; the walls are fixed-temperature
+  spheres of radius ``WALL_RADIUS_FACTOR`` R_ref (ThermalEngine ignores Wall and Box
+  contacts); kno stays what it was when the contact formed. The run starts from the
+  heating path's initial temperatures T_0 (the linear profile of a sudden heating) with
+  R_0 = R_ref exp(α(T_0 − T_ref)) (``native_radii``), so every step's ΔT is small and the
+  product Π(1 + α ΔT_i) is exp(α(T − T_0)) to O(α² Σ ΔT_i²); a uniform start at T_ref
+  makes the first steps' ΔT hundreds of kelvin next to the hot wall and leaves that
+  particle's R 3.5e-5 short of the exponential law. ``analysis.models.pma.solve_pma``
+  with ``radius_law="exponential"``, ``stiffness="frozen"`` at R_0 and ``wall_radius`` is
+  its exact model (``native_reference``).
 """
 
 from __future__ import annotations
@@ -41,12 +45,13 @@ from analysis.dem.engines.base import (
     CaseFiles,
     TemplateEngine,
     find_executable,
+    initial_numerics,
     input_number,
 )
 from analysis.dem.errors import DEMError
 from analysis.dem.numerics import Numerics
 from analysis.dem.output import read_history, read_result
-from analysis.models.pma import PMAResult, solve_pma
+from analysis.models.pma import FloatArray, PMAResult, solve_pma
 from analysis.validation import ParameterError
 
 #: Environment variable naming a ``yade`` executable to use instead of the one on PATH.
@@ -83,12 +88,19 @@ def wall_radius(case: DEMCase) -> float:
     return WALL_RADIUS_FACTOR * float(np.max(case.packing.radii_ref))
 
 
+def native_radii(case: DEMCase, temperatures: FloatArray) -> FloatArray:
+    """R_ref exp(α(T − T_ref)) [m]: the radii ThermalEngine's R += α R ΔT integrates to."""
+    alpha = case.laws.material.expansion
+    return case.packing.radii_ref * np.exp(alpha * (np.asarray(temperatures) - case.t_ref))
+
+
 def native_reference(case: DEMCase) -> PMAResult:
     """The exact steady state of a native YADE chain: the PMA under YADE's laws.
 
     YADE's conductance (``yade`` or ``yade-kern``), R = R_ref exp(α(T − T_ref)), the Hertz
-    stiffness frozen at the reference radii, and walls that are spheres of radius
-    ``wall_radius`` and of the particles' material.
+    stiffness frozen at the initial radii R_0 (``native_radii`` of the heating path's
+    initial temperatures, the radii the contacts form with), and walls that are spheres
+    of radius ``wall_radius`` and of the particles' material.
     """
     if case.conductance not in NATIVE_LAWS:
         raise ParameterError(f"{case.conductance!r} is not one of YADE's laws {NATIVE_LAWS}")
@@ -106,6 +118,9 @@ def native_reference(case: DEMCase) -> PMAResult:
         radius_law="exponential",
         stiffness="frozen",
         wall_radius=wall_radius(case),
+        frozen_radii=lattice.layer_mean(
+            native_radii(case, initial_numerics(case).initial_temperature_K)
+        ),
     )
 
 
@@ -183,14 +198,14 @@ class YadeEngine(TemplateEngine):
         native = case.conductance in NATIVE_LAWS
         packing = case.packing
         e, nu = mat.youngs_modulus, mat.poisson_ratio
+        temperatures = numerics.initial_temperature_K
         if native:
-            temperatures = np.full(packing.n, case.t_ref)
+            radii = native_radii(case, temperatures)
             k_pair = k_wall = mat.conductivity
         else:
-            temperatures = numerics.initial_temperature_K
+            radii = case.radius_at(temperatures)
             k_pair = paper_conductivity(case.conductance, mat.conductivity, mat.conductivity)
             k_wall = paper_conductivity(case.conductance, mat.conductivity, wall.conductivity)
-        radii = case.radius_at(temperatures)
         masses = numerics.masses_kg
         table = mat.thermal_strain_table
         lo, hi = packing.box_lo, packing.box_hi
