@@ -13,6 +13,8 @@ from analysis.dem.api import check_case, simulate
 from analysis.dem.case import DEMCase
 from analysis.dem.engines.yade import ENGINE, native_reference, wall_radius
 from analysis.dem.reference import reference
+from analysis.models.pma import solve_pma
+from analysis.report.crossengine import VALIDATION_CASES, cross_engine_table
 from analysis.validation import ParameterError
 
 T_COLD = 300.0
@@ -72,17 +74,50 @@ def test_paper_mode_reaches_the_pma(tmp_path):
     assert np.max(np.abs(res.temperatures_K - ref.temperatures_K)) <= 1e-3
 
 
+PAPER_CASES = [(0.005, 40.0), (0.005, 1000.0), (0.05, 40.0), (0.05, 1000.0)]
+
+
 @needs_yade
 @pytest.mark.engine
-def test_native_mode_against_the_pma_under_yade_laws(tmp_path):
-    """ThermalEngine with sphere walls: the PMA under YADE's laws predicts Q to 1e-5; F is
-    off by 1.2e-4 because the incremental expansion R *= 1 + alpha dT is path dependent
-    (docs/engine-yade.md), and both are far from the paper's steady state."""
-    case = check_case(_case(0.05, 1000.0, conductance="yade"), "yade")
+@pytest.mark.parametrize(("strain", "dt"), PAPER_CASES)
+def test_native_mode_reaches_the_pma_under_yade_laws(strain, dt, tmp_path):
+    """ThermalEngine with sphere walls, started from the linear temperature profile: the PMA
+    under YADE's laws (exponential R(T), kno frozen at the initial radii, wall spheres)
+    predicts F and Q to 1e-5, and both are far from the paper's steady state."""
+    case = check_case(_case(strain, dt, conductance="yade"), "yade")
     res = simulate(case, "yade", tmp_path)
     ref = native_reference(case)
     assert wall_radius(case) == pytest.approx(1e3)
+    assert abs(res.force_N / ref.force_N - 1.0) <= 1e-5
     assert abs(res.heat_W / ref.heat_W - 1.0) <= 1e-5
-    assert abs(res.force_N / ref.force_N - 1.0) <= 2e-4
+    assert np.max(np.abs(res.temperatures_K - ref.temperatures_K)) <= 1e-3
     paper = reference(case.with_conductance("batchelor-obrien"))
     assert res.heat_W / paper.heat_W > 4.0
+
+
+def test_native_reference_models_the_stiffness_frozen_at_the_initial_radii():
+    """The frozen stiffness matters beyond the tolerance: kno of the reference radii (a
+    uniform start at T_ref) instead of the initial ones moves F by more than 1e-5."""
+    case = check_case(_case(0.05, 1000.0, conductance="yade"), "yade")
+    ref = native_reference(case)
+    at_ref = solve_pma(case.chain(), 0.05, T_COLD, T_COLD + 1000.0, conductance_law="yade",
+                       radius_law="exponential", stiffness="frozen",
+                       wall_radius=wall_radius(case))  # fmt: skip
+    assert abs(at_ref.force_N / ref.force_N - 1.0) > 1e-5
+    assert at_ref.heat_W == pytest.approx(ref.heat_W, rel=1e-3)
+
+
+@needs_yade
+@pytest.mark.engine
+def test_cross_engine_table_has_yade_columns_explained_by_its_laws(tmp_path):
+    """YADE's native mode next to LAMMPS: the PMA under each engine's laws explains the
+    YADE/LAMMPS ratios (Q about 3.75x at eps 0.05, dT 1000 K), and the row says why."""
+    table = cross_engine_table(tmp_path, cases=VALIDATION_CASES[3:], conductance={"yade": "yade"})
+    row = table.iloc[0]
+    assert abs(row["yade_force_vs_pma"]) <= 1e-5
+    assert abs(row["yade_heat_vs_pma"]) <= 1e-5
+    assert 3.0 < row["yade_heat_ratio"] < 5.0
+    assert abs(row["yade_heat_ratio_unexplained"]) <= 1e-5
+    assert abs(row["yade_force_ratio_unexplained"]) <= 1e-5
+    assert "YADE: ThermalEngine H = 2 (k1 + k2) R1 R2/d" in row["explanation"]
+    assert "LAMMPS: H = 2 a k" in row["explanation"]

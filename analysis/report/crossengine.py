@@ -1,30 +1,36 @@
 """Cross-engine comparison: every engine against the reference engine and the PMA under its law.
 
-The two engines share the Hertz mechanics (Eq 3 with the same reduced modulus and radius,
-flat walls of the particle material) but not the contact conductance:
+The engines share the Hertz mechanics (Eq 3 with the same reduced modulus and radius)
+but not the contact conductance; each row's explanation names, engine by engine, the law
+its case ran with (``LAW_DESCRIPTIONS``):
 
 * LAMMPS ``heat radius``: H = 2 a k^{mn}, a = √(γ R^{mn}) the Hertz contact radius (Eq 9)
   — the ``batchelor-obrien`` law;
 * LIGGGHTS ``fix heat/gran/conduction``: H = 2 k^{mn} √A, A the area of the circle in
   which the undeformed spheres intersect — the ``liggghts`` law, A ≈ 2π γ R^{mn}, so
-  H ≈ √(2π) × LAMMPS's H (docs/engine-liggghts.md).
+  H ≈ √(2π) × LAMMPS's H (docs/engine-liggghts.md);
+* YADE: the paper's laws through a per-step hook (ratio 1 to LAMMPS), or its native
+  ``ThermalEngine`` (laws ``yade``/``yade-kern``, docs/engine-yade.md), whose exact model
+  is ``analysis.dem.engines.yade.native_reference``.
 
 Each engine is compared with the PMA solved under its own law; the engine-to-engine
 ratios are then compared with the PMA-to-PMA ratios. If the ``*_unexplained`` columns are
 at the level of the DEM convergence tolerance, the whole difference between the engines
-is the conductance law.
+is the conductance law (and, for YADE's native mode, its other laws).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import pandas as pd
 
 from analysis.dem.api import check_case, simulate
 from analysis.dem.case import DEMCase
-from analysis.dem.engines import ENGINES
+from analysis.dem.engines import ENGINES, REGISTRY
+from analysis.dem.engines.yade import NATIVE_LAWS, native_reference
 from analysis.dem.reference import reference
 from analysis.materials import STAINLESS_304, Material
 
@@ -36,12 +42,40 @@ VALIDATION_CASES: tuple[tuple[float, float], ...] = (
     (0.05, 1000.0),
 )
 
-EXPLANATION = (
-    "same Hertz mechanics in both engines; LIGGGHTS conducts through the square root of "
-    "the sphere-intersection area (A ~ 2 pi gamma R*) where LAMMPS uses the Hertz radius "
-    "a = sqrt(gamma R*), so Q_liggghts/Q_lammps ~ sqrt(2 pi); the PMA under each engine's "
-    "law predicts each engine and the ratio between them (the *_unexplained columns)"
-)
+#: One line per conductance law: what the engine running it computes, and the ratio of
+#: its heat flow to the ``batchelor-obrien`` law's that follows.
+LAW_DESCRIPTIONS: dict[str, str] = {
+    "batchelor-obrien": "H = 2 a k with the Hertz radius a = sqrt(gamma R*) (the paper's law)",
+    "eq8-printed": "H = 2 a k with Eq 8 as printed, a quarter of the paper's k",
+    "arithmetic": "H = 2 a k with the arithmetic mean of the conductivities",
+    "liggghts": (
+        "H = 2 k sqrt(A), A ~ 2 pi gamma R* the sphere-intersection area, so Q/Q_paper ~ sqrt(2 pi)"
+    ),
+    "yade": (
+        "ThermalEngine H = 2 (k1 + k2) R1 R2/d with the particle radii (~2 k R, Q/Q_paper 4 to "
+        "15 on the paper's chains), R += alpha R dT per step, kno frozen at contact, wall spheres"
+    ),
+    "yade-kern": (
+        "ThermalEngine H = 2 (k1 + k2) rc^2/d (Kern): wall spheres of radius R_w conduct "
+        "~1/R_w, so Q ~ 0"
+    ),
+}
+
+
+def explanation(laws: dict[str, str]) -> str:
+    """The explanation of one row: engine name → the conductance law its case ran with."""
+    parts = [f"{REGISTRY[e].label}: {LAW_DESCRIPTIONS[law]}" for e, law in laws.items()]
+    return (
+        "same Hertz mechanics in every engine; " + "; ".join(parts) + "; the PMA under each "
+        "engine's laws predicts each engine and the ratios between them (*_unexplained)"
+    )
+
+
+def exact_reference(case: DEMCase) -> tuple[float, float]:
+    """(F, Q) of the PMA under the case's laws: YADE's native laws bring their own R(T),
+    stiffness and walls (``native_reference``), the others are ``reference``."""
+    ref = native_reference(case) if case.conductance in NATIVE_LAWS else reference(case)
+    return ref.force_N, ref.heat_W
 
 
 #: Columns that identify one physical case across engines.
@@ -99,7 +133,9 @@ def compare_engines(dem_cases: pd.DataFrame) -> pd.DataFrame:
                 row[f"{engine}_{quantity}_ratio"] = engines
                 row[f"{engine}_pma_{quantity}_ratio"] = pmas
                 row[f"{engine}_{quantity}_ratio_unexplained"] = engines / pmas - 1.0
-        row["explanation"] = EXPLANATION
+        row["explanation"] = explanation(
+            {e: str(by_engine[e].conductance) for e in (reference, *others)}
+        )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -114,12 +150,15 @@ def cross_engine_table(
     radius: float = 1e-3,
     material: Material = STAINLESS_304,
     np: int = 1,
+    conductance: Mapping[str, str] | None = None,
 ) -> pd.DataFrame:
-    """Run every case in every engine (each with its own law) and ``compare_engines`` them.
+    """Run every case in every engine and ``compare_engines`` them.
 
-    Case directories go to ``workdir/<engine>_eps<ε>_dT<ΔT>``. With ``csv`` the table is
-    also written there.
+    Each engine runs its own default law, or the one ``conductance`` names for it (e.g.
+    ``{"yade": "yade"}``: YADE's native thermal model). Case directories go to
+    ``workdir/<engine>_eps<ε>_dT<ΔT>``. With ``csv`` the table is also written there.
     """
+    laws = dict(conductance or {})
     runs = []
     for strain, delta_t in cases:
         for engine in ENGINES:
@@ -131,21 +170,22 @@ def cross_engine_table(
                     n_particles=n_particles,
                     radius=radius,
                     material=material,
+                    conductance=laws.get(engine),
                 ),
                 engine,
             )
             res = simulate(
                 case, engine, Path(workdir) / f"{engine}_eps{strain!r}_dT{delta_t!r}", np
             )
-            ref = reference(case)
+            force_pma, heat_pma = exact_reference(case)
             runs.append(
                 {
                     "engine": engine,
                     "conductance": case.conductance,
                     "force_N": res.force_N,
                     "heat_W": res.heat_W,
-                    "force_pma_N": ref.force_N,
-                    "heat_pma_W": ref.heat_W,
+                    "force_pma_N": force_pma,
+                    "heat_pma_W": heat_pma,
                     "steps": res.steps,
                     "strain": strain,
                     "delta_T_K": delta_t,
