@@ -150,6 +150,25 @@ CONDUCTANCE: dict[str, ConductanceLaw] = {
 }
 CONDUCTANCE_LAWS: tuple[str, ...] = tuple(CONDUCTANCE)
 
+#: One line per conductance law: what an engine running it computes and what follows for
+#: its heat flow against the paper's law (the cross-engine table's explanation).
+CONDUCTANCE_SUMMARIES: dict[str, str] = {
+    "batchelor-obrien": "H = 2 a k with the Hertz radius a = sqrt(gamma R*) (the paper's law)",
+    "eq8-printed": "H = 2 a k with Eq 8 as printed, a quarter of the paper's k",
+    "arithmetic": "H = 2 a k with the arithmetic mean of the conductivities",
+    "liggghts": (
+        "H = 2 k sqrt(A), A ~ 2 pi gamma R* the sphere-intersection area, so Q/Q_paper ~ sqrt(2 pi)"
+    ),
+    "yade": (
+        "ThermalEngine H = 2 (k1 + k2) R1 R2/d with the particle radii (~2 k R, Q/Q_paper 4 to "
+        "15 on the paper's chains), R += alpha R dT per step, kno frozen at contact, wall spheres"
+    ),
+    "yade-kern": (
+        "ThermalEngine H = 2 (k1 + k2) rc^2/d (Kern): wall spheres of radius R_w conduct "
+        "~1/R_w, so Q ~ 0"
+    ),
+}
+
 
 def conductance(
     law: str,

@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from analysis.contact import conductance
+from analysis.contact import CONDUCTANCE_LAWS, CONDUCTANCE_SUMMARIES, conductance
 from analysis.dem.api import check_case, simulate
 from analysis.dem.case import DEMCase
 from analysis.dem.engines.yade import ENGINE, native_reference, wall_radius
@@ -105,6 +105,10 @@ def test_native_reference_models_the_stiffness_frozen_at_the_initial_radii():
                        wall_radius=wall_radius(case))  # fmt: skip
     assert abs(at_ref.force_N / ref.force_N - 1.0) > 1e-5
     assert at_ref.heat_W == pytest.approx(ref.heat_W, rel=1e-3)
+
+
+def test_every_law_has_the_summary_the_cross_engine_table_explains_it_by():
+    assert tuple(CONDUCTANCE_SUMMARIES) == CONDUCTANCE_LAWS
 
 
 @needs_yade

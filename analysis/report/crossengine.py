@@ -2,7 +2,7 @@
 
 The engines share the Hertz mechanics (Eq 3 with the same reduced modulus and radius)
 but not the contact conductance; each row's explanation names, engine by engine, the law
-its case ran with (``LAW_DESCRIPTIONS``):
+its case ran with (``analysis.contact.CONDUCTANCE_SUMMARIES``):
 
 * LAMMPS ``heat radius``: H = 2 a k^{mn}, a = √(γ R^{mn}) the Hertz contact radius (Eq 9)
   — the ``batchelor-obrien`` law;
@@ -27,6 +27,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from analysis.contact import CONDUCTANCE_SUMMARIES
 from analysis.dem.api import check_case, simulate
 from analysis.dem.case import DEMCase
 from analysis.dem.engines import ENGINES, REGISTRY
@@ -42,29 +43,10 @@ VALIDATION_CASES: tuple[tuple[float, float], ...] = (
     (0.05, 1000.0),
 )
 
-#: One line per conductance law: what the engine running it computes, and the ratio of
-#: its heat flow to the ``batchelor-obrien`` law's that follows.
-LAW_DESCRIPTIONS: dict[str, str] = {
-    "batchelor-obrien": "H = 2 a k with the Hertz radius a = sqrt(gamma R*) (the paper's law)",
-    "eq8-printed": "H = 2 a k with Eq 8 as printed, a quarter of the paper's k",
-    "arithmetic": "H = 2 a k with the arithmetic mean of the conductivities",
-    "liggghts": (
-        "H = 2 k sqrt(A), A ~ 2 pi gamma R* the sphere-intersection area, so Q/Q_paper ~ sqrt(2 pi)"
-    ),
-    "yade": (
-        "ThermalEngine H = 2 (k1 + k2) R1 R2/d with the particle radii (~2 k R, Q/Q_paper 4 to "
-        "15 on the paper's chains), R += alpha R dT per step, kno frozen at contact, wall spheres"
-    ),
-    "yade-kern": (
-        "ThermalEngine H = 2 (k1 + k2) rc^2/d (Kern): wall spheres of radius R_w conduct "
-        "~1/R_w, so Q ~ 0"
-    ),
-}
-
 
 def explanation(laws: dict[str, str]) -> str:
     """The explanation of one row: engine name → the conductance law its case ran with."""
-    parts = [f"{REGISTRY[e].label}: {LAW_DESCRIPTIONS[law]}" for e, law in laws.items()]
+    parts = [f"{REGISTRY[e].label}: {CONDUCTANCE_SUMMARIES[law]}" for e, law in laws.items()]
     return (
         "same Hertz mechanics in every engine; " + "; ".join(parts) + "; the PMA under each "
         "engine's laws predicts each engine and the ratios between them (*_unexplained)"
