@@ -190,3 +190,48 @@ def test_hidden_cases_are_exposed(setup, loads):
     elastic = table.loc["elastic_share_of_map"]
     assert elastic["found"] == 0.0
     assert not elastic["holds"]
+
+
+def test_limit_shares_count_the_map_points_inside(setup, loads):
+    from analysis.report.tables import validity_row
+
+    table = claims_table(setup, loads).set_index("claim")
+    rows = [validity_row(setup, e, t) for e in loads.map_strains for t in loads.map_thermal_loads]
+    for claim, flag in (
+        ("elastic_share_of_map", "elastic"),
+        ("small_contact_share_of_map", "small_contact"),
+        ("low_biot_share_of_map", "low_biot"),
+    ):
+        assert table.loc[claim, "found"] == pytest.approx(np.mean([r[flag] for r in rows]))
+    # on the paper's chain a few low-strain points have small contacts and low Biot
+    assert 0.0 < table.loc["small_contact_share_of_map", "found"] < 1.0
+    assert 0.0 < table.loc["low_biot_share_of_map", "found"] < 1.0
+    assert table.loc["small_contact_share_of_map", "material"] == "304ss"
+
+
+def test_claims_under_a_temperature_dependent_material_do_not_reuse_constant_solutions(
+    setup, loads
+):
+    from dataclasses import replace
+
+    from analysis.materials import get_material
+
+    small = ClaimLoads(
+        strains=np.array([0.005, 0.05]),
+        thermal_loads=np.array([0.0, 1000.0]),
+        low_strain=0.005,
+        high_strain=0.05,
+        low_thermal_load=40.0,
+        high_thermal_load=1000.0,
+        map_strains=np.array([0.005, 0.05]),
+        map_thermal_loads=np.array([0.0, 1000.0]),
+    )
+    memo: dict = {}
+    const = claims_table(setup, small, memo).set_index("claim")
+    tdep = claims_table(replace(setup, material=get_material("304ss-t")), small, memo)
+    tdep = tdep.set_index("claim")
+    assert tdep["material"].eq("304ss-t").all()
+    assert list(tdep.index) == list(const.index)
+    # E(T) and k(T) move the PMA at ΔT = 1000 K, so the heat claim's number moves
+    name = "icma_pma_heat_max_6pct"
+    assert abs(tdep.loc[name, "found"] - const.loc[name, "found"]) > 0.01

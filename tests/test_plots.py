@@ -89,6 +89,7 @@ def test_every_figure_draws_without_dem(model_tables, empty_dem, tmp_path: Path)
         "alpha_tilde": {"alpha": model_tables["alpha"]},
         "dem_validation": {"validation": validation},
         "readings_sensitivity": {"sensitivity": model_tables["sensitivity"]},
+        "validity_map": {"ratio": model_tables["ratio"]},
     }
     assert set(inputs) == set(plots.FIGURES)
     for name, kwargs in inputs.items():
@@ -114,14 +115,139 @@ def test_sweep_figure_has_one_panel_per_value_and_three_models(model_tables, emp
         np.testing.assert_allclose(pma.get_xdata(), rows.sort_values("strain")["strain"] * 100)
 
 
-def test_ratio_map_colour_scale_is_centred_on_one(model_tables, empty_dem):
+def test_ratio_map_colour_scale_spans_the_data_white_at_one(model_tables, empty_dem):
     fig = plots.fig_ratio_map(model_tables["ratio"], empty_dem[2], "force")
     mesh = fig.axes[0].collections[0]
-    lo, hi = mesh.norm.vmin, mesh.norm.vmax
-    assert lo + hi == pytest.approx(2.0)
     ratios = model_tables["ratio"]["force_ratio_cma"]
-    assert lo <= ratios.min()
-    assert hi >= ratios.max()
+    assert mesh.norm.vmin == pytest.approx(ratios.min())
+    assert mesh.norm.vmax == pytest.approx(ratios.max())
+    assert mesh.norm(1.0) == pytest.approx(0.5)
+
+
+def test_ratio_norm_is_one_sided_when_every_ratio_is_above_one():
+    norm, cmap = plots.ratio_norm([1.02, 1.3, np.nan])
+    assert (norm.vmin, norm.vmax, cmap) == (1.02, 1.3, "Reds")
+
+
+def test_map_contour_labels_do_not_overlap(model_tables, empty_dem):
+    fig = plots.fig_ratio_map(model_tables["ratio"], empty_dem[2], "force")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for t in fig.axes[0].texts if t.get_text()]
+    assert len(boxes) >= 2
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            assert not a.overlaps(b)
+
+
+def _gids(ax, prefix="validity:"):
+    found = [a for a in ax.get_children() if str(a.get_gid() or "").startswith(prefix)]
+    return {a.get_gid() for a in found}, found
+
+
+def test_exceedance_spans_interpolate_the_crossings():
+    x = [0.0, 1.0, 2.0, 3.0, 4.0]
+    v = [0.0, 0.2, 0.0, 0.4, 0.4]
+    assert plots.exceedance_spans(x, v, 0.1) == [(0.5, 1.5), (2.25, 4.0)]
+    assert plots.exceedance_spans(x, v, 1.0) == []
+    assert plots.exceedance_spans(x, [np.nan, 1, 1, 1, 1], 0.5) == [(1.0, 4.0)]
+
+
+def test_sweeps_shade_where_the_pma_state_leaves_the_model(model_tables, empty_dem):
+    curves = model_tables["curves"]
+    fig = plots.fig_force_vs_strain(curves, empty_dem[0], LOW_HIGH_DT)
+    ax = fig.axes[0]
+    names, spans = _gids(ax)
+    assert names == {f"validity:{lim.column}" for lim in plots.LIMITS}
+    rows = curves[(curves.sweep == "strain") & (curves.delta_T_K == 40.0) & (curves.model == "pma")]
+    rows = rows.sort_values("strain")
+    for lim in plots.LIMITS:
+        expected = plots.exceedance_spans(rows["strain"], rows[lim.column], lim.level)
+        drawn = [
+            (p.get_x() / 100.0, (p.get_x() + p.get_width()) / 100.0)
+            for p in spans
+            if p.get_gid() == f"validity:{lim.column}"
+        ]
+        np.testing.assert_allclose(drawn, expected)
+    legend_text = " ".join(t.get_text() for t in fig.legends[0].get_texts())
+    assert "p0/p_y" in legend_text
+    assert "a/R > 0.1" in legend_text
+    assert "Bi" in legend_text
+
+
+def test_maps_draw_the_validity_contours_at_their_limits(model_tables, empty_dem):
+    ratio = model_tables["ratio"]
+    for fig in (
+        plots.fig_ratio_map(ratio, empty_dem[2], "force"),
+        plots.fig_validity_map(ratio),
+    ):
+        levels = {}
+        for ax in fig.axes:
+            for artist in _gids(ax)[1]:
+                if hasattr(artist, "levels"):
+                    levels[artist.get_gid()] = list(artist.levels)
+        for lim in plots.LIMITS:
+            values = ratio[lim.column]
+            if values.min() < lim.level < values.max():
+                assert levels[f"validity:{lim.column}"] == [lim.level]
+            else:
+                assert f"validity:{lim.column}" not in levels
+    # on this chain the map has no elastic point: the legend says so
+    assert not ratio["elastic"].any()
+    text = " ".join(t.get_text() for t in fig.legends[0].get_texts())
+    assert "(outside everywhere)" in text
+
+
+def test_displacement_panels_state_their_validity(model_tables, empty_dem):
+    profiles = model_tables["profiles"]
+    fig = plots.fig_displacement(profiles, empty_dem[1], [(0.05, 1000.0)])
+    row = profiles[(profiles.strain == 0.05)].iloc[0]
+    title = fig.axes[0].get_title()
+    assert f"✗ a/R = {row['max_contact_radius_ratio']:.3g}" in title
+    assert f"✗ p0/p_y = {row['max_pressure_to_yield_ratio']:.3g}" in title
+
+
+def test_alpha_tilde_figure_draws_and_legends_both_forms(model_tables):
+    fig = plots.fig_alpha_tilde(model_tables["alpha"])
+    ax = fig.axes[0]
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    assert len(dashed) == 2  # one Eq 23 curve per thermal load
+    legend = ax.get_legend()
+    styles = {
+        t.get_text().split(" ")[0] + " " + t.get_text().split(" ")[1]: h.get_linestyle()
+        for t, h in zip(legend.get_texts(), legend.legend_handles, strict=True)
+    }
+    assert styles["Eq 23"] == "--"
+    assert styles["Eq 22"] == "-"
+
+
+def test_engine_markers_differ_so_both_stay_visible():
+    lammps, liggghts = plots._engine_style("lammps"), plots._engine_style("liggghts")
+    assert liggghts["markersize"] < 0.6 * lammps["markersize"]
+    assert liggghts["zorder"] > lammps["zorder"]
+    assert lammps["markerfacecolor"] == "none"
+
+
+def test_heat_figures_name_the_engines_left_out(model_tables):
+    dem = pd.DataFrame(
+        {
+            "engine": ["lammps", "liggghts"],
+            "conductance": ["batchelor-obrien", "liggghts"],
+            "strain": [0.005, 0.005],
+            "delta_T_K": [1000.0, 1000.0],
+            "heat_flux_W_m2": [1e4, 1e4],
+        }
+    )
+    fig = plots.fig_heat_vs_thermal_load(
+        model_tables["curves"], dem, LOW_HIGH_EPS, "batchelor-obrien"
+    )
+    title = fig.get_suptitle()
+    assert "not drawn: DEM (LIGGGHTS) (law liggghts)" in title
+    assert "batchelor-obrien" in title
+    fig = plots.fig_heat_vs_thermal_load(
+        model_tables["curves"], dem[:1], LOW_HIGH_EPS, "batchelor-obrien"
+    )
+    assert "not drawn" not in fig.get_suptitle()
 
 
 def test_sensitivity_cells_show_the_table_values(model_tables):

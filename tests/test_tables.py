@@ -248,3 +248,65 @@ def test_unreadable_records_are_named_with_the_recovery(tmp_path):
     path.write_text('{"case_id": ')
     with pytest.raises(RecordError, match=r"record.json: not a readable DEM record .* delete it"):
         read_records([path])
+
+
+def test_validity_columns_are_pma_validity(setup):
+    from analysis.models.pma import solve_pma
+    from analysis.models.validity import pma_validity
+    from analysis.report.tables import VALIDITY_COLUMNS
+
+    curves = model_curves(setup, [0.005, 0.05], [40.0], [1000.0], [0.005])
+    ratio = ratio_map(setup, [0.005, 0.05], [0.0, 1000.0])
+    profiles = displacement_profiles(setup, [(0.05, 1000.0)])
+    alpha = alpha_tilde_table(setup, [0.005, 0.05], [1000.0])
+    sens = readings_sensitivity(setup, [(0.05, 1000.0)])
+    for table in (curves, ratio, profiles, alpha, sens):
+        assert set(VALIDITY_COLUMNS) <= set(table.columns)
+    for table in (curves, ratio, profiles, alpha):
+        for row in table.drop_duplicates(["strain", "delta_T_K"]).itertuples():
+            t2 = setup.t_cold + row.delta_T_K
+            r = solve_pma(setup.chain, row.strain, setup.t_cold, t2, t_ref=setup.t_ref)
+            block = pma_validity(r, setup.chain, setup.t_cold, t2)
+            for key in VALIDITY_COLUMNS:
+                assert getattr(row, key) == block[key], key
+    # an alternative wall model has its own validity
+    rigid = sens[sens["reading"] == "wall=rigid"].iloc[0]
+    t2 = setup.t_cold + 1000.0
+    r = solve_pma(setup.chain, 0.05, setup.t_cold, t2, t_ref=setup.t_ref, wall="rigid")
+    block = pma_validity(r, setup.chain, setup.t_cold, t2, wall="rigid")
+    assert rigid["max_pressure_to_yield_ratio"] == block["max_pressure_to_yield_ratio"]
+
+
+def test_material_effect_is_zero_for_the_same_material_and_measures_304ss_t(setup):
+    from analysis.materials import get_material
+    from analysis.report.tables import alpha_tilde_at, material_effect
+
+    loads = [(0.005, 40.0), (0.05, 1000.0)]
+    same = material_effect(setup, setup.material, loads)
+    for q in ("force", "heat", "alpha_tilde"):
+        np.testing.assert_array_equal(same[f"{q}_change"], 0.0)
+    # with constant properties α̃ is Eq 22 with the scalars at the PMA stress
+    row = same.iloc[1]
+    pma = setup.solve("pma", 0.05, 1000.0)
+    t_mean = setup.t_cold + 500.0
+    eq22 = alpha_tilde_eq22(
+        pma.stress_Pa,
+        t_mean,
+        setup.t_ref,
+        setup.material.expansion,
+        setup.material.normal_stiffness,
+        packing_fraction(0.05, "printed"),
+    )
+    assert row["alpha_tilde_per_K"] == pytest.approx(float(eq22), rel=1e-12)
+    assert alpha_tilde_at(setup.material, setup, 0.05, t_mean, pma.stress_Pa) == pytest.approx(
+        float(eq22), rel=1e-12
+    )
+    tdep = material_effect(setup, get_material("304ss-t"), loads).set_index("delta_T_K")
+    # hot: the modulus falls (F down), the conductivity rises (Q up)
+    assert tdep.loc[1000.0, "force_change"] < -0.2
+    assert tdep.loc[1000.0, "heat_change"] > 0.2
+    assert abs(tdep.loc[40.0, "force_change"]) < 0.02
+    assert tdep.loc[1000.0, "force_N"] == pytest.approx(
+        setup.with_readings(setup.readings).solve("pma", 0.05, 1000.0).force_N
+        * (1 + tdep.loc[1000.0, "force_change"])
+    )

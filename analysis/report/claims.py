@@ -5,7 +5,8 @@ the paper's figures (``ClaimLoads``). It returns the number found, the number it
 compared with where the statement is a comparison, the criterion applied and whether it
 holds, and the conditions it was judged under (N, wall model, readings). The paper's
 claims are judged on the paper's case, N = 10 (``PAPER_N``), whatever N the setup has,
-unless ``paper_case=False``; the ``judged_on`` column says which. ``claims_by_readings``
+unless ``paper_case=False``; the ``judged_on`` column says which, and ``material`` names the
+material (``304ss-t``: the same claims under temperature-dependent properties). ``claims_by_readings``
 re-checks every claim under each alternative reading of ``analysis.readings.ALTERNATIVES``
 to show which verdicts depend on a reading.
 """
@@ -13,7 +14,7 @@ to show which verdicts depend on a reading.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -22,11 +23,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.models.cma import cma_column, cma_stress_eq16
 from analysis.models.icma import icma_column
-from analysis.models.pma import solve_pma
 from analysis.models.solve import ModelResult, Setup
-from analysis.models.validity import pma_validity
 from analysis.readings import DEFAULT_READINGS, Readings
-from analysis.report.tables import alternatives, grid
+from analysis.report.tables import alternatives, grid, validity_row
 from analysis.validation import ParameterError
 
 #: The paper's chain (Sec 2.3, Figs 2–8): ten spheres per column.
@@ -122,10 +121,11 @@ def _relerr(a: ArrayLike, b: ArrayLike) -> FloatArray:
 class Evidence:
     """Model solutions at the claim loads, each computed once and shared by the claims.
 
-    ``memo`` may be shared between setups that differ only in their readings: a PMA
-    solution is keyed by the two readings the PMA uses (conductance law, wall model), a
-    continuum solution by all readings, so re-checking the claims under an alternative
-    reading only solves what that reading changes.
+    ``memo`` may be shared between setups that differ only in their readings or material:
+    a solution is keyed by the material's name, and a PMA solution by the two readings the
+    PMA uses (conductance law, wall model), a continuum solution by all readings, so
+    re-checking the claims under an alternative reading only solves what that reading
+    changes.
     """
 
     def __init__(
@@ -140,30 +140,20 @@ class Evidence:
 
     def solve(self, model: str, eps: float, dt: float) -> ModelResult:
         """``Setup.solve`` through the memo."""
-        rd = self.setup.readings
+        s = self.setup
+        rd = s.readings
         key_readings = (rd.conductance, rd.wall) if model == "pma" else rd
-        key = (model, self.setup.n_particles, key_readings, float(eps), float(dt))
+        key = (model, s.material.name, s.n_particles, key_readings, float(eps), float(dt))
         if key not in self._memo:
-            self._memo[key] = self.setup.solve(model, eps, dt)
+            self._memo[key] = s.solve(model, eps, dt)
         return self._memo[key]
 
     def validity(self, eps: float, dt: float) -> dict[str, object]:
-        """``pma_validity`` of the PMA at (ε, ΔT) (memoised like ``solve``)."""
-        s = self.setup
-        key = ("validity", s.n_particles, s.readings.conductance, s.readings.wall, eps, dt)
+        """``validity_row`` of the PMA at (ε, ΔT) (memoised like ``solve``)."""
+        s, rd = self.setup, self.setup.readings
+        key = ("validity", s.material.name, s.n_particles, rd.conductance, rd.wall, eps, dt)
         if key not in self._memo:
-            chain = s.chain
-            t2 = s.t_cold + dt
-            r = solve_pma(
-                chain,
-                eps,
-                s.t_cold,
-                t2,
-                t_ref=s.t_ref,
-                wall=s.readings.wall,
-                conductance_law=s.readings.conductance,
-            )
-            self._memo[key] = pma_validity(r, chain, s.t_cold, t2, wall=s.readings.wall)  # type: ignore[assignment]
+            self._memo[key] = validity_row(s, eps, dt)  # type: ignore[assignment]
         return self._memo[key]  # type: ignore[return-value]
 
     def strain_sweep(self, model: str, dt: float) -> FloatArray:
@@ -432,11 +422,14 @@ def icma_heat_is_6pct(ev: Evidence) -> ClaimResult:
     )
 
 
+def _map_validity(ev: Evidence) -> list[dict[str, object]]:
+    lo = ev.loads
+    return [ev.validity(float(e), float(t)) for e in lo.map_strains for t in lo.map_thermal_loads]
+
+
 def elastic_share_of_map(ev: Evidence) -> ClaimResult:
     """Sec 2.1 (Hertz, Eq 10): share of the Fig 2/3 map where every contact is elastic."""
-    lo = ev.loads
-    points = [(float(e), float(t)) for e in lo.map_strains for t in lo.map_thermal_loads]
-    blocks = [ev.validity(e, t) for e, t in points]
+    blocks = _map_validity(ev)
     share = float(np.mean([b["elastic"] for b in blocks]))
     worst = max(float(b["max_pressure_to_yield_ratio"]) for b in blocks)
     least = min(float(b["max_pressure_to_yield_ratio"]) for b in blocks)
@@ -450,6 +443,37 @@ def elastic_share_of_map(ev: Evidence) -> ClaimResult:
         1.0,
         "reported, not judged: holds only if found = 1",
         share == 1.0,
+    )
+
+
+def _limit_share(ev: Evidence, key: str, flag: str, claim: str, what: str) -> ClaimResult:
+    blocks = _map_validity(ev)
+    share = float(np.mean([b[flag] for b in blocks]))
+    values = [float(b[key]) for b in blocks]  # type: ignore[arg-type]
+    return ClaimResult(
+        claim,
+        "Sec 2.1 (Eqs 9, 10)",
+        f"The contacts stay in the range of the model ({what} ≤ 0.1) over the map of Figs 2 and 3.",
+        f"share of the Fig 2/3 grid with every contact's {what} ≤ 0.1; the largest ranges "
+        f"{min(values):.3g}–{max(values):.3g}",
+        share,
+        1.0,
+        "reported, not judged: holds only if found = 1",
+        share == 1.0,
+    )
+
+
+def small_contact_share_of_map(ev: Evidence) -> ClaimResult:
+    """Eq 9 (Hertz assumes a ≪ R): share of the Fig 2/3 map with every a/R ≤ 0.1."""
+    return _limit_share(
+        ev, "max_contact_radius_ratio", "small_contact", "small_contact_share_of_map", "a/R"
+    )
+
+
+def low_biot_share_of_map(ev: Evidence) -> ClaimResult:
+    """Eq 10 (lumped particles): share of the Fig 2/3 map with every Bi ≤ 0.1."""
+    return _limit_share(
+        ev, "biot_number", "low_biot", "low_biot_share_of_map", "Biot number Bi = 2a/(πR)"
     )
 
 
@@ -579,6 +603,8 @@ CLAIMS: tuple[Callable[[Evidence], ClaimResult], ...] = (
     cma_position_40pct,
     icma_displacement_better,
     elastic_share_of_map,
+    small_contact_share_of_map,
+    low_biot_share_of_map,
 )
 
 
@@ -589,7 +615,7 @@ def paper_setup(setup: Setup) -> Setup:
     """``setup`` with the paper's N = 10 spheres per column (everything else kept)."""
     if setup.n_particles == PAPER_N:
         return setup
-    return Setup(setup.material, PAPER_N, setup.radius, setup.t_cold, setup.t_ref, setup.readings)
+    return replace(setup, n_particles=PAPER_N)
 
 
 def claims_table(
@@ -610,6 +636,7 @@ def claims_table(
     where = f"paper case (N = {n})" if n == PAPER_N else f"config case (N = {n}), not the paper's"
     ev = Evidence(judged, loads, memo)
     conditions = {
+        "material": judged.material.name,
         "n_particles": n,
         "wall": judged.readings.wall,
         "readings": readings_label(judged.readings),

@@ -3,11 +3,17 @@
 Every function takes tidy tables (``analysis.report.tables`` and the DEM tables) and returns a
 ``matplotlib`` figure; ``save`` writes it as PNG and SVG. DEM results are drawn on the model
 curves wherever a DEM case lies on the plotted slice.
+
+Every figure of a result also shows where it leaves the model's range (``LIMITS``, from the
+validity columns of the tables): the maps draw the contours p0/p_y = 1, a/R = 0.1 and
+Bi = 0.1 where they cross the grid; the sweeps shade the ranges beyond them; a legend on the
+figure says what each line or shading means and gives the largest values on it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -17,8 +23,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from matplotlib.colors import Normalize, TwoSlopeNorm
+from matplotlib.colors import LogNorm, Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Rectangle
+from numpy.typing import ArrayLike, NDArray
+
+from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
 
 MODEL_STYLE: dict[str, dict[str, object]] = {
     "pma": {"label": "PMA", "color": "black", "linestyle": "-"},
@@ -29,12 +40,63 @@ ENGINE_STYLE: dict[str, dict[str, object]] = {
     "lammps": {"label": "DEM (LAMMPS)", "marker": "o", "color": "tab:green"},
     "liggghts": {"label": "DEM (LIGGGHTS)", "marker": "s", "color": "tab:purple"},
 }
+#: How each engine's points sit on the model curves: the reference engine a large open
+#: circle, the other a small filled square drawn above it, so that both stay visible where
+#: the engines agree.
+ENGINE_MARKERS: dict[str, dict[str, object]] = {
+    "lammps": {"markersize": 10, "markerfacecolor": "none", "markeredgewidth": 1.6, "zorder": 3},
+    "liggghts": {"markersize": 4.5, "markeredgewidth": 1.0, "zorder": 4},
+}
+_OTHER_MARKERS: dict[str, object] = {"markersize": 7, "markerfacecolor": "none", "zorder": 3}
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A validity limit of the tables' column ``column``: the model is outside its range
+    where the value exceeds ``level``."""
+
+    column: str
+    level: float
+    symbol: str
+    meaning: str
+    shading: dict[str, object]
+    line: dict[str, object]
+
+
+#: The three limits of ``analysis.models.validity`` (Johnson 1985; Eqs 9, 10).
+LIMITS: tuple[Limit, ...] = (
+    Limit(
+        "max_pressure_to_yield_ratio",
+        1.0,
+        "p0/p_y",
+        "yield: Hertz peak pressure p0 > p_y = 1.6 σ_y(T)",
+        {"facecolor": "tab:red", "alpha": 0.08, "edgecolor": "none"},
+        {"colors": "tab:red", "linestyles": "solid", "linewidths": 1.4},
+    ),
+    Limit(
+        "max_contact_radius_ratio",
+        SMALL_CONTACT_LIMIT,
+        "a/R",
+        f"large contact: a/R > {SMALL_CONTACT_LIMIT:g} (Hertz needs a ≪ R)",
+        {"facecolor": "none", "edgecolor": "0.7", "hatch": "/", "linewidth": 0.0},
+        {"colors": "0.2", "linestyles": "dashed", "linewidths": 1.4},
+    ),
+    Limit(
+        "biot_number",
+        BIOT_LIMIT,
+        "Bi",
+        f"Biot number Bi = 2a/(πR) > {BIOT_LIMIT:g} (Eq 10)",
+        {"facecolor": "none", "edgecolor": "0.8", "hatch": "\\", "linewidth": 0.0},
+        {"colors": "0.2", "linestyles": "dotted", "linewidths": 1.6},
+    ),
+)
 QUANTITY: dict[str, tuple[str, str, float]] = {
     # column, axis label, scale to the plotted unit
     "force": ("force_N", "compaction force F [N]", 1.0),
     "heat_flux": ("heat_flux_W_m2", "heat flux q [kW/m²]", 1e-3),
 }
 PANEL = "abcdefgh"
+FloatArray = NDArray[np.float64]
 
 
 def save(fig: Figure, png: Path | str, svg: Path | str) -> None:
@@ -53,24 +115,136 @@ def _legend(fig: Figure, ax: plt.Axes) -> None:
     ax.legend(list(entries.values()), list(entries), loc="best", fontsize=9)
 
 
+def exceedance_spans(x: ArrayLike, values: ArrayLike, level: float) -> list[tuple[float, float]]:
+    """The intervals of ``x`` (sorted) where ``values`` > ``level``.
+
+    Each end inside the data is the linear-interpolation crossing
+    x* = x_i + (level − v_i)(x_k − x_i)/(v_k − v_i) between the exceeding sample i and its
+    neighbour k; an end at the edge of the data, or next to a NaN (which counts as not
+    exceeding), is the sample itself.
+    """
+    x = np.asarray(x, dtype=float)
+    v = np.asarray(values, dtype=float)
+    above = np.nan_to_num(v, nan=-np.inf) > level
+    edges = np.diff(np.concatenate(([0], above.astype(int), [0])))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+
+    def crossing(i: int, k: int) -> float:
+        """Crossing between the exceeding sample i and its neighbour k (i itself if v_k is NaN)."""
+        if not np.isfinite(v[k]):
+            return float(x[i])
+        return float(x[i] + (level - v[i]) * (x[k] - x[i]) / (v[k] - v[i]))
+
+    return [
+        (
+            float(x[i]) if i == 0 else crossing(i, i - 1),
+            float(x[j]) if j == x.size - 1 else crossing(j, j + 1),
+        )
+        for i, j in zip(starts, stops, strict=True)
+    ]
+
+
+def _range_text(values: pd.Series) -> str:
+    v = pd.to_numeric(values, errors="coerce").to_numpy(dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return "n/a"
+    lo, hi = float(v.min()), float(v.max())
+    return f"{lo:.3g}" if np.isclose(lo, hi, rtol=5e-3) else f"{lo:.3g}–{hi:.3g}"
+
+
+def _validity_legend(fig: Figure, table: pd.DataFrame, *, shaded: bool) -> None:
+    """A figure legend below the panels: what each shading (``shaded``) or contour means,
+    with the range of each measure over ``table`` (the PMA states on the figure)."""
+    handles: list[object] = []
+    for lim in LIMITS:
+        v = pd.to_numeric(table[lim.column], errors="coerce")
+        side = (
+            " (outside everywhere)"
+            if v.min() > lim.level
+            else " (inside everywhere)"
+            if v.max() <= lim.level
+            else ""
+        )
+        text = f"{lim.meaning}; here {lim.symbol} = {_range_text(v)}{side}"
+        if shaded:
+            handles.append(Patch(label=text, **lim.shading))  # type: ignore[arg-type]
+        else:
+            handles.append(
+                Line2D(
+                    [],
+                    [],
+                    color=str(lim.line["colors"]),
+                    linestyle=str(lim.line["linestyles"]),
+                    linewidth=float(lim.line["linewidths"]),  # type: ignore[arg-type]
+                    label=f"{lim.symbol} = {lim.level:g} ({text})",
+                )
+            )
+    what = "shaded: the PMA state there is outside" if shaded else "contours: edges of"
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncol=1,
+        fontsize=8,
+        frameon=False,
+        title=f"Validity ({what} the elastic, small-contact, low-Biot model)",
+        title_fontsize=8,
+    )
+
+
+def _shade_invalid(ax: plt.Axes, rows: pd.DataFrame, x: str, scale: float) -> None:
+    """Shade the ranges of ``x`` where any ``LIMITS`` column of ``rows`` exceeds its level.
+
+    ``rows`` hold one PMA state per x (the largest value is taken where x repeats).
+    """
+    if rows.empty:
+        return
+    by_x = rows.groupby(x, sort=True)[[lim.column for lim in LIMITS]].max()
+    for lim in LIMITS:
+        for x0, x1 in exceedance_spans(by_x.index.to_numpy(), by_x[lim.column], lim.level):
+            ax.axvspan(
+                x0 * scale, x1 * scale, zorder=0, gid=f"validity:{lim.column}", **lim.shading
+            )
+
+
+def _validity_contours(ax: plt.Axes, table: pd.DataFrame, limits: Sequence[Limit] = LIMITS) -> None:
+    """Contours of each of ``limits`` on a (strain, delta_T_K) table at its level (ε in %)."""
+    for lim in limits:
+        grid_ = table.pivot(index="delta_T_K", columns="strain", values=lim.column)
+        z = grid_.to_numpy(dtype=float)
+        if not np.nanmin(z) < lim.level < np.nanmax(z):
+            continue  # the limit does not cross the grid (the legend gives the range)
+        lines = ax.contour(
+            grid_.columns.to_numpy(dtype=float) * 100.0,
+            grid_.index.to_numpy(dtype=float),
+            z,
+            levels=[lim.level],
+            zorder=2,
+            **lim.line,
+        )
+        lines.set_gid(f"validity:{lim.column}")
+
+
 def _near(values: pd.Series, target: float) -> pd.Series:
     return pd.Series(
         np.isclose(values.to_numpy(dtype=float), target, rtol=1e-9, atol=1e-12), index=values.index
     )
 
 
+def _engine_style(engine: str) -> dict[str, object]:
+    """Label, marker and colour of ``engine`` with its overlay size and fill."""
+    style = ENGINE_STYLE.get(engine, {"label": f"DEM ({engine})", "marker": "^"})
+    return {**style, **ENGINE_MARKERS.get(engine, _OTHER_MARKERS)}
+
+
 def _dem_points(ax: plt.Axes, dem: pd.DataFrame, x: str, y: str, scale: float = 1.0) -> None:
     for engine, rows in dem.groupby("engine", sort=True):
-        style = ENGINE_STYLE.get(str(engine), {"label": f"DEM ({engine})", "marker": "^"})
         rows = rows.sort_values(x)
         ax.plot(
             rows[x] * (100.0 if x == "strain" else 1.0),
             rows[y] * scale,
             linestyle="none",
-            markerfacecolor="none",
-            markersize=8,
-            markeredgewidth=1.5,
-            **style,
+            **_engine_style(str(engine)),
         )
 
 
@@ -78,6 +252,23 @@ def _model_lines(ax: plt.Axes, rows: pd.DataFrame, x: str, y: str, scale: float)
     for model, style in MODEL_STYLE.items():
         r = rows[rows["model"] == model].sort_values(x)
         ax.plot(r[x] * (100.0 if x == "strain" else 1.0), r[y] * scale, linewidth=1.8, **style)
+
+
+def _engines_not_drawn(dem: pd.DataFrame, conductance: str | None) -> str:
+    """A note naming the engines left out because their conductance law is not ``conductance``."""
+    if conductance is None or dem.empty:
+        return ""
+    other = dem[dem["conductance"] != conductance][["engine", "conductance"]].drop_duplicates()
+    names = [
+        f"{ENGINE_STYLE.get(str(r.engine), {'label': r.engine})['label']} (law {r.conductance})"
+        for r in other.itertuples()
+    ]
+    if not names:
+        return ""
+    return (
+        f"\nnot drawn: {', '.join(names)}, whose conductance law is not the PMA's"
+        f"\n({conductance}): another heat flow, checked in the DEM validation figure"
+    )
 
 
 def _sweep_figure(
@@ -90,13 +281,20 @@ def _sweep_figure(
     conductance: str | None = None,
 ) -> Figure:
     column, ylabel, scale = QUANTITY[quantity]
+    note = _engines_not_drawn(dem, conductance)
     if conductance is not None and not dem.empty:
         dem = dem[dem["conductance"] == conductance]
     fixed = "delta_T_K" if sweep == "strain" else "strain"
     x = "strain" if sweep == "strain" else "delta_T_K"
-    fig, axes = plt.subplots(1, len(values), figsize=(5.2 * len(values), 4.2), squeeze=False)
+    x_scale = 100.0 if x == "strain" else 1.0
+    fig, axes = plt.subplots(
+        1, len(values), figsize=(5.2 * len(values), 5.6), squeeze=False, layout="constrained"
+    )
+    shown = []
     for i, (ax, value) in enumerate(zip(axes[0], values, strict=True)):
         rows = curves[(curves["sweep"] == sweep) & _near(curves[fixed], value)]
+        shown.append(rows)
+        _shade_invalid(ax, rows[rows["model"] == "pma"], x, x_scale)
         _model_lines(ax, rows, x, column, scale)
         if not dem.empty:
             _dem_points(ax, dem[_near(dem[fixed], value)], x, column, scale)
@@ -108,8 +306,8 @@ def _sweep_figure(
         ax.set_xlim(left=0.0)
         ax.set_ylim(bottom=0.0)
     _legend(fig, axes[0][0])
-    fig.suptitle(title)
-    fig.tight_layout()
+    _validity_legend(fig, pd.concat(shown), shaded=True)
+    fig.suptitle(title + note, fontsize=11 if note else None)
     return fig
 
 
@@ -175,6 +373,57 @@ def fig_heat_vs_strain(
     )
 
 
+def ratio_norm(values: ArrayLike) -> tuple[Normalize, str]:
+    """Colour scale and map spanning exactly the finite ``values``.
+
+    Diverging (blue < 1 < red, white at 1) when 1 lies inside the values; otherwise a
+    one-sided map (reds above 1, blues below), so no colour suggests the other side of 1.
+    """
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    lo, hi = float(v.min()), float(v.max())
+    if lo < 1.0 < hi:
+        return TwoSlopeNorm(vcenter=1.0, vmin=lo, vmax=hi), "RdBu_r"
+    norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1e-3)
+    return norm, "Reds" if lo >= 1.0 else "Blues_r"
+
+
+def _label_row(dts: FloatArray, dem_loads: FloatArray) -> float:
+    """ΔT of the row where the map's contour labels go: the one of 0.2–0.9 ΔT_max that is
+    farthest from the DEM rows (their markers and labels)."""
+    span = float(dts.max() - dts.min()) or 1.0
+    candidates = dts.min() + span * np.linspace(0.2, 0.9, 15)
+    if dem_loads.size == 0:
+        return float(candidates[-4])
+    # a DEM label sits just above its row: keep away from the row and its label
+    rows = np.concatenate((dem_loads, dem_loads + 0.06 * span))
+    gap = np.min(np.abs(candidates[:, None] - rows[None, :]), axis=1)
+    return float(candidates[int(np.argmax(gap))])
+
+
+def _contour_labels(
+    ax: plt.Axes, lines: object, y_row: float, x_span: float, min_gap: float = 0.1
+) -> None:
+    """Label the contours where they cross ΔT = ``y_row``, skipping a level whose crossing is
+    closer than ``min_gap`` of the x range to an already labelled one (the colour bar reads
+    every level)."""
+    positions: list[tuple[float, float]] = []
+    levels = []
+    for level, segments in zip(lines.levels, lines.allsegs, strict=True):  # type: ignore[attr-defined]
+        pieces = [seg for seg in segments if len(seg)]
+        if not pieces:
+            continue
+        points = np.concatenate(pieces)
+        k = int(np.argmin(np.abs(points[:, 1] - y_row)))
+        x = float(points[k, 0])
+        if any(abs(x - p[0]) < min_gap * x_span for p in positions):
+            continue
+        positions.append((x, float(points[k, 1])))
+        levels.append(level)
+    if positions:
+        ax.clabel(lines, levels=levels, manual=positions, fontsize=7, fmt="%.2f", inline=True)
+
+
 def fig_ratio_map(
     ratio: pd.DataFrame,
     validation: pd.DataFrame,
@@ -183,33 +432,38 @@ def fig_ratio_map(
 ) -> Figure:
     """Figs 2 and 3: CMA/PMA ratio of the force (``force``) or heat (``heat``) over ε × ΔT.
 
-    DEM cases are drawn at their loads, filled with the colour of CMA/DEM on the same
-    scale and labelled with that ratio (the first engine's, drawn largest) where the label
-    has room. For the heat,
-    only engines whose conductance law is the map's PMA law ``conductance`` are drawn:
-    another law is another heat flow, not a check of this map.
+    The colour scale spans the map's and the DEM cases' ratios (white at 1). DEM cases are
+    drawn at their loads, filled with the colour of CMA/DEM on the same scale and labelled
+    with that ratio (the first engine's, drawn largest) where the label has room. For the
+    heat, only engines whose conductance law is the map's PMA law ``conductance`` are
+    drawn: another law is another heat flow, not a check of this map (the title names the
+    engines left out). The validity contours p0/p_y = 1, a/R = 0.1, Bi = 0.1 are drawn
+    where they cross the grid and explained in a legend with each measure's range.
     """
     column = f"{quantity}_ratio_cma"
     table = ratio.pivot(index="delta_T_K", columns="strain", values=column)
     eps = table.columns.to_numpy(dtype=float) * 100.0
     dts = table.index.to_numpy(dtype=float)
     z = table.to_numpy(dtype=float)
-    finite = z[np.isfinite(z)]
-    lo, hi = float(finite.min()), float(finite.max())
-    half = max(abs(lo - 1.0), abs(hi - 1.0), 1e-3)
-    norm = Normalize(vmin=1.0 - half, vmax=1.0 + half)
-    fig, ax = plt.subplots(figsize=(6.6, 5.0))
-    mesh = ax.pcolormesh(eps, dts, z, cmap="RdBu_r", norm=norm, shading="auto")
-    levels = np.unique(np.round(np.linspace(lo, hi, 9), 2))
-    if levels.size > 1:
-        lines = ax.contour(eps, dts, z, levels=levels, colors="k", linewidths=0.6)
-        ax.clabel(lines, fontsize=7, fmt="%.2f")
-    name = "force" if quantity == "force" else "heat flow"
-    fig.colorbar(mesh, ax=ax, label=f"{name} ratio CMA / PMA")
     measured = pd.to_numeric(validation[f"{quantity}_ratio_cma_dem"], errors="coerce")
     dem = validation[np.isfinite(measured.to_numpy(dtype=float))]
+    note = _engines_not_drawn(dem, conductance) if quantity == "heat" else ""
     if quantity == "heat" and conductance is not None:
         dem = dem[dem["conductance"] == conductance]
+    norm, cmap = ratio_norm(
+        np.concatenate((z.ravel(), dem[f"{quantity}_ratio_cma_dem"].to_numpy(dtype=float)))
+    )
+    fig, ax = plt.subplots(figsize=(7.4, 7.4), layout="constrained")
+    mesh = ax.pcolormesh(eps, dts, z, cmap=cmap, norm=norm, shading="auto")
+    finite = z[np.isfinite(z)]
+    levels = np.unique(np.round(np.linspace(finite.min(), finite.max(), 9), 2))
+    x_span = float(eps.max() - eps.min()) or 1.0
+    if levels.size > 1:
+        lines = ax.contour(eps, dts, z, levels=levels, colors="k", linewidths=0.6)
+        _contour_labels(ax, lines, _label_row(dts, dem["delta_T_K"].to_numpy(float)), x_span)
+    _validity_contours(ax, ratio)
+    name = "force" if quantity == "force" else "heat flow"
+    fig.colorbar(mesh, ax=ax, label=f"{name} ratio CMA / PMA")
     if not dem.empty:
         for k, (engine, rows) in enumerate(dem.groupby("engine", sort=True)):
             style = ENGINE_STYLE.get(str(engine), {"label": f"DEM ({engine})", "marker": "^"})
@@ -217,7 +471,7 @@ def fig_ratio_map(
                 rows["strain"] * 100.0,
                 rows["delta_T_K"],
                 c=rows[f"{quantity}_ratio_cma_dem"],
-                cmap="RdBu_r",
+                cmap=cmap,
                 norm=norm,
                 marker=style["marker"],
                 edgecolors="k",
@@ -228,7 +482,6 @@ def fig_ratio_map(
         # label each load once, skipping loads too close to an already labelled one
         # (their marker colour still shows the ratio on the colour scale)
         placed: list[tuple[float, float]] = []
-        x_span = float(eps.max() - eps.min()) or 1.0
         y_span = float(dts.max() - dts.min()) or 1.0
         for r in dem.drop_duplicates(["strain", "delta_T_K"]).itertuples():
             at = (r.strain * 100.0 / x_span, r.delta_T_K / y_span)
@@ -241,8 +494,11 @@ def fig_ratio_map(
                 textcoords="offset points",
                 xytext=(6, 6),
                 fontsize=7,
+                bbox={"boxstyle": "round,pad=0.1", "facecolor": "white", "alpha": 0.7, "lw": 0},
+                zorder=4,
             )
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=8)
+    _validity_legend(fig, ratio, shaded=False)
     # room for the DEM markers and labels at the edges of the grid
     for setter, values in ((ax.set_xlim, eps), (ax.set_ylim, dts)):
         span = float(values.max() - values.min())
@@ -250,18 +506,44 @@ def fig_ratio_map(
     ax.set_xlabel("compaction strain ε [%]")
     ax.set_ylabel("thermal load T₂ − T₁ [K]")
     fig_no = 2 if quantity == "force" else 3
-    ax.set_title(f"Fig {fig_no} — {name}: CMA / PMA")
-    fig.tight_layout()
+    ax.set_title(f"Fig {fig_no} — {name}: CMA / PMA" + note, fontsize=11 if note else None)
     return fig
+
+
+def _validity_note(ax: plt.Axes, row: pd.Series) -> str:
+    """One line of the PMA state's p0/p_y, a/R and Bi, each marked ✗ beyond its limit (✓
+    within); the panel is shaded as a sweep is wherever a limit is exceeded."""
+    marks = []
+    for lim in LIMITS:
+        value = float(row[lim.column])
+        marks.append(f"{'✗' if value > lim.level else '✓'} {lim.symbol} = {value:.3g}")
+        if value > lim.level:
+            ax.add_patch(
+                Rectangle(
+                    (0.0, 0.0),
+                    1.0,
+                    1.0,
+                    transform=ax.transAxes,
+                    zorder=0,
+                    gid=f"validity:{lim.column}",
+                    **lim.shading,
+                )
+            )
+    return "   ".join(marks)
 
 
 def fig_displacement(
     profiles: pd.DataFrame, dem_particles: pd.DataFrame, loads: Sequence[tuple[float, float]]
 ) -> Figure:
-    """Fig 8: displacement u vs initial position X of every particle/node."""
-    fig, axes = plt.subplots(1, len(loads), figsize=(5.2 * len(loads), 4.2), squeeze=False)
+    """Fig 8: displacement u vs initial position X of every particle/node, with the PMA
+    state's validity (p0/p_y, a/R, Bi) in each panel."""
+    fig, axes = plt.subplots(
+        1, len(loads), figsize=(5.2 * len(loads), 5.6), squeeze=False, layout="constrained"
+    )
+    shown = []
     for i, (ax, (eps, dt)) in enumerate(zip(axes[0], loads, strict=True)):
         sel = _near(profiles["strain"], eps) & _near(profiles["delta_T_K"], dt)
+        shown.append(profiles[sel])
         for model, style in MODEL_STYLE.items():
             r = profiles[sel & (profiles["model"] == model)].sort_values("particle")
             ax.plot(
@@ -271,60 +553,58 @@ def fig_displacement(
                 linewidth=1.5,
                 **style,
             )
+        note = _validity_note(ax, profiles[sel].iloc[0]) if profiles[sel].size else ""
         if not dem_particles.empty:
             d = dem_particles[
                 _near(dem_particles["strain"], eps) & _near(dem_particles["delta_T_K"], dt)
             ]
             for engine, rows in d.groupby("engine", sort=True):
-                style = ENGINE_STYLE.get(str(engine), {"label": f"DEM ({engine})", "marker": "^"})
                 ax.plot(
                     rows["initial_position_m"] * 1e3,
                     rows["displacement_m"] * 1e6,
                     linestyle="none",
-                    markerfacecolor="none",
-                    markersize=8,
-                    markeredgewidth=1.5,
-                    **style,
+                    **_engine_style(str(engine)),
                 )
-        ax.set_title(f"({PANEL[i]}) ΔT = {dt:g} K, ε = {eps:g}")
+        ax.set_title(f"({PANEL[i]}) ΔT = {dt:g} K, ε = {eps:g}\n{note}", fontsize=10)
         ax.set_xlabel("initial position X [mm]")
         ax.set_ylabel("displacement u [µm] (compression < 0)")
         ax.grid(alpha=0.3)
     _legend(fig, axes[0][0])
+    _validity_legend(fig, pd.concat(shown), shaded=True)
     fig.suptitle("Fig 8 — displacement profile")
-    fig.tight_layout()
     return fig
 
 
 def fig_alpha_tilde(alpha: pd.DataFrame) -> Figure:
-    """α̃(σ, T)/α along the Improved-CMA states, Eq 22 (solid) and Eq 23 (dashed).
+    """α̃(σ, T)/α along the Improved-CMA states, Eq 22 (wide, light) and Eq 23 (dashed).
 
-    (a) against the stress σ, (b) against the strain ε that produced it, (c) the
-    first-order error Eq 23/Eq 22 − 1 in parts per million.
+    (a) against the stress σ, (b) against the strain ε that produced it, shaded where the
+    PMA state at any plotted ΔT leaves the model's range, (c) the first-order error
+    Eq 23/Eq 22 − 1 in parts per million. Both forms are drawn and in the legend: Eq 23's
+    dashes run inside Eq 22's wider band because the two differ by ppm (panel c).
     """
-    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(15, 4.2))
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(15, 5.8), layout="constrained")
     loads = sorted(alpha["delta_T_K"].unique())
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(loads)))
+    worst = 0.0
     for dt, color in zip(loads, colors, strict=True):
         rows = alpha[_near(alpha["delta_T_K"], dt)]
         e22 = rows[rows["form"] == "eq22"].sort_values("strain")
         e23 = rows[rows["form"] == "eq23"].sort_values("strain")
         t_mean = float(e22["temperature_K"].iloc[0])
         label = f"ΔT = {dt:g} K (T = {t_mean:g} K)"
+        error = (e23["alpha_ratio"].to_numpy() / e22["alpha_ratio"].to_numpy() - 1.0) * 1e6
+        worst = max(worst, float(np.max(np.abs(error))))
         for axis, x in ((ax, e22["stress_Pa"] / 1e6), (bx, e22["strain"] * 100.0)):
-            axis.plot(x, e22["alpha_ratio"], color=color, label=label)
-            axis.plot(x, e23["alpha_ratio"].to_numpy(), color=color, linestyle="--")
-        cx.plot(
-            e22["stress_Pa"] / 1e6,
-            (e23["alpha_ratio"].to_numpy() / e22["alpha_ratio"].to_numpy() - 1.0) * 1e6,
-            color=color,
-            label=label,
-        )
+            axis.plot(x, e22["alpha_ratio"], color=color, linewidth=4.0, alpha=0.4, label=label)
+            axis.plot(x, e23["alpha_ratio"].to_numpy(), color=color, linestyle="--", linewidth=1.2)
+        cx.plot(e22["stress_Pa"] / 1e6, error, color=color, label=label)
+    _shade_invalid(bx, alpha[alpha["form"] == "eq22"], "strain", 100.0)
     ax.set_xscale("log")
     ax.set_xlabel("stress σ [MPa]")
-    ax.set_title("(a) α̃/α vs stress: Eq 22 (solid), Eq 23 (dashed)")
+    ax.set_title("(a) α̃/α vs stress")
     bx.set_xlabel("compaction strain ε [%]")
-    bx.set_title("(b) α̃/α vs strain")
+    bx.set_title("(b) α̃/α vs strain (shaded: outside the model at some ΔT)", fontsize=10)
     cx.set_xscale("log")
     cx.set_xlabel("stress σ [MPa]")
     cx.set_ylabel("Eq 23 / Eq 22 − 1 [ppm]")
@@ -333,9 +613,53 @@ def fig_alpha_tilde(alpha: pd.DataFrame) -> Figure:
         axis.set_ylabel("α̃ / α")
     for axis in (ax, bx, cx):
         axis.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    forms = [
+        Line2D([], [], color="0.4", linewidth=4.0, alpha=0.4, label="Eq 22 (wide band)"),
+        Line2D(
+            [],
+            [],
+            color="0.2",
+            linestyle="--",
+            linewidth=1.2,
+            label=f"Eq 23 (dashed; within {worst:.2g} ppm of Eq 22, see c)",
+        ),
+    ]
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=[*handles, *forms], fontsize=8)
+    _validity_legend(fig, alpha[alpha["form"] == "eq22"], shaded=True)
     fig.suptitle("Effective thermal expansion coefficient α̃(σ, T)")
-    fig.tight_layout()
+    return fig
+
+
+def fig_validity_map(ratio: pd.DataFrame) -> Figure:
+    """Where the model holds over the Fig 2/3 grid (ε, ΔT): the PMA state's (a) largest
+    p0/p_y (log colour), (b) largest a/R, (c) Eq 10 Biot number, each with its limit's
+    contour where it crosses the grid and the region beyond the limit hatched."""
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5.6), layout="constrained")
+    for i, (ax, lim) in enumerate(zip(axes, LIMITS, strict=True)):
+        grid_ = ratio.pivot(index="delta_T_K", columns="strain", values=lim.column)
+        eps = grid_.columns.to_numpy(dtype=float) * 100.0
+        dts = grid_.index.to_numpy(dtype=float)
+        z = grid_.to_numpy(dtype=float)
+        log = lim.column == "max_pressure_to_yield_ratio"
+        norm = LogNorm(vmin=np.nanmin(z), vmax=np.nanmax(z)) if log else None
+        mesh = ax.pcolormesh(eps, dts, z, cmap="viridis", norm=norm, shading="auto")
+        fig.colorbar(mesh, ax=ax, label=lim.symbol)
+        beyond = ax.contourf(
+            eps, dts, z, levels=[lim.level, np.inf], colors="none", hatches=["//"], zorder=1
+        )
+        beyond.set_edgecolor("w")
+        beyond.set_linewidth(0.0)
+        share = float(np.mean(z <= lim.level))
+        ax.set_title(
+            f"({PANEL[i]}) {lim.symbol}: limit {lim.level:g}, inside on {100 * share:.0f}% of the grid",
+            fontsize=10,
+        )
+        ax.set_xlabel("compaction strain ε [%]")
+        ax.set_ylabel("thermal load T₂ − T₁ [K]")
+        _validity_contours(ax, ratio, (lim,))
+    _validity_legend(fig, ratio, shaded=False)
+    fig.suptitle("Where the elastic, small-contact, low-Biot PMA holds (hatched: beyond the limit)")
     return fig
 
 
@@ -465,4 +789,5 @@ FIGURES: dict[str, Callable[..., Figure]] = {
     "alpha_tilde": fig_alpha_tilde,
     "dem_validation": fig_dem_validation,
     "readings_sensitivity": fig_readings_sensitivity,
+    "validity_map": fig_validity_map,
 }

@@ -3,25 +3,47 @@
 Every table is a ``pandas.DataFrame`` in long ("tidy") form with SI units in the column
 names. The thermal load is ΔT = T2 − T1 with the cold wall T1 fixed (``Setup.t_cold``)
 and the hot wall at T2 = T1 + ΔT.
+
+Every table with a load (ε, ΔT) carries the validity of the PMA steady state at that load
+(``VALIDITY_COLUMNS``, from ``analysis.models.validity.pma_validity``): the largest Hertz
+peak pressure p0 = 3F/(2πa²) against the onset of yield p_y = 1.6 σ_y(T), the largest
+a/R and the Eq 10 Biot number, so no result appears without the range it is valid in.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from analysis.materials import Material
 from analysis.models.alpha_tilde import ALPHA_TILDE
 from analysis.models.cma import cma_column
 from analysis.models.effective_medium import packing_fraction
 from analysis.models.icma import icma_column
+from analysis.models.pma import PMAResult, solve_pma
 from analysis.models.solve import MODELS, ModelResult, Setup
+from analysis.models.validity import pma_validity
 from analysis.readings import ALTERNATIVES, Readings
 from analysis.validation import integer_at_least
 
 FloatArray = NDArray[np.float64]
+
+
+#: Validity columns of every table with a load (keys of ``pma_validity``).
+VALIDITY_COLUMNS: tuple[str, ...] = (
+    "max_contact_pressure_Pa",
+    "yield_onset_pressure_Pa",
+    "max_pressure_to_yield_ratio",
+    "elastic",
+    "max_contact_radius_ratio",
+    "small_contact",
+    "biot_number",
+    "low_biot",
+)
 
 
 def grid(spec: Mapping[str, float]) -> FloatArray:
@@ -37,6 +59,37 @@ def _load_row(setup: Setup, strain: float, delta_t: float) -> dict[str, float]:
         "t_cold_K": setup.t_cold,
         "t_hot_K": setup.t_cold + float(delta_t),
     }
+
+
+def pma_state(setup: Setup, strain: float, delta_t: float) -> PMAResult:
+    """The PMA steady state of ``setup`` at (ε, ΔT): ``solve_pma`` with the setup's readings.
+
+    Its F and Q are exactly ``setup.solve("pma", ε, ΔT)``'s (the same call).
+    """
+    return solve_pma(
+        setup.chain,
+        float(strain),
+        setup.t_cold,
+        setup.t_cold + float(delta_t),
+        t_ref=setup.t_ref,
+        wall=setup.readings.wall,
+        conductance_law=setup.readings.conductance,
+    )
+
+
+def validity_row(
+    setup: Setup, strain: float, delta_t: float, state: PMAResult | None = None
+) -> dict[str, object]:
+    """``VALIDITY_COLUMNS`` of ``pma_validity`` at (ε, ΔT) (``state``: its PMA, if solved).
+
+    p0 = 3F/(2πa²), a = √(R*γ); p_y = 1.6 σ_y(T^{mn}); Bi = 2a/(πR) (Eq 10, printed).
+    ``elastic``: every p0 < p_y; ``small_contact``: a/R ≤ 0.1; ``low_biot``: Bi ≤ 0.1.
+    """
+    r = pma_state(setup, strain, delta_t) if state is None else state
+    block = pma_validity(
+        r, setup.chain, setup.t_cold, setup.t_cold + float(delta_t), wall=setup.readings.wall
+    )
+    return {k: block[k] for k in VALIDITY_COLUMNS}
 
 
 def _result_row(r: ModelResult) -> dict[str, object]:
@@ -60,7 +113,8 @@ def model_curves(
 
     Rows with ``sweep == "strain"`` run over ``strains`` at each of ``fixed_thermal_loads``
     (Figs 4, 7); rows with ``sweep == "thermal_load"`` run over ``thermal_loads`` at each of
-    ``fixed_strains`` (Figs 5, 6). Values are exactly ``solve_model``'s.
+    ``fixed_strains`` (Figs 5, 6). Values are exactly ``solve_model``'s; every row carries
+    the ``VALIDITY_COLUMNS`` of the PMA state at its load (the same for the three models).
     """
     rows: list[dict[str, object]] = []
     sweeps = [
@@ -73,12 +127,14 @@ def model_curves(
         for dt in np.asarray(thermal_loads, dtype=float)
     ]
     for sweep, eps, dt in sweeps:
+        valid = validity_row(setup, eps, dt)
         for model in MODELS:
             rows.append(
                 {
                     "sweep": sweep,
                     **_load_row(setup, eps, dt),
                     **_result_row(setup.solve(model, eps, dt)),
+                    **valid,
                 }
             )
     return pd.DataFrame(rows)
@@ -88,7 +144,8 @@ def ratio_map(setup: Setup, strains: ArrayLike, thermal_loads: ArrayLike) -> pd.
     """CMA/PMA and Improved-CMA/PMA ratios of force and heat over ε × ΔT (Figs 2, 3).
 
     The continuum models are evaluated on the whole grid at once (``Column`` broadcasts);
-    the PMA is solved point by point. Heat ratios are NaN at ΔT = 0 (no heat flows).
+    the PMA is solved point by point, and its state gives the ``VALIDITY_COLUMNS`` of each
+    point. Heat ratios are NaN at ΔT = 0 (no heat flows).
     """
     eps = np.asarray(strains, dtype=float)
     dts = np.asarray(thermal_loads, dtype=float)
@@ -109,9 +166,12 @@ def ratio_map(setup: Setup, strains: ArrayLike, thermal_loads: ArrayLike) -> pd.
         cont[name] = (col.stress() * area, col.heat_flux() * area)
     pma_f = np.empty_like(e_grid)
     pma_q = np.empty_like(e_grid)
+    valid = []
     for idx in np.ndindex(e_grid.shape):
-        r = setup.solve("pma", float(e_grid[idx]), float(dt_grid[idx]))
+        eps, dt = float(e_grid[idx]), float(dt_grid[idx])
+        r = pma_state(setup, eps, dt)
         pma_f[idx], pma_q[idx] = r.force_N, r.heat_W
+        valid.append(validity_row(setup, eps, dt, r))
     with np.errstate(divide="ignore", invalid="ignore"):
         heat_ok = dt_grid != 0.0
         table = {
@@ -125,17 +185,19 @@ def ratio_map(setup: Setup, strains: ArrayLike, thermal_loads: ArrayLike) -> pd.
             table[f"heat_{name}_W"] = q.ravel()
             table[f"force_ratio_{name}"] = (f / pma_f).ravel()
             table[f"heat_ratio_{name}"] = np.where(heat_ok, q / pma_q, np.nan).ravel()
-    return pd.DataFrame(table)
+    return pd.concat([pd.DataFrame(table), pd.DataFrame(valid)], axis=1)
 
 
 def displacement_profiles(setup: Setup, loads: Iterable[tuple[float, float]]) -> pd.DataFrame:
     """Displacement and temperature at every particle site for each model (Fig 8).
 
     One row per (model, load, particle); u is measured from X_m = (2m − 1) R_ref with the
-    cold wall fixed at x = 0 (compression negative).
+    cold wall fixed at x = 0 (compression negative); with the ``VALIDITY_COLUMNS`` of the
+    PMA state at the load.
     """
     rows: list[dict[str, object]] = []
     for eps, dt in loads:
+        valid = validity_row(setup, eps, dt)
         for model in MODELS:
             r = setup.solve(model, eps, dt)
             for m, (x, u, t) in enumerate(
@@ -150,6 +212,7 @@ def displacement_profiles(setup: Setup, loads: Iterable[tuple[float, float]]) ->
                         "initial_position_m": float(x),
                         "displacement_m": float(u),
                         "temperature_K": float(t),
+                        **valid,
                     }
                 )
     return pd.DataFrame(rows)
@@ -161,7 +224,8 @@ def alpha_tilde_table(
     """α̃(σ, T)/α by Eq 22 and Eq 23 along the Improved-CMA states (ε, ΔT).
 
     σ is the Improved-CMA stress at (ε, ΔT) under the setup's readings, T the mean wall
-    temperature and φ_s that of ε; one row per (form, ε, ΔT).
+    temperature and φ_s that of ε; one row per (form, ε, ΔT), with the ``VALIDITY_COLUMNS``
+    of the PMA state at (ε, ΔT).
     """
     eps = np.asarray(strains, dtype=float)
     mat, rd = setup.material, setup.readings
@@ -173,6 +237,7 @@ def alpha_tilde_table(
         ).stress()
         t_mean = 0.5 * (setup.t_cold + t2)
         phi_s = packing_fraction(eps, rd.packing_fraction)
+        valid = pd.DataFrame([validity_row(setup, float(e), float(dt)) for e in eps])
         for form, fn in ALPHA_TILDE.items():
             at = fn(
                 sigma,
@@ -195,9 +260,91 @@ def alpha_tilde_table(
                         "alpha_tilde_per_K": at,
                         "alpha_ratio": at / mat.expansion,
                     }
-                )
+                ).join(valid)
             )
     return pd.concat(rows, ignore_index=True)
+
+
+def expansion_at(material: Material, temperature: float, t_ref: float) -> float:
+    """The secant α between T_ref and T of the one R(T) law: [ε_th(T) − ε_th(T_ref)]/(T − T_ref).
+
+    For a constant-property material this is its α; at T = T_ref, ``material.expansion``.
+    """
+    if temperature == t_ref:
+        return material.expansion
+    strain = material.thermal_strain(temperature - t_ref, t_ref, t_ref)
+    return float(strain) / (temperature - t_ref)
+
+
+def alpha_tilde_at(
+    material: Material, setup: Setup, strain: float, temperature: float, stress: float
+) -> float:
+    """Eq 22 α̃ at (σ, T) with the material's properties at T.
+
+    α = ``expansion_at(material, T, T_ref)`` (secant), C_n = 2E(T)/(1 − ν(T)²) (Eq 12),
+    φ_s of ε under the setup's readings; constant materials give ``alpha_tilde_eq22`` with
+    their scalars.
+    """
+    rd = setup.readings
+    e = float(material.youngs_modulus_at(temperature))
+    nu = float(material.poisson_ratio_at(temperature))
+    return float(
+        ALPHA_TILDE["eq22"](
+            stress,
+            temperature,
+            setup.t_ref,
+            expansion_at(material, temperature, setup.t_ref),
+            2.0 * e / (1.0 - nu**2),
+            packing_fraction(strain, rd.packing_fraction),
+            rd.coordination,
+            rd.strain_ratio,
+        )
+    )
+
+
+def material_effect(
+    setup: Setup, material: Material, loads: Iterable[tuple[float, float]]
+) -> pd.DataFrame:
+    """Change of the PMA's F, Q and of α̃ when ``setup.material`` is replaced by ``material``.
+
+    One row per load (ε, ΔT). F and Q are the PMA's (the only model that evaluates
+    properties at the particle temperatures; the CMA and Improved-CMA use the scalar
+    constants, so their change is 0 by construction). α̃ is ``alpha_tilde_at`` at the PMA
+    stress σ = F/(4R²) and the mean wall temperature T = T1 + ΔT/2, so it moves with both
+    the stress and the properties. ``*_change`` = alt/base − 1 (heat: NaN at ΔT = 0); the
+    validity columns (max p0/p_y, a/R, Bi) are given for both materials.
+    """
+    alt = replace(setup, material=material)
+    rows = []
+    for eps, dt in loads:
+        eps, dt = float(eps), float(dt)
+        t_mean = setup.t_cold + 0.5 * dt
+        row: dict[str, object] = {
+            **_load_row(setup, eps, dt),
+            "n_particles": setup.n_particles,
+            "material_base": setup.material.name,
+            "material": material.name,
+        }
+        values = {}
+        for tag, s in (("base", setup), ("alt", alt)):
+            r = pma_state(s, eps, dt)
+            v = validity_row(s, eps, dt, r)
+            values[tag] = (
+                r.force_N,
+                r.heat_W,
+                alpha_tilde_at(s.material, s, eps, t_mean, r.stress_Pa),
+            )
+            suffix = "_base" if tag == "base" else ""
+            for key in ("max_pressure_to_yield_ratio", "max_contact_radius_ratio", "biot_number"):
+                row[f"{key}{suffix}"] = v[key]
+        for i, name in enumerate(("force_N", "heat_W", "alpha_tilde_per_K")):
+            base, new = values["base"][i], values["alt"][i]
+            row[f"{name}_base"] = base
+            row[name] = new
+            quantity = name.rsplit("_", 1)[0] if name != "alpha_tilde_per_K" else "alpha_tilde"
+            row[f"{quantity}_change"] = new / base - 1.0 if base != 0.0 else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def reading_label(field: str, value: object) -> str:
@@ -218,12 +365,14 @@ def readings_sensitivity(setup: Setup, loads: Sequence[tuple[float, float]]) -> 
     """Relative change of F and Q of each model when one reading is changed.
 
     One row per (alternative reading, model, load): ``force_change`` = F_alt/F_base − 1 and
-    likewise ``heat_change`` (NaN at ΔT = 0).
+    likewise ``heat_change`` (NaN at ΔT = 0); the ``VALIDITY_COLUMNS`` are the PMA state's
+    under the alternative reading.
     """
     rows = []
     base = {(m, eps, dt): setup.solve(m, eps, dt) for m in MODELS for eps, dt in loads}
     for label, readings in alternatives(setup.readings):
         alt = setup.with_readings(readings)
+        valid = {(eps, dt): validity_row(alt, eps, dt) for eps, dt in loads}
         for (m, eps, dt), b in base.items():
             r = alt.solve(m, eps, dt)
             rows.append(
@@ -235,6 +384,7 @@ def readings_sensitivity(setup: Setup, loads: Sequence[tuple[float, float]]) -> 
                     "heat_W": r.heat_W,
                     "force_change": r.force_N / b.force_N - 1.0,
                     "heat_change": r.heat_W / b.heat_W - 1.0 if b.heat_W != 0.0 else np.nan,
+                    **valid[(eps, dt)],
                 }
             )
     return pd.DataFrame(rows)

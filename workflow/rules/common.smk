@@ -74,6 +74,7 @@ FIGURE_NAMES = (
     "alpha_tilde",
     "dem_validation",
     "readings_sensitivity",
+    "validity_map",
 )
 TABLE_NAMES = (
     "model_curves",
@@ -83,6 +84,8 @@ TABLE_NAMES = (
     "readings_sensitivity",
     "claims",
     "claims_by_readings",
+    "claims_tdep",
+    "material_effect",
     "dem_cases",
     "dem_particles",
     "validation",

@@ -1,4 +1,5 @@
-# Figures: the paper's Figs 2–8, α̃(σ, T)/α, DEM validation and readings sensitivity.
+# Figures: the paper's Figs 2–8, α̃(σ, T)/α, DEM validation, readings sensitivity and the
+# validity map.
 #
 # One rule per figure so that each has its own report caption; all draw through
 # ``workflow/scripts/figure.py`` with ``analysis.report.figures.FIGURES[name]``.
@@ -222,6 +223,27 @@ rule plot_readings_sensitivity:
         ENV
     params:
         figure="readings_sensitivity",
+        options={},
+    script:
+        "../scripts/figure.py"
+
+
+rule plot_validity_map:
+    input:
+        ratio=f"{TABLES}/ratio_map.csv",
+    output:
+        png=report(
+            f"{FIGURES}/validity_map.png",
+            caption="../report/validity_map.rst",
+            category="Figures",
+        ),
+        svg=f"{FIGURES}/validity_map.svg",
+    log:
+        f"{LOGS}/figures/validity_map.log",
+    conda:
+        ENV
+    params:
+        figure="validity_map",
         options={},
     script:
         "../scripts/figure.py"

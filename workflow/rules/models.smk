@@ -1,4 +1,8 @@
-# Model tables: curves, ratio maps, profiles, α̃, readings sensitivity and claims.
+# Model tables: curves, ratio maps, profiles, α̃, readings sensitivity, claims and the
+# effect of temperature-dependent properties.
+
+#: The temperature-dependent material of the claims_tdep and material_effect tables.
+TDEP_MATERIAL = "304ss-t"
 
 
 rule model_curves:
@@ -112,6 +116,11 @@ rule claims:
             category="Claims",
         ),
         markdown=f"{TABLES}/claims_by_readings.md",
+        tdep=report(
+            f"{TABLES}/claims_tdep.csv",
+            caption="../report/table_claims_tdep.rst",
+            category="Claims",
+        ),
     log:
         f"{LOGS}/claims.log",
     conda:
@@ -120,5 +129,26 @@ rule claims:
         setup=setup_params(),
         curves=config["curves"],
         map=config["map"],
+        tdep_material=TDEP_MATERIAL,
     script:
         "../scripts/claims.py"
+
+
+rule material_effect:
+    output:
+        report(
+            f"{TABLES}/material_effect.csv",
+            caption="../report/table_material_effect.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/material_effect.log",
+    conda:
+        ENV
+    params:
+        setup=setup_params(),
+        strains=config["curves"]["figure_strains"],
+        thermal_loads=config["curves"]["figure_thermal_loads"],
+        tdep_material=TDEP_MATERIAL,
+    script:
+        "../scripts/material_effect.py"

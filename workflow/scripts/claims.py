@@ -1,9 +1,12 @@
-"""The paper's claims, checked under the chosen readings and every alternative."""
+"""The paper's claims, checked under the chosen readings and every alternative, and again
+with the temperature-dependent material."""
 
+from dataclasses import replace
 from pathlib import Path
 
 from script_log import logged
 
+from analysis.materials import get_material
 from analysis.models.solve import Setup
 from analysis.report.claims import (
     ClaimLoads,
@@ -20,3 +23,5 @@ with logged(snakemake.log[0]):
     by_readings = claims_by_readings(setup, loads, claims)
     by_readings.to_csv(snakemake.output.by_readings, index=False)
     Path(snakemake.output.markdown).write_text(verdict_matrix_markdown(by_readings))
+    tdep = replace(setup, material=get_material(p.tdep_material))
+    claims_table(tdep, loads).to_csv(snakemake.output.tdep, index=False)
