@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.models.properties import (
+from analysis.properties import (
     EN1993_1_2,
     PropertyTable,
     stainless_304_tables,
@@ -33,7 +33,7 @@ class Material:
 
     The scalar properties are the constant-property values: the CMA, the Improved-CMA and
     the engines' per-type coefficients use them, and so does every solver for a property
-    that has no table. A table (``analysis.models.properties.PropertyTable``) replaces its
+    that has no table. A table (``analysis.properties.PropertyTable``) replaces its
     scalar wherever the solver evaluates properties at a temperature (the PMA).
 
     Attributes:
@@ -224,7 +224,7 @@ def thermal_radius_expression(
     the engine input writer; the text is the same for LAMMPS and LIGGGHTS variables. With a
     ``strain_table`` (a material's ``thermal_strain_table``) the law is
     R_ref [1 + ε_th(T) − ε_th(T_ref)] with the piecewise-linear ε_th written out by
-    ``analysis.models.properties.thermal_strain_expression``; ``alpha`` is then unused.
+    ``analysis.properties.thermal_strain_expression``; ``alpha`` is then unused.
     """
     if strain_table is None:
         return f"{r_ref}*(1.0+{alpha}*({temperature}-{t_ref}))"
@@ -248,15 +248,9 @@ STAINLESS_304 = Material(
 _TABLES_304 = stainless_304_tables()
 #: 304 stainless steel with temperature-dependent k, thermal strain, E and σ_y
 #: (EN 1993-1-2:2005 Annex C shapes, equal to the paper's values at 300 K; ν constant).
-STAINLESS_304_T = Material(
+STAINLESS_304_T = dataclasses.replace(
+    STAINLESS_304,
     name="304ss-t",
-    youngs_modulus=193e9,
-    poisson_ratio=0.29,
-    conductivity=15.0,
-    expansion=17.3e-6,
-    density=8000.0,
-    heat_capacity=500.0,
-    yield_strength=215e6,
     conductivity_table=_TABLES_304["conductivity"],
     thermal_strain_table=_TABLES_304["thermal_strain"],
     youngs_modulus_table=_TABLES_304["youngs_modulus"],

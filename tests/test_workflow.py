@@ -3,7 +3,6 @@
 import importlib.util
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -16,6 +15,8 @@ import pytest
 import yaml
 from snakemake.utils import validate
 
+from analysis.config import config_schema, write_config_schema
+from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.models.solve import solve_model
 from analysis.report.figures import FIGURES
 
@@ -69,14 +70,21 @@ def run_ok(workdir: Path, *args: str, timeout: float = 300) -> subprocess.Comple
     return proc
 
 
-def test_config_defaults_are_the_default_config():
-    """config/config.yaml spells out the schema defaults (runs from anywhere agree)."""
+def test_config_defaults_are_the_default_config(tmp_path):
+    """config/config.yaml spells out the schema defaults (runs from anywhere agree), with
+    the engines, their laws and the materials filled in from the package."""
+    schema = write_config_schema(SCHEMA, tmp_path / "schema.yaml")
     filled: dict = {}
-    validate(filled, str(SCHEMA))
+    validate(filled, str(schema))
     assert filled == yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     test = yaml.safe_load(TEST_CONFIG.read_text())
-    validate(test, str(SCHEMA))
-    assert test["dem"]["engines"] == ["lammps", "liggghts"]
+    validate(test, str(schema))
+    assert test["dem"]["engines"] == list(ENGINES)
+    filled_schema = config_schema(SCHEMA)
+    laws = filled_schema["properties"]["dem"]["properties"]["conductance"]["properties"]
+    assert {name: law["default"] for name, law in laws.items()} == {
+        name: engine.law for name, engine in REGISTRY.items()
+    }
 
 
 def _walk(schema: dict, path: str):
@@ -90,7 +98,7 @@ def _walk(schema: dict, path: str):
 
 
 def test_schema_documents_every_key():
-    schema = yaml.safe_load(SCHEMA.read_text())
+    schema = config_schema(SCHEMA)
     for path, node in _walk(schema, "config"):
         assert node.get("description"), path
         assert "type" in node, path
@@ -283,20 +291,23 @@ def test_report_has_every_figure_and_table(full_run: Path):
         assert caption in html, caption
 
 
-def _job_outputs(log: str, rule: str) -> list[str]:
-    """Outputs of the ``rule`` jobs listed in a Snakemake (dry-)run log."""
-    blocks = re.split(r"^\s*(?:local)?rule ", log, flags=re.M)[1:]
-    return [
-        m.group(1)
-        for b in blocks
-        if b.startswith(f"{rule}:")
-        for m in [re.search(r"^\s+output: (\S+)$", b, flags=re.M)]
-        if m
-    ]
-
-
 def _records(workdir: Path) -> list[Path]:
     return sorted((workdir / "results" / "dem").glob("*/*/record.json"))
+
+
+def _runs(workdir: Path) -> list[Path]:
+    return sorted((workdir / "results" / "dem").glob("*/*/run.json"))
+
+
+def _complete(path: Path) -> bool:
+    try:
+        return json.loads(path.read_text())["result"]["converged"] is True
+    except (OSError, ValueError, KeyError):
+        return False
+
+
+def _batch_logs(workdir: Path) -> str:
+    return "".join(p.read_text() for p in (workdir / "results" / "logs" / "dem").glob("*/*.log"))
 
 
 def test_interrupted_run_resumes_without_redoing_cases(full_run: Path, tmp_path: Path):
@@ -317,17 +328,17 @@ def test_interrupted_run_resumes_without_redoing_cases(full_run: Path, tmp_path:
     assert 2 <= len(_records(tmp_path)) < total
 
     run_ok(tmp_path, "--unlock", "--configfile", str(TEST_CONFIG))
-    dry = run_ok(tmp_path, "-n", "--cores", "2", "--configfile", str(TEST_CONFIG))
-    planned = {tmp_path / p for p in _job_outputs(dry.stdout + dry.stderr, "dem_parse")}
-    done = {p: p.stat().st_mtime_ns for p in _records(tmp_path) if p not in planned}
+    done = {p: p.stat().st_mtime_ns for p in _records(tmp_path) if _complete(p)}
+    runs = {p: p.stat().st_mtime_ns for p in _runs(tmp_path)}
     assert done, "no case completed before the kill"
-    runs_planned = len(_job_outputs(dry.stdout + dry.stderr, "dem_run"))
 
     rerun = run_ok(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG))
-    assert len(_job_outputs(rerun.stdout + rerun.stderr, "dem_run")) == runs_planned
-    assert runs_planned <= total - len(done)
+    assert "kept (its record holds this case)" in _batch_logs(tmp_path)
     for path, mtime in done.items():
         assert path.stat().st_mtime_ns == mtime, f"{path} was redone"
+        run = path.parent / "run.json"
+        assert run.stat().st_mtime_ns == runs[run], f"{run}: the engine ran again"
+    assert rerun.returncode == 0
     assert len(_records(tmp_path)) == total
     for name in TABLES:
         a = (full_run / "results" / "tables" / f"{name}.csv").read_bytes()

@@ -31,14 +31,18 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
 
+from analysis.dem.engines import REGISTRY
+
 MODEL_STYLE: dict[str, dict[str, object]] = {
     "pma": {"label": "PMA", "color": "black", "linestyle": "-"},
     "cma": {"label": "CMA", "color": "tab:blue", "linestyle": "--"},
     "icma": {"label": "Improved-CMA", "color": "tab:red", "linestyle": "-."},
 }
+#: Marker and colour of each registered engine's DEM points, in registry order.
+_ENGINE_LOOKS = (("o", "tab:green"), ("s", "tab:purple"), ("D", "tab:orange"), ("v", "tab:brown"))
 ENGINE_STYLE: dict[str, dict[str, object]] = {
-    "lammps": {"label": "DEM (LAMMPS)", "marker": "o", "color": "tab:green"},
-    "liggghts": {"label": "DEM (LIGGGHTS)", "marker": "s", "color": "tab:purple"},
+    name: {"label": f"DEM ({engine.label})", "marker": marker, "color": color}
+    for (name, engine), (marker, color) in zip(REGISTRY.items(), _ENGINE_LOOKS, strict=False)
 }
 #: How each engine's points sit on the model curves: the reference engine a large open
 #: circle, the other a small filled square drawn above it, so that both stay visible where

@@ -1,21 +1,19 @@
 # SLURM clusters: `snakemake --profile profiles/slurm` (needs the optional extra
 # `pip install "alphatilde[slurm]"`, i.e. snakemake-executor-plugin-slurm).
-# Set your account/partition in default-resources (slurm_account, slurm_partition).
+# Account and partition: set sbatch's own variables, e.g.
+#   SBATCH_ACCOUNT=A SBATCH_PARTITION=P snakemake --profile profiles/slurm
+# (`--default-resources slurm_account=A` on the command line would replace the
+# default-resources below instead of adding to them; docs/pipeline.md).
 executor: slurm
 jobs: 100
 retries: 1
 latency-wait: 60
 rerun-incomplete: true
 show-failed-logs: true
-# The DEM cases are small: bundle up to 25 connected write/run/parse groups in one job.
-group-components:
-  - dem=25
+# No -A of the executor's own: sbatch takes $SBATCH_ACCOUNT, else the user's default account.
+slurm-no-account: true
+# Every rule but dem_batch, whose memory and wall time follow its cases' sizes
+# (analysis.dem.cluster.batch_resources); dem.batch sets the cases per job.
 default-resources:
   mem_mb: 2000
   runtime: 30
-set-resources:
-  dem_run:
-    mem_mb: 2000
-    runtime: 60
-  claims:
-    runtime: 30

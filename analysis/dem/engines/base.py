@@ -142,6 +142,10 @@ class Engine(Protocol):
 
     #: Registry name (CLI choice, config value, wildcard).
     name: str
+    #: Display name (tables, figures).
+    label: str
+    #: srun's PMI plugin for the engine's MPI library (ranks as the tasks of a SLURM job).
+    srun_mpi: str
     #: The contact-conductance law the engine computes natively (its default).
     law: str
     #: Every conductance law the engine can represent.
@@ -166,6 +170,29 @@ class Engine(Protocol):
     def parse_case(self, workdir: Path) -> DEMResult:
         """The converged result of ``workdir`` (``DEMError`` unless converged and valid)."""
         ...
+
+
+def ramp_windows(case: DEMCase, numerics: Numerics) -> int:
+    """Convergence windows of the quasi-static wall-temperature ramp (0 for ``sudden``).
+
+    The ramp lasts ``control.ramp_times`` slowest relaxation times, max(τ_thermal, τ_mech),
+    rounded up to whole windows; no ramp when both walls stay at T_ref.
+    """
+    loads = case.loads
+    if case.path == "sudden" or loads.t_cold == loads.t_hot == case.t_ref:
+        return 0
+    slowest = max(numerics.tau_thermal_s, numerics.tau_mechanical_s)
+    steps = case.control.ramp_times * slowest / numerics.timestep_s
+    return max(1, math.ceil(steps / numerics.window_steps))
+
+
+def initial_numerics(case: DEMCase) -> Numerics:
+    """``choose_numerics`` with the initial temperatures of the heating path: the linear
+    profile between T1 and T2 for ``sudden``, T_ref everywhere for ``quasi-static``."""
+    numerics = choose_numerics(case)
+    if case.path == "sudden":
+        return numerics
+    return replace(numerics, initial_temperature_K=np.full(case.packing.n, case.t_ref))
 
 
 def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[str, object]:
@@ -208,6 +235,8 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
         "max_windows": input_count(numerics.max_steps // window),
         "max_steps": input_count(numerics.max_steps),
         "heat_capacity_scale": input_number(numerics.heat_capacity_scale),
+        "ramp_windows": input_count(ramp_windows(case, numerics)),
+        "ramp_steps": int(input_count(ramp_windows(case, numerics) * window)),
     }
 
 
@@ -247,6 +276,8 @@ class TemplateEngine:
     """
 
     name: ClassVar[str]
+    label: ClassVar[str]
+    srun_mpi: ClassVar[str]
     law: ClassVar[str]
     laws: ClassVar[tuple[str, ...]]
     dialect: ClassVar[str]
@@ -257,6 +288,8 @@ class TemplateEngine:
     options: ClassVar[tuple[str, ...]] = ()
     #: Exit status of the input when the step limit is reached, if it has one.
     unconverged_status: ClassVar[int | None] = None
+    #: Whether the engine runs on several MPI ranks (``run_case(np > 1)``).
+    mpi: ClassVar[bool] = True
 
     # -- hooks --------------------------------------------------------------------------
 
@@ -278,6 +311,12 @@ class TemplateEngine:
 
     def refuse(self, case: DEMCase) -> None:
         """Raise ``ParameterError`` for what this engine cannot run."""
+
+    def command(self) -> list[str]:
+        """The engine's command line in a case directory (without the MPI launcher)."""
+        files = self.files
+        exe = str(self.find_executable())
+        return [exe, "-in", files.input, "-log", files.log, *self.options]
 
     def data_sections(self, case: DEMCase, numerics: Numerics) -> dict[str, FloatArray] | None:
         """Per-atom sections the input reads from the data file."""
@@ -323,7 +362,7 @@ class TemplateEngine:
         (``packing.data``). ``case.json`` records the engine, the case and the numerics.
         """
         case = self.check_case(case)
-        numerics = choose_numerics(case)
+        numerics = initial_numerics(case)
         workdir = Path(workdir)
         workdir.mkdir(parents=True, exist_ok=True)
         files = self.files
@@ -348,6 +387,10 @@ class TemplateEngine:
             "engine": self.name,
             "case": case.to_dict(),
             "numerics": numerics.to_dict(),
+            "heating": {
+                "path": case.path,
+                "ramp_steps": ramp_windows(case, numerics) * numerics.window_steps,
+            },
             "files": {"input": files.input, "data": files.data},
         }
         (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))
@@ -359,7 +402,9 @@ class TemplateEngine:
         workdir = Path(workdir)
         check_ranks(np)
         files = self.files
-        cmd = [str(self.find_executable()), "-in", files.input, "-log", files.log, *self.options]
+        if np > 1 and not self.mpi:
+            raise ParameterError(f"{self.name} runs on one process only, not on np = {np} ranks")
+        cmd = self.command()
         prefix, env = self.launcher(np)
         status = launch([*prefix, *cmd], workdir, files, np, env)
         result = workdir / files.result

@@ -36,6 +36,7 @@ import pandas as pd
 
 from analysis.contact import CONDUCTANCE_LAWS, conductance, contact_radius
 from analysis.dem.case import DEMCase
+from analysis.dem.cluster import mpi_launcher, serial_environment
 from analysis.dem.engines.base import (
     CaseFiles,
     TemplateEngine,
@@ -87,6 +88,9 @@ class LammpsEngine(TemplateEngine):
     name = "lammps"
     law = "batchelor-obrien"
     laws = tuple(law for law in CONDUCTANCE_LAWS if _representable(law))
+    label = "LAMMPS"
+    #: srun's PMI plugin for the ranks of a SLURM job: the wheel is linked against MPICH (PMI-2).
+    srun_mpi = "pmi2"
     dialect = "lammps"
     files = CaseFiles("lammps", atoms="particles.yaml")
     install_hint = "install the LAMMPS wheel with MPI support: pip install 'lammps[mpi]'"
@@ -118,9 +122,13 @@ class LammpsEngine(TemplateEngine):
         return Path(found)
 
     def launcher(self, np: int) -> tuple[list[str], dict[str, str]]:
-        """``mpiexec -np K`` for K > 1; one OpenMP thread per rank."""
-        prefix = [str(self.find_mpiexec()), "-np", str(np)] if np > 1 else []
-        return prefix, dict(os.environ, OMP_NUM_THREADS="1")
+        """``mpiexec -np K`` for K > 1 (``srun`` as the tasks of a SLURM job,
+        ``analysis.dem.cluster.mpi_launcher``); one OpenMP thread per rank."""
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        if np == 1:
+            return [], serial_environment(env)
+        own = lambda: [str(self.find_mpiexec()), "-np", str(np)]  # noqa: E731
+        return mpi_launcher(self.srun_mpi, np, own), env
 
     def refuse(self, case: DEMCase) -> None:
         """``heat radius`` represents only conductance laws of the form H = 2 a k(k_m, k_n)."""

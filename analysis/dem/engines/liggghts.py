@@ -34,6 +34,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.dem.case import DEMCase
+from analysis.dem.cluster import mpi_launcher, serial_environment
 from analysis.dem.engines.base import (
     CaseFiles,
     TemplateEngine,
@@ -74,6 +75,18 @@ def check_masses(atoms: pd.DataFrame, masses: np.ndarray) -> float:
     return float(deviation[worst])
 
 
+def _mpirun() -> str:
+    """Open MPI's launcher, which Debian's LIGGGHTS is linked against."""
+    for name in ("mpirun.openmpi", "orterun"):
+        found = shutil.which(name)
+        if found is not None:
+            return found
+    raise EngineNotFoundError(
+        "Open MPI's `mpirun.openmpi` not found for an MPI run of LIGGGHTS; "
+        "install it with: apt-get update && apt-get install -y openmpi-bin"
+    )
+
+
 class LiggghtsEngine(TemplateEngine):
     """LIGGGHTS 3.8 (``pair_style gran``, ``fix heat/gran/conduction``, ``fix wall/gran``)."""
 
@@ -81,6 +94,9 @@ class LiggghtsEngine(TemplateEngine):
     #: The only contact-conductance law ``fix heat/gran/conduction`` has.
     law = "liggghts"
     laws = ("liggghts",)
+    label = "LIGGGHTS"
+    #: srun's PMI plugin for the ranks of a SLURM job: Debian's build is linked against Open MPI (PMIx; slurm's mpi/pmix plugin needs Debian's libpmix-dev).
+    srun_mpi = "pmix"
     dialect = "liggghts"
     files = CaseFiles("liggghts", atoms="particles.jsonl")
     install_hint = "install it with: apt-get update && apt-get install -y liggghts"
@@ -92,7 +108,7 @@ class LiggghtsEngine(TemplateEngine):
         return find_executable("liggghts", LIGGGHTS_ENV, hint)
 
     def launcher(self, np: int) -> tuple[list[str], dict[str, str]]:
-        """Open MPI's ``mpirun`` for K > 1 (Debian's LIGGGHTS is linked against it); serial
+        """Open MPI's ``mpirun`` for K > 1 (``srun`` as the tasks of a SLURM job); serial
         runs write unbuffered so an ERROR line survives the engine's MPI_Abort (under
         mpirun an unbuffered stdout deadlocks Open MPI's output forwarding)."""
         # Open MPI refuses to start as root unless told; one thread per rank
@@ -103,14 +119,8 @@ class LiggghtsEngine(TemplateEngine):
             OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
         )
         if np > 1:
-            for name in ("mpirun.openmpi", "orterun"):
-                found = shutil.which(name)
-                if found is not None:
-                    return [found, "-np", str(np)], env
-            raise EngineNotFoundError(
-                "Open MPI's `mpirun.openmpi` not found for an MPI run of LIGGGHTS; "
-                "install it with: apt-get update && apt-get install -y openmpi-bin"
-            )
+            return mpi_launcher(self.srun_mpi, np, lambda: [str(_mpirun()), "-np", str(np)]), env
+        env = serial_environment(env)
         unbuffered = shutil.which("stdbuf") is not None
         return (["stdbuf", "-o0", "-e0"] if unbuffered else []), env
 
