@@ -29,9 +29,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
-
 from analysis.dem.engines import REGISTRY
+from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
 
 MODEL_STYLE: dict[str, dict[str, object]] = {
     "pma": {"label": "PMA", "color": "black", "linestyle": "-"},
@@ -406,11 +405,17 @@ def _label_row(dts: FloatArray, dem_loads: FloatArray) -> float:
 
 
 def _contour_labels(
-    ax: plt.Axes, lines: object, y_row: float, x_span: float, min_gap: float = 0.1
+    ax: plt.Axes,
+    lines: object,
+    y_row: float,
+    spans: tuple[float, float],
+    min_gap: float = 0.1,
 ) -> None:
-    """Label the contours where they cross ΔT = ``y_row``, skipping a level whose crossing is
-    closer than ``min_gap`` of the x range to an already labelled one (the colour bar reads
-    every level)."""
+    """Label the contours where they cross ΔT = ``y_row``, skipping a level that does not
+    come within 15 % of the ΔT range (``spans`` = x and y ranges) of that row or whose
+    crossing is closer than ``min_gap`` of the x range to an already labelled one (the
+    colour bar reads every level)."""
+    x_span, y_span = spans
     positions: list[tuple[float, float]] = []
     levels = []
     for level, segments in zip(lines.levels, lines.allsegs, strict=True):  # type: ignore[attr-defined]
@@ -420,7 +425,8 @@ def _contour_labels(
         points = np.concatenate(pieces)
         k = int(np.argmin(np.abs(points[:, 1] - y_row)))
         x = float(points[k, 0])
-        if any(abs(x - p[0]) < min_gap * x_span for p in positions):
+        off_row = abs(points[k, 1] - y_row) > 0.15 * y_span
+        if off_row or any(abs(x - p[0]) < min_gap * x_span for p in positions):
             continue
         positions.append((x, float(points[k, 1])))
         levels.append(level)
@@ -464,7 +470,9 @@ def fig_ratio_map(
     x_span = float(eps.max() - eps.min()) or 1.0
     if levels.size > 1:
         lines = ax.contour(eps, dts, z, levels=levels, colors="k", linewidths=0.6)
-        _contour_labels(ax, lines, _label_row(dts, dem["delta_T_K"].to_numpy(float)), x_span)
+        y_span = float(dts.max() - dts.min()) or 1.0
+        row = _label_row(dts, dem["delta_T_K"].to_numpy(float))
+        _contour_labels(ax, lines, row, (x_span, y_span))
     _validity_contours(ax, ratio)
     name = "force" if quantity == "force" else "heat flow"
     fig.colorbar(mesh, ax=ax, label=f"{name} ratio CMA / PMA")
@@ -486,7 +494,6 @@ def fig_ratio_map(
         # label each load once, skipping loads too close to an already labelled one
         # (their marker colour still shows the ratio on the colour scale)
         placed: list[tuple[float, float]] = []
-        y_span = float(dts.max() - dts.min()) or 1.0
         for r in dem.drop_duplicates(["strain", "delta_T_K"]).itertuples():
             at = (r.strain * 100.0 / x_span, r.delta_T_K / y_span)
             if any(abs(at[0] - p[0]) < 0.09 and abs(at[1] - p[1]) < 0.06 for p in placed):
