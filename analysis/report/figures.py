@@ -43,13 +43,15 @@ ENGINE_STYLE: dict[str, dict[str, object]] = {
     name: {"label": f"DEM ({engine.label})", "marker": marker, "color": color}
     for (name, engine), (marker, color) in zip(REGISTRY.items(), _ENGINE_LOOKS, strict=False)
 }
-#: How each engine's points sit on the model curves: the reference engine a large open
-#: circle, the other a small filled square drawn above it, so that both stay visible where
-#: the engines agree.
-ENGINE_MARKERS: dict[str, dict[str, object]] = {
-    "lammps": {"markersize": 10, "markerfacecolor": "none", "markeredgewidth": 1.6, "zorder": 3},
-    "liggghts": {"markersize": 4.5, "markeredgewidth": 1.0, "zorder": 4},
-}
+#: How each engine's points sit on the model curves, in registry order: the reference
+#: engine a large open marker, each next one a smaller filled marker drawn above it, so
+#: that every engine stays visible where the engines agree.
+_MARKER_SIZES = (
+    {"markersize": 10, "markerfacecolor": "none", "markeredgewidth": 1.6, "zorder": 3},
+    {"markersize": 4.5, "markeredgewidth": 1.0, "zorder": 4},
+    {"markersize": 2.5, "markeredgewidth": 0.8, "zorder": 5},
+)
+ENGINE_MARKERS: dict[str, dict[str, object]] = dict(zip(REGISTRY, _MARKER_SIZES, strict=False))
 _OTHER_MARKERS: dict[str, object] = {"markersize": 7, "markerfacecolor": "none", "zorder": 3}
 
 
