@@ -1,10 +1,9 @@
 # Two entry points (see README): `make run` and `make test`. Both set everything up first.
-# As root (CI, a fresh machine) the Debian LIGGGHTS and YADE packages are installed with apt-get.
-# Without it the pipeline stops before any job, and the LIGGGHTS tests skip, each saying
-# how to install it; under CI a missing LIGGGHTS is an error.
-# The same goes for SLURM and munge (Debian's slurm-wlm, munge and libpmix-dev, which the
-# `slurm` tests start as a one-node cluster): installed as root, else the tests skip saying
-# how to install them, and under CI they fail.
+# As root (CI, a fresh machine) the Debian packages the engines and the cluster tests need
+# are installed with one apt-get: LIGGGHTS, YADE, and SLURM with munge and libpmix-dev
+# (the `slurm` tests start a one-node cluster). Without them the pipeline refuses an engine
+# that is missing before any job and the tests that need them skip, each saying how to
+# install it; under CI (CI set) a missing one is an error.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -12,7 +11,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CORES ?= 2
-SLURM_PACKAGES := slurm-wlm munge libpmix-dev
+APT_PACKAGES := liggghts yade slurm-wlm munge libpmix-dev
 
 .PHONY: setup run test lint
 
@@ -23,15 +22,11 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 setup: $(VENV)/.installed
-	@if command -v liggghts >/dev/null; then echo "liggghts: $$(command -v liggghts)"; \
-	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq liggghts; \
-	else echo "liggghts not installed (run: sudo apt-get update && sudo apt-get install -y liggghts)"; fi
-	@if command -v yade >/dev/null; then echo "yade: $$(command -v yade)"; \
-	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade; \
-	else echo "yade not installed (run: sudo apt-get update && sudo apt-get install -y yade)"; fi
-	@if dpkg -s $(SLURM_PACKAGES) >/dev/null 2>&1; then echo "slurm: $$(command -v sbatch)"; \
-	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(SLURM_PACKAGES); \
-	else echo "$(SLURM_PACKAGES) not installed (run: sudo apt-get update && sudo apt-get install -y $(SLURM_PACKAGES))"; fi
+	@missing=$$(for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done | xargs); \
+	if [ -z "$$missing" ]; then echo "system packages installed: $(APT_PACKAGES)"; \
+	elif [ "$$(id -u)" = 0 ]; then apt-get update -qq && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	else echo "not installed: $$missing (run: sudo apt-get update && sudo apt-get install -y $$missing)"; fi
 
 run: setup
 	snakemake --cores $(CORES) --report results/report.html --report-after-run

@@ -5,6 +5,7 @@ from pathlib import Path
 from snakemake.utils import min_version, validate
 
 from analysis.dem.api import check_engine, lattice_case
+from analysis.dem.cluster import batch_resources, mpi_resources
 from analysis.config import write_config_schema
 from analysis.dem.engines import ENGINES
 from analysis.dem.errors import EngineNotFoundError
@@ -171,6 +172,20 @@ def dem_results():
         for engine in config["dem"]["engines"]
         for b in range(len(dem_batches()))
     ]
+
+
+def batch_cases(wildcards):
+    """{case id: DEMCase.lattice keyword arguments} of one batch."""
+    ids = dem_batches()[int(wildcards.batch)]
+    loads = dem_loads()
+    return {cid: dem_case_params(*loads[cid], wildcards.engine) for cid in ids}
+
+
+def dem_batch_resources(wildcards):
+    """``mem_mb`` and ``runtime`` of one batch from its cases' particles, steps and ranks."""
+    params = batch_cases(wildcards).values()
+    cases = [lattice_case(wildcards.engine, p) for p in params]
+    return batch_resources(cases, config["dem"]["np"])
 
 
 def table_names():

@@ -7,22 +7,6 @@
 # analysis.dem.cluster starts each case with srun inside it; memory and wall time come
 # from the cases' sizes.
 
-from analysis.dem.cluster import batch_resources, mpi_resources
-
-
-def batch_cases(wildcards):
-    """{case id: DEMCase.lattice keyword arguments} of one batch."""
-    ids = dem_batches()[int(wildcards.batch)]
-    loads = dem_loads()
-    return {cid: dem_case_params(*loads[cid], wildcards.engine) for cid in ids}
-
-
-def dem_batch_resources(wildcards):
-    """``mem_mb`` and ``runtime`` of one batch from its cases' particles, steps and ranks."""
-    params = batch_cases(wildcards).values()
-    cases = [lattice_case(wildcards.engine, p) for p in params]
-    return batch_resources(cases, config["dem"]["np"])
-
 
 rule dem_batch:
     output:
