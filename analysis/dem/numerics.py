@@ -39,6 +39,7 @@ from scipy.sparse.linalg import eigsh, spsolve
 from analysis.contact import conductance, reduced_modulus, reduced_radius
 from analysis.dem.case import DEMCase
 from analysis.geometry.network import ContactNetwork
+from analysis.models.network import load_path
 from analysis.validation import ParameterError
 
 FloatArray = NDArray[np.float64]
@@ -207,6 +208,9 @@ def choose_numerics(case: DEMCase) -> Numerics:
     """Time step, heat-capacity scaling, damping, window and initial state for ``case``.
 
     The case's conductance law must be resolved (an engine's ``check_case`` does it).
+    Raises ``ParameterError`` when nothing touches a wall and ``UnjammedError``
+    (``analysis.models.network.load_path``) when no cluster of touching particles joins
+    the two walls: such a case is refused before any engine runs.
     """
     mat = case.laws.material
     control = case.control
@@ -223,6 +227,7 @@ def choose_numerics(case: DEMCase) -> Numerics:
     hottest = contact_state(case, network, x, r_hot)
     if not np.any((start.j < 0) & (start.overlap_m > 0.0)):
         raise ParameterError("no particle touches a wall in the initial state: nothing is loaded")
+    load_path(packing)  # UnjammedError: no cluster of touching particles joins the walls
     masses = mat.density * 4.0 / 3.0 * math.pi * packing.radii_ref**3
     # stiffest state: contact by contact the larger of the initial and the hottest stiffness
     k_bound = _laplacian(

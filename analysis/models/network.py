@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
+from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import eigsh, lobpcg, splu
 
@@ -80,6 +81,8 @@ HEAT_RTOL = 1e-12
 #: Bounds of the inexact-Newton forcing term: the linear solve of a Newton step reaches
 #: |K δ − f| ≤ η |f| with η = min(NEWTON_ETA, force residual), floored at NEWTON_ETA_MIN.
 NEWTON_ETA, NEWTON_ETA_MIN = 1e-3, 1e-13
+#: Mechanics tolerance of an alternation pass relative to the previous pass's residual.
+INNER_FACTOR = 1e-3
 
 
 class WallOverlapError(ParameterError):
@@ -357,16 +360,37 @@ def _net_force(net: ContactNetwork, c: _Contacts) -> FloatArray:
     return f
 
 
-def _stiffness(bed: _Bed, net: ContactNetwork, c: _Contacts) -> sp.csc_matrix:
+def _pair_blocks(bed: _Bed, c: _Contacts) -> FloatArray:
+    """K_c = k_n n nᵀ − (F/d)(I − n nᵀ) of every pair over the ``bed.dims`` coordinates."""
+    d = bed.dims
+    nn = c.normal[:, d, None] * c.normal[:, None, d]
+    return c.kn[:, None, None] * nn - (c.force / c.dist)[:, None, None] * (np.eye(d.size) - nn)
+
+
+def _stiffness_diagonal(bed: _Bed, net: ContactNetwork, c: _Contacts) -> FloatArray:
+    """The diagonal of ``_stiffness`` without assembling it."""
+    nd = bed.dims.size
+    diag = np.einsum("caa->ca", _pair_blocks(bed, c))
+    out = np.zeros((net.n, nd))
+    for a in range(nd):
+        out[:, a] = np.bincount(net.pairs[:, 0], diag[:, a], net.n) + np.bincount(
+            net.pairs[:, 1], diag[:, a], net.n
+        )
+    out[:, 0] += np.bincount(net.wall_particles, c.w_kn, net.n)
+    return out.ravel()
+
+
+def _stiffness(
+    bed: _Bed, net: ContactNetwork, c: _Contacts, dense: bool = False
+) -> sp.csc_matrix | FloatArray:
     """Hessian of the Hertz energy over the ``bed.dims`` coordinates of every particle.
 
     Per pair, K_c = k_n n nᵀ − (F/d)(I − n nᵀ), entering +K_c at (i, i), (j, j) and −K_c at
-    (i, j), (j, i); a flat wall adds k_n to the x–x entry of its particle.
+    (i, j), (j, i); a flat wall adds k_n to the x–x entry of its particle. ``dense`` returns
+    a dense array (summed by ``bincount``, no sparse conversion: for small systems).
     """
-    d = bed.dims
-    nd = d.size
-    nn = c.normal[:, d, None] * c.normal[:, None, d]
-    block = c.kn[:, None, None] * nn - (c.force / c.dist)[:, None, None] * (np.eye(nd) - nn)
+    nd = bed.dims.size
+    block = _pair_blocks(bed, c)
     i, j = net.pairs[:, 0], net.pairs[:, 1]
     ra = np.arange(nd)
     rows_i = (i[:, None, None] * nd + ra[None, :, None]) + 0 * ra[None, None, :]
@@ -378,6 +402,8 @@ def _stiffness(bed: _Bed, net: ContactNetwork, c: _Contacts) -> sp.csc_matrix:
     cols = np.concatenate([a.ravel() for a in (cols_i, cols_j, cols_j, cols_i)] + [wall_dof])
     vals = np.concatenate([block.ravel(), block.ravel(), -block.ravel(), -block.ravel(), c.w_kn])
     size = net.n * nd
+    if dense:
+        return np.bincount(rows * size + cols, vals, size * size).reshape(size, size)
     return sp.csc_matrix((vals, (rows, cols)), shape=(size, size))
 
 
@@ -396,10 +422,14 @@ def _conductances(
 
 def _connected(net: ContactNetwork, c: _Contacts) -> tuple[BoolArray, bool]:
     """(particles joined to a wall by closed contacts, whether one cluster joins both walls)."""
+    return _wall_clusters(net, c.gamma > 0.0, c.w_gamma > 0.0)
+
+
+def _wall_clusters(
+    net: ContactNetwork, closed: BoolArray, wall_closed: BoolArray
+) -> tuple[BoolArray, bool]:
+    """Connected components of the closed contacts with the two walls as nodes n, n + 1."""
     n = net.n
-    closed = c.gamma > 0.0
-    wall_closed = c.w_gamma > 0.0
-    # nodes 0..n−1 particles, n the cold wall, n + 1 the hot wall
     rows = np.concatenate((net.pairs[closed, 0], net.wall_particles[wall_closed]))
     cols = np.concatenate((net.pairs[closed, 1], n + net.wall_sides[wall_closed]))
     graph = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n + 2, n + 2))
@@ -407,6 +437,39 @@ def _connected(net: ContactNetwork, c: _Contacts) -> tuple[BoolArray, bool]:
     wall_labels = label[n:]
     joined = np.isin(label[:n], wall_labels)
     return joined, bool(wall_labels[0] == wall_labels[1])
+
+
+def load_path(packing: Packing) -> BoolArray:
+    """Particles joined to a wall by closed contacts (γ > 0, Eq 6) in the packing as given
+    (positions, R_ref): the isothermal state at T_ref the heating path starts from.
+
+    Raises ``WallOverlapError`` for a centre on or past a wall and ``UnjammedError`` when no
+    cluster of closed contacts joins the cold and the hot wall (no load path).
+    """
+    _check_wall_gap(packing, packing.positions)
+    net = ContactNetwork.build(packing)
+    pair, wall = net.overlaps(packing.positions, packing.radii_ref)
+    joined, spans = _wall_clusters(net, pair > 0.0, wall > 0.0)
+    if not spans:
+        raise UnjammedError(
+            f"no cluster of touching particles joins the cold and the hot wall "
+            f"({int(np.count_nonzero(joined))} of {packing.n} particles touch a wall through "
+            "closed contacts): the packing has no load path between the walls (unjammed); "
+            "compress it or enlarge the particles"
+        )
+    return joined
+
+
+def _check_wall_gap(packing: Packing, x: FloatArray) -> None:
+    """``WallOverlapError`` when a centre lies on or past a wall (overlap ≥ its radius)."""
+    cold, hot = packing.walls
+    wall_gap = np.minimum(x[:, 0] - cold, hot - x[:, 0])
+    if np.any(wall_gap <= 0.0):
+        k = int(np.argmin(wall_gap))
+        raise WallOverlapError(
+            f"particle {int(packing.ids[k])} overlaps a wall by its radius or more (centre at "
+            f"x = {x[k, 0]!r} m, walls at {cold!r} and {hot!r} m)"
+        )
 
 
 def _heat(
@@ -532,9 +595,30 @@ def _inertia(k: sp.csc_matrix) -> tuple[Any, int]:
     return lu, int(np.count_nonzero(lu.U.diagonal() < 0.0))
 
 
+def _dense_shifted_step(k: FloatArray, f: FloatArray) -> tuple[FloatArray, int]:
+    """``_shifted_step`` on a small dense K: the inertia from its eigenvalues, the step
+    from a Cholesky factor (K + μ I = C Cᵀ exists exactly when K + μ I is positive definite)."""
+    try:
+        return cho_solve(cho_factor(k), f), 0
+    except np.linalg.LinAlgError:
+        pass
+    lam = np.linalg.eigvalsh(k)
+    negative = int(np.count_nonzero(lam < 0.0))
+    shift = max(0.0, 1e-3 * float(np.abs(np.diag(k)).mean()))
+    while True:
+        shifted = k + shift * np.eye(k.shape[0])
+        try:
+            return cho_solve(cho_factor(shifted), f), negative
+        except np.linalg.LinAlgError:
+            shift *= 2.0
+
+
 def _shifted_step(k: sp.csr_matrix, f: FloatArray) -> tuple[FloatArray, int]:
     """Newton step (K + μ I)⁻¹ f with the smallest doubling Levenberg shift μ ≥ 0 that makes
-    K + μ I positive definite; returns it and the number of negative eigenvalues of K."""
+    K + μ I positive definite; returns it and the number of negative eigenvalues of K.
+
+    The sparse symmetric LU's pivots give the inertia (Sylvester's law).
+    """
     kk = k.tocsc()
     lu, neg = _inertia(kk)
     negative, shift = max(neg, 0), 0.0
@@ -555,7 +639,6 @@ def _relax(
         net = _network(bed, state, r, skin)
         c = _contacts(bed, net, state.x, r)
         f = _net_force(net, c)[:, bed.dims].ravel()
-        k = _stiffness(bed, net, c)
         scale = _mean_force(c)
         if scale == 0.0:
             raise UnjammedError(
@@ -563,7 +646,7 @@ def _relax(
                 "(unjammed); compress it or enlarge the particles"
             )
         # a dof moves when its particle has a closed contact; one particle's y, z are pinned
-        active = k.diagonal() != 0.0
+        active = _stiffness_diagonal(bed, net, c) != 0.0
         if nd == 3:
             touching = np.flatnonzero(active.reshape(-1, 3)[:, 0])
             active[touching[0] * 3 + 1 : touching[0] * 3 + 3] = False
@@ -573,12 +656,18 @@ def _relax(
         best = min(best, res)
         if res <= tol or stalled >= 12:
             return it, negative
-        kk = k[dof][:, dof].tocsr()
-        step = None
-        if dof.size > DIRECT_DOFS:
-            step = _pcg(kk, f[dof], min(NEWTON_ETA, max(res, NEWTON_ETA_MIN)))
-        if step is None:  # small, not positive definite or CG stalled: LU with its inertia
-            step, neg = _shifted_step(kk, f[dof])
+        step, neg = None, None
+        if dof.size <= DENSE_EIGEN:  # small: dense Cholesky, eigenvalues when indefinite
+            kd = _stiffness(bed, net, c, dense=True)[np.ix_(dof, dof)]
+            step, neg = _dense_shifted_step(kd, f[dof])
+        else:
+            k = _stiffness(bed, net, c)
+            kk = k[dof][:, dof].tocsr()
+            if dof.size > DIRECT_DOFS:
+                step = _pcg(kk, f[dof], min(NEWTON_ETA, max(res, NEWTON_ETA_MIN)))
+            if step is None:  # not positive definite or CG stalled: LU with its inertia
+                step, neg = _shifted_step(kk, f[dof])
+        if neg is not None:
             negative = max(negative, neg)
             if neg > 0:
                 stalled = 0  # away from a minimum: damped steps may raise |F| on the way down
@@ -680,14 +769,17 @@ def _solve_state(
 ) -> tuple[dict[str, float], int, int, BoolArray]:
     """Alternate mechanics and heat at fixed wall temperatures until both residuals ≤ rtol.
 
-    ``t_walls`` are the wall temperatures as offsets from ``bed.t_base``.
+    ``t_walls`` are the wall temperatures as offsets from ``bed.t_base``. Each pass solves
+    the mechanics to ``INNER_FACTOR`` × the previous pass's worst residual (at least to
+    0.1 rtol): no tighter than the heat half of the alternation can use.
     """
     shown = tuple(bed.t_base + t for t in t_walls)
     iterations, negative = 0, 0
     best, stalled = math.inf, 0
     for _ in range(max_iter):
         r = bed.radii(state.theta)
-        its, neg = _relax(bed, state, r, skin, 0.1 * rtol, max_iter)
+        inner = max(0.1 * rtol, INNER_FACTOR * best) if math.isfinite(best) else 0.1 * rtol
+        its, neg = _relax(bed, state, r, skin, inner, max_iter)
         iterations += its
         negative = max(negative, neg)
         net = _network(bed, state, r, skin)
@@ -778,15 +870,8 @@ def solve_network(
     for name, t in (("t_cold", t_cold), ("t_hot", t_hot)):
         for a in np.unique(bed.alpha):
             expansion_factor(float(a), t, t_ref, name=name)
-    cold, hot = packing.walls
     x0 = packing.positions
-    wall_gap = np.minimum(x0[:, 0] - cold, hot - x0[:, 0])
-    if np.any(wall_gap <= 0.0):
-        k = int(np.argmin(wall_gap))
-        raise WallOverlapError(
-            f"particle {int(packing.ids[k])} overlaps a wall by its radius or more (centre at "
-            f"x = {x0[k, 0]!r} m, walls at {cold!r} and {hot!r} m)"
-        )
+    _check_wall_gap(packing, x0)
     skin = 0.1 * float(packing.radii_ref.min())
     t0 = np.full(packing.n, t_ref - t_cold)  # offsets from T1
     r0 = bed.radii(t0)
@@ -807,11 +892,17 @@ def solve_network(
     changes: list[ContactChange] = []
     c = _contacts(bed, state.net, state.x, bed.radii(state.theta))
     closed = _closed_set(state.net, c)
+    previous: tuple[FloatArray, FloatArray] | None = None
     for s in range(1, steps + 1):
         walls = (t_ref + (t_cold - t_ref) * s / steps, t_ref + (t_hot - t_ref) * s / steps)
         offsets = ((t_ref - t_cold) * (1 - s / steps), t_ref - t_cold + (t_hot - t_ref) * s / steps)
         if s == steps:
             walls, offsets = (t_cold, t_hot), (0.0, t_hot - t_cold)
+        solved = (state.x.copy(), state.theta.copy())
+        if previous is not None:  # secant predictor along the path (equal increments)
+            state.x = 2.0 * solved[0] - previous[0]
+            state.theta = 2.0 * solved[1] - previous[1]
+        previous = solved
         res, its, neg, joined = _solve_state(bed, state, offsets, skin, rtol, max_iter)
         iterations += its
         if neg:
