@@ -16,6 +16,7 @@ from analysis.models.network import (
     NetworkConvergenceError,
     UnjammedError,
     WallOverlapError,
+    load_path,
     solve_network,
 )
 from analysis.models.pma import Chain, solve_pma
@@ -329,3 +330,34 @@ def test_data_file_round_trip(tmp_path):
     for key in ("force_N", "heat_W", "temperatures_K", "positions_m"):
         np.testing.assert_allclose(from_file[key], direct[key], rtol=1e-12, atol=0)
     assert json.loads(json.dumps(from_file)) == from_file
+
+
+def test_load_path_marks_the_joined_particles_and_refuses_an_unjammed_packing():
+    p = chain_packing(np.full(4, R), 0.01)
+    assert load_path(p).all()
+    pos = p.positions.copy()
+    pos[2:, 0] += 0.2 * R  # a gap between the second and the third sphere
+    with pytest.raises(UnjammedError, match="no load path between the walls"):
+        load_path(p.with_positions(pos))
+    pos = p.positions.copy()
+    pos[-1, 0] = p.gap  # centre on the hot wall
+    with pytest.raises(WallOverlapError, match="particle 4 overlaps a wall by its radius"):
+        load_path(p.with_positions(pos))
+
+
+def test_malformed_data_file_is_refused_with_its_line(tmp_path):
+    from analysis.geometry.io import write_data
+    from analysis.models.network import solve_data_file
+
+    path = write_data(chain_packing(np.full(3, R), 0.01), tmp_path / "bed.data",
+                      densities={1: STAINLESS_304.density})  # fmt: skip
+    lines = path.read_text().splitlines()
+    atom = next(k for k, ln in enumerate(lines) if ln.startswith("Atoms")) + 2
+    bad = lines.copy()
+    bad[atom] = " ".join(bad[atom].split()[:3])  # a cut atom line
+    path.write_text("\n".join(bad) + "\n")
+    with pytest.raises(ParameterError, match=rf":{atom + 1}: expected 7"):
+        solve_data_file(path, STAINLESS_304, T1, T1 + 10.0)
+    path.write_text("\n".join(lines[: atom + 1]) + "\n")  # the file ends after one atom
+    with pytest.raises(ParameterError, match="truncated"):
+        solve_data_file(path, STAINLESS_304, T1, T1 + 10.0)

@@ -9,13 +9,16 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 from random_beds import jammed_bed
 
 from analysis.dem.api import simulate, write_case
 from analysis.dem.case import DEMCase, LatticeBed, Laws, Loads, PackingBed, RunControl
 from analysis.dem.reference import reference
+from analysis.dem.result import RAMP_PAIRS_OPENED, ramp_events
 from analysis.materials import STAINLESS_304
+from analysis.models.network import UnjammedError
 from analysis.validation import ParameterError
 
 T1 = 300.0
@@ -62,3 +65,42 @@ def test_random_packing_equals_the_network_solver(engine, law, tol, dt, tmp_path
         assert ramp["t_hot_K"].iloc[-1] == pytest.approx(T1 + dt)  # the ramp reached T2
     joined = ~np.isin(case.packing.ids, ref.rattlers)
     assert np.max(np.abs(res.temperatures_K - ref.temperatures_K)[joined]) <= 1e-3
+
+
+def _ramp_history(force: np.ndarray, pairs: np.ndarray) -> pd.DataFrame:
+    m = force.size
+    hot = np.linspace(T1, T1 + 1000.0, m)
+    ramp = pd.DataFrame({"step": 100 * np.arange(1, m + 1), "ramp": 1, "t_cold_K": T1,
+                         "t_hot_K": hot, "n_pairs": pairs, "force_cold_N": force,
+                         "force_hot_N": force})  # fmt: skip
+    hold = pd.DataFrame({"step": [100 * m + 100], "force_cold_N": [force[-1]],
+                         "force_hot_N": [force[-1]]})  # fmt: skip
+    return pd.concat([ramp, hold], ignore_index=True)
+
+
+def test_ramp_events_flag_force_jumps_and_opened_contacts():
+    windows = np.arange(60)
+    smooth = 100.0 * (1.0 + 0.002 * windows + 1e-5 * windows**2)
+    pairs = 470 + windows // 8  # contacts close one by one
+    assert ramp_events(_ramp_history(smooth, pairs)) == ()
+    assert ramp_events(_ramp_history(smooth, pairs).drop(columns="ramp")) == ()
+    snapped = smooth.copy()
+    snapped[30:] -= 5.0  # the bed gave way in window 30
+    events = ramp_events(_ramp_history(snapped, pairs))
+    assert [e.step for e in events] == [3100]
+    assert events[0].force_jump == pytest.approx(5.0 / snapped[30], rel=0.05)
+    assert events[0].t_hot_K == pytest.approx(T1 + 1000.0 * 30 / 59)
+    opened = pairs.copy()
+    opened[42:] -= RAMP_PAIRS_OPENED
+    (event,) = ramp_events(_ramp_history(smooth, opened))
+    assert (event.step, event.pairs_opened) == (4300, RAMP_PAIRS_OPENED)
+
+
+def test_unjammed_packing_case_is_refused_before_any_engine(tmp_path):
+    p = jammed_bed(1)
+    pos = p.positions.copy()
+    pos[:, 0] *= 0.9  # every sphere off the hot wall: nothing carries load across the gap
+    case = DEMCase(PackingBed(p.with_positions(pos)), Loads(T1, T1 + 500.0))
+    with pytest.raises(UnjammedError, match="no load path between the walls"):
+        write_case(case, tmp_path, "lammps")
+    assert not (tmp_path / "in.lammps").exists()

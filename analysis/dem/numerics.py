@@ -299,7 +299,7 @@ def _wall_heat(
     Solves L_H θ = b with θ = 0 at the cold wall and ΔT at the hot one; Q is the heat into
     the cold wall, Σ H_w θ over the cold wall contacts (for a chain Q = ΔT/Σ H_c⁻¹).
     """
-    index = np.full(int(state.i.max()) + 1, -1)
+    index = np.full(int(max(state.i.max(), keep.max())) + 1, -1)  # a particle may be only a j
     index[keep] = np.arange(keep.size)
     wall = state.j < 0
     hot = wall & (state.wall_side == 1)

@@ -149,3 +149,74 @@ def lattice_view(lattice: SimpleCubic, result: DEMResult) -> dict[str, Any]:
             "position_m": lattice.layer_spread(x),
         },
     }
+
+
+#: Relative departure of one ramp window's wall-force increment from its neighbours'
+#: trend (``ramp_events``) above which the window is a rearrangement. On the stable
+#: 108-sphere ramps to 1000 K (99 windows) the largest departure was 7e-4 (the first
+#: windows, where the ramp starts) and 1.4e-6 after them.
+RAMP_FORCE_JUMP = 2e-3
+#: Drop of the pair-contact count within one ramp window that marks a rearrangement; a
+#: single contact may open on a stable branch (it did once on those ramps).
+RAMP_PAIRS_OPENED = 2
+
+
+@dataclass(frozen=True)
+class RampEvent:
+    """A window of the DEM's wall-temperature ramp in which the packing rearranged.
+
+    ``t_cold_K``/``t_hot_K`` are the wall temperatures at the window's end; ``pairs_opened``
+    is the drop of the pair-contact count over the window (0 if it did not drop) and
+    ``force_jump`` the departure of the window's wall-force increment from the trend of its
+    neighbours, relative to the wall force (``ramp_events``).
+    """
+
+    step: int
+    t_cold_K: float
+    t_hot_K: float
+    pairs_opened: int
+    force_jump: float
+
+
+def ramp_events(
+    history: pd.DataFrame,
+    force_jump: float = RAMP_FORCE_JUMP,
+    pairs_opened: int = RAMP_PAIRS_OPENED,
+) -> tuple[RampEvent, ...]:
+    """Rearrangements on the quasi-static heating path seen in the DEM's ramp history.
+
+    The ramp rows (``ramp == 1``: one per convergence window, with the wall temperatures,
+    the wall forces and ``n_pairs``) trace the bed's state along the path. Heating a bed
+    between fixed walls on one stable branch only closes contacts and changes the wall
+    force F = (F_cold + F_hot)/2 smoothly, so window k is an event when
+
+        n_{k−1} − n_k ≥ pairs_opened                          (contacts opened), or
+        |ΔF_k − median(ΔF_{k±1}, ΔF_{k±2})| / F_k > force_jump,   ΔF_k = F_k − F_{k−1}
+
+    (the force jumped off the trend of the neighbouring windows; the median keeps one jump
+    from flagging its neighbours too). Empty when the history has no ramp (``sudden``).
+    """
+    if "ramp" not in history:
+        return ()
+    ramp = history[history["ramp"] == 1]
+    if len(ramp) < 4:
+        return ()
+    force = 0.5 * (ramp["force_cold_N"].to_numpy(float) + ramp["force_hot_N"].to_numpy(float))
+    pairs = ramp["n_pairs"].to_numpy(int)
+    inc = np.diff(force)  # inc[k − 1] = ΔF_k, k = 1 … m − 1
+    padded = np.pad(inc, 2, constant_values=np.nan)
+    around = np.column_stack([padded[o : o + inc.size] for o in (0, 1, 3, 4)])
+    trend = np.nanmedian(around, axis=1)
+    jump = np.abs(inc - trend) / np.maximum(np.abs(force[1:]), np.finfo(float).tiny)
+    opened = np.maximum(pairs[:-1] - pairs[1:], 0)
+    hits = np.flatnonzero((opened >= pairs_opened) | (jump > force_jump))
+    return tuple(
+        RampEvent(
+            int(ramp["step"].iloc[k + 1]),
+            float(ramp["t_cold_K"].iloc[k + 1]),
+            float(ramp["t_hot_K"].iloc[k + 1]),
+            int(opened[k]),
+            float(jump[k]),
+        )
+        for k in hits
+    )

@@ -795,7 +795,8 @@ def _solve_state(
         state.theta = _heat(bed, net, c, r, state.theta, t_walls, joined)
         res = _residuals(bed, net, state.x, state.theta, t_walls, joined)
         worst = max(res.values())
-        stalled = stalled + 1 if worst >= best else 0
+        # a pass through an indefinite stiffness (a rearrangement) may raise the residual
+        stalled = stalled + 1 if worst >= best and not neg else 0
         best = min(best, worst)
         if worst <= rtol or stalled >= 3:
             break
@@ -806,6 +807,39 @@ def _solve_state(
             f"force residual {res['force']:.2e}, heat residual {res['heat']:.2e}"
         )
     return res, iterations, negative, joined
+
+
+def _increment(
+    bed: _Bed,
+    state: _State,
+    solved: tuple[FloatArray, FloatArray],
+    previous: tuple[FloatArray, FloatArray] | None,
+    t_walls: tuple[float, float],
+    skin: float,
+    rtol: float,
+    max_iter: int,
+) -> tuple[dict[str, float], int, int, BoolArray]:
+    """One increment of the path from the previous state ``solved`` (x, θ).
+
+    With an earlier state ``previous`` the increment starts from the secant predictor
+    2 solved − previous (equal increments). A predicted start can lie past the edge of the
+    branch, so when that solve meets a non-positive-definite stiffness (or fails) the
+    increment is solved again from ``solved`` itself: the stability verdict is the one of
+    the natural start, the previous state at the new wall temperatures.
+    """
+    its = 0
+    if previous is not None:
+        state.x = 2.0 * solved[0] - previous[0]
+        state.theta = 2.0 * solved[1] - previous[1]
+        try:
+            res, its, neg, joined = _solve_state(bed, state, t_walls, skin, rtol, max_iter)
+            if neg == 0:
+                return res, its, neg, joined
+        except (NetworkConvergenceError, OverlapTooLargeError, UnjammedError):
+            pass
+        state.x, state.theta = solved[0].copy(), solved[1].copy()
+    res, more, neg, joined = _solve_state(bed, state, t_walls, skin, rtol, max_iter)
+    return res, its + more, neg, joined
 
 
 def _check_overlaps(bed: _Bed, net: ContactNetwork, c: _Contacts, r: FloatArray) -> None:
@@ -899,11 +933,10 @@ def solve_network(
         if s == steps:
             walls, offsets = (t_cold, t_hot), (0.0, t_hot - t_cold)
         solved = (state.x.copy(), state.theta.copy())
-        if previous is not None:  # secant predictor along the path (equal increments)
-            state.x = 2.0 * solved[0] - previous[0]
-            state.theta = 2.0 * solved[1] - previous[1]
+        res, its, neg, joined = _increment(
+            bed, state, solved, previous, offsets, skin, rtol, max_iter
+        )
         previous = solved
-        res, its, neg, joined = _solve_state(bed, state, offsets, skin, rtol, max_iter)
         iterations += its
         if neg:
             events.append(Rearrangement(walls[0], walls[1], neg))
