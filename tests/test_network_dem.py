@@ -11,12 +11,12 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-from random_beds import jammed_bed
+from random_beds import jammed_bed, jittered_fcc
 
 from analysis.dem.api import simulate, write_case
 from analysis.dem.case import DEMCase, LatticeBed, Laws, Loads, PackingBed, RunControl
 from analysis.dem.reference import reference
-from analysis.dem.result import RAMP_PAIRS_OPENED, ramp_events
+from analysis.dem.result import RAMP_PAIRS_OPENED, hold_windows, ramp_events
 from analysis.materials import STAINLESS_304
 from analysis.models.network import UnjammedError
 from analysis.validation import ParameterError
@@ -104,3 +104,17 @@ def test_unjammed_packing_case_is_refused_before_any_engine(tmp_path):
     with pytest.raises(UnjammedError, match="no load path between the walls"):
         write_case(case, tmp_path, "lammps")
     assert not (tmp_path / "in.lammps").exists()
+
+
+@pytest.mark.parametrize(("engine", "law", "tol"), [("lammps", "batchelor-obrien", 1e-6),
+                                                    ("liggghts", "liggghts", 1e-5)])  # fmt: skip
+def test_unbalanced_packing_is_relaxed_at_t_ref_before_the_ramp(engine, law, tol, tmp_path):
+    """The jittered FCC bed as built is out of balance: both the solver and the DEM relax it
+    at T_ref first (the DEM holding its walls at T_ref), then heat it along the ramp."""
+    case = DEMCase(PackingBed(jittered_fcc(1)), Loads(T1, T1 + 500.0),
+                   Laws(STAINLESS_304, "same", law), RunControl(1e-9))  # fmt: skip
+    res = simulate(case, engine, tmp_path)
+    assert hold_windows(res.history) > 2
+    ref = reference(case)
+    assert res.force_N == pytest.approx(ref.force_N, rel=tol)
+    assert res.heat_W == pytest.approx(ref.heat_W, rel=tol)

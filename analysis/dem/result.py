@@ -220,3 +220,10 @@ def ramp_events(
         )
         for k in hits
     )
+
+
+def hold_windows(history: pd.DataFrame) -> int:
+    """Windows the DEM held the walls at T_ref before the ramp (``hold == 1`` rows of the
+    history): the packing relaxed to mechanical balance there; 2 (the least the criterion
+    takes) means it was balanced as given, 0 that there was no hold (``sudden`` path)."""
+    return int((history["hold"] == 1).sum()) if "hold" in history else 0

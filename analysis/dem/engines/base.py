@@ -237,6 +237,9 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
         "heat_capacity_scale": input_number(numerics.heat_capacity_scale),
         "ramp_windows": input_count(ramp_windows(case, numerics)),
         "ramp_steps": int(input_count(ramp_windows(case, numerics) * window)),
+        # the hold at T_ref before the ramp (quasi-static path) ends when the packing is in
+        # mechanical balance, within the step limit's windows
+        "hold_windows": input_count(numerics.max_steps // window),
     }
 
 
