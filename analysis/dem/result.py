@@ -159,6 +159,11 @@ RAMP_FORCE_JUMP = 2e-3
 #: Drop of the pair-contact count within one ramp window that marks a rearrangement; a
 #: single contact may open on a stable branch (it did once on those ramps).
 RAMP_PAIRS_OPENED = 2
+#: Ramp windows at its start whose force increments are not tested: the bed's temperatures
+#: lag the walls' by about the slowest thermal time (≤ 2 windows), so the force increment
+#: grows from 0 to the ramp's rate there (departures up to 6e-3 on a generated
+#: 100-sphere bed).
+RAMP_ONSET_WINDOWS = 3
 
 
 @dataclass(frozen=True)
@@ -194,7 +199,10 @@ def ramp_events(
         |ΔF_k − median(ΔF_{k±1}, ΔF_{k±2})| / F_k > force_jump,   ΔF_k = F_k − F_{k−1}
 
     (the force jumped off the trend of the neighbouring windows; the median keeps one jump
-    from flagging its neighbours too). Empty when the history has no ramp (``sudden``).
+    from flagging its neighbours too), the force test skipping the first
+    ``RAMP_ONSET_WINDOWS`` windows. Consecutive flagged windows are one event (a snap may
+    take more than a window to settle): its first window, the contacts opened summed, the
+    largest jump. Empty when the history has no ramp (``sudden``).
     """
     if "ramp" not in history:
         return ()
@@ -209,16 +217,18 @@ def ramp_events(
     trend = np.nanmedian(around, axis=1)
     jump = np.abs(inc - trend) / np.maximum(np.abs(force[1:]), np.finfo(float).tiny)
     opened = np.maximum(pairs[:-1] - pairs[1:], 0)
+    jump[: RAMP_ONSET_WINDOWS - 1] = 0.0  # inc[k − 1] is window k; window 0 has none
     hits = np.flatnonzero((opened >= pairs_opened) | (jump > force_jump))
+    runs = np.split(hits, np.flatnonzero(np.diff(hits) > 1) + 1) if hits.size else []
     return tuple(
         RampEvent(
-            int(ramp["step"].iloc[k + 1]),
-            float(ramp["t_cold_K"].iloc[k + 1]),
-            float(ramp["t_hot_K"].iloc[k + 1]),
-            int(opened[k]),
-            float(jump[k]),
+            int(ramp["step"].iloc[run[0] + 1]),
+            float(ramp["t_cold_K"].iloc[run[0] + 1]),
+            float(ramp["t_hot_K"].iloc[run[0] + 1]),
+            int(opened[run].sum()),
+            float(jump[run].max()),
         )
-        for k in hits
+        for run in runs
     )
 
 
