@@ -174,7 +174,8 @@ def test_two_rank_cases_run_as_slurm_tasks_under_srun_and_equal_serial(
     order = [f"eps{e:g}_dT{t:g}" for e in config["strains"] for t in config["thermal_loads"]]
     batch = order.index(MPI_CASE)
     targets = [f"results/dem/{e}/batch{batch}.json" for e in ("lammps", "liggghts")]
-    _on_slurm(cluster, tmp_path, "--configfile", str(TEST_CONFIG), str(np2), *targets)
+    # targets first: every word after --configfile is read as another config file
+    _on_slurm(cluster, tmp_path, *targets, "--configfile", str(TEST_CONFIG), str(np2))
     jobs = {k: v for k, v in _jobs(cluster).items() if k not in before}
     runs = [j for j in jobs.values() if "dem_batch" in j["comment"]]
     assert len(runs) == 2, jobs
