@@ -39,7 +39,6 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 from scipy.spatial import cKDTree
 
 from analysis.contact import reduced_modulus
@@ -457,63 +456,85 @@ class _Minimiser:
             res = max(res, abs(float(c.hot[0].sum()) / s.width**2 - self.stress) / self.stress)
         return res
 
-    def lbfgs(self, s: _State, f_scale: float, max_steps: int) -> int:
-        """Minimise U (or H) with L-BFGS-B in units of R̄ and f_scale R̄; returns iterations.
+    def lbfgs(
+        self, s: _State, f_scale: float, max_steps: int, tol: float, soft: float | None = None
+    ) -> int:
+        """Minimise U (or H) by L-BFGS until the residual is below ``tol``; returns iterations.
 
-        U = Σ (8/15) E* √R* γ^{5/2} over sphere pairs and walls; the neighbour list
+        Variables in units of R̄, H in units of f_scale R̄. Each iteration evaluates H and
+        its gradient once on the flat arrays (``_FlatEnergy``): the force on sphere j of a
+        pair is f n (n from i to j), f = (4/3) E* √R* γ^{3/2}, U = (2/5) f γ per contact;
+        the hot wall X adds σA − F_hot to the gradient (∂H/∂X). The search direction is the
+        two-loop recursion of Nocedal (Numerical Optimization, Alg. 7.4) over the last
+        ``LBFGS_MEMORY`` pairs, with H₀ = sᵀy/yᵀy; the step is capped at
+        ``LBFGS_MAX_MOVE`` R̄ per coordinate and backtracked (halving) until the Armijo
+        condition H(z + αp) ≤ H(z) + 10⁻⁴ α gᵀp holds — or, where H no longer resolves the
+        decrease (|ΔH| ≤ 10⁻¹³ |H|), until the gradient norm falls. The neighbour list
         (reach R_i + R_j + 0.2 R̄) is rebuilt when a centre has moved by 0.1 R̄.
         """
         n, r0, wall = self.n, self.r_mean, self.mode == "wall"
-        area = s.width**2
-        lists = {"ref": s.x.copy(), "ij": self.bed.pairs(s.x, s.gap, s.width, self.skin)}
-
-        def unpack(z: FloatArray) -> _State:
-            return _State(z[: 3 * n].reshape(n, 3) * r0, z[-1] * r0 if wall else s.gap, s.width)
-
-        def objective(z: FloatArray) -> tuple[float, FloatArray]:
-            t = unpack(z)
-            d = t.x - lists["ref"]
-            d[:, 1:] -= s.width * np.rint(d[:, 1:] / s.width)
-            if np.abs(d).max() > 0.5 * self.skin:
-                lists["ref"], lists["ij"] = (
-                    t.x.copy(),
-                    self.bed.pairs(t.x, t.gap, t.width, self.skin),
-                )
-            c = self._contacts(t, lists["ij"])
-            g = -c.forces(n).ravel()
-            h = c.energy()
-            if wall:
-                h += self.stress * area * t.gap
-                g = np.append(g, self.stress * area - float(c.hot[0].sum()))
-            return h / (f_scale * r0), g / f_scale
-
-        z0 = s.x.ravel() / r0
+        flat = _FlatEnergy(self, s, f_scale, soft)
+        z = s.x.ravel() / r0
         if wall:
-            z0 = np.append(z0, s.gap / r0)
-        out = minimize(
-            objective,
-            z0,
-            jac=True,
-            method="L-BFGS-B",
-            options={"maxiter": max_steps, "gtol": 1e-10, "ftol": 1e-16, "maxcor": 20},
-        )
-        t = unpack(out.x)
-        s.x, s.gap = _wrap(t.x, s.width), t.gap
-        return int(out.nit)
+            z = np.append(z, s.gap / r0)
+        h, g, res = flat(z)
+        mem_s: list[FloatArray] = []
+        mem_y: list[FloatArray] = []
+        steps = 0
+        while res > tol and steps < max_steps:
+            steps += 1
+            p = -_two_loop(g, mem_s, mem_y)
+            slope = float(g @ p)
+            if not slope < 0.0:
+                mem_s.clear(), mem_y.clear()
+                p, slope = -g, -float(g @ g)
+            alpha = min(1.0, LBFGS_MAX_MOVE / float(np.abs(p).max()))
+            gnorm = float(g @ g)
+            for _ in range(40):
+                z_new = z + alpha * p
+                h_new, g_new, res_new = flat(z_new)
+                if h_new <= h + 1e-4 * alpha * slope or (
+                    abs(h_new - h) <= 1e-13 * abs(h) and float(g_new @ g_new) < gnorm
+                ):
+                    break
+                alpha *= 0.5
+            else:
+                raise RuntimeError(f"L-BFGS line search failed at residual {res:.3g}")
+            sk, yk = z_new - z, g_new - g
+            if float(sk @ yk) > 1e-12 * float(np.sqrt((sk @ sk) * (yk @ yk))):
+                mem_s.append(sk), mem_y.append(yk)
+                if len(mem_s) > LBFGS_MEMORY:
+                    mem_s.pop(0), mem_y.pop(0)
+            z, h, g, res = z_new, h_new, g_new, res_new
+        s.x = _wrap(z[: 3 * n].reshape(n, 3) * r0, s.width)
+        if wall:
+            s.gap = float(z[-1]) * r0
+        return steps
 
     def newton(self, s: _State, tol: float, max_steps: int) -> int:
-        """Newton steps on the sparse Hessian (Levenberg shift μ) until the residual < tol.
+        """Damped Newton on the sparse Hessian until the residual is below ``tol``.
 
-        Modes ``fixed`` and ``wall`` (the hot wall position a variable, ∂H/∂X = σA − F_hot).
-        Returns the steps taken, or −1 if no step lowers the residual.
+        The step solves (K + μI) δ = F (F the forces and, with the hot wall free, F_hot − σA;
+        K the Hessian of H, μ from 10⁻¹⁰ × mean diagonal up by 100× until δ is a descent
+        direction, Fᵀδ > 0), then is halved until H falls by the Armijo amount
+        10⁻⁴ α Fᵀδ — or, where H no longer resolves the change, until the residual falls.
+        Returns the steps taken, or −1 if no step is accepted within ``max_steps``.
         """
-        n, wall = self.n, self.mode == "wall"
+        n, wall, r0 = self.n, self.mode == "wall", self.r_mean
         area = s.width**2
+        flat = _FlatEnergy(self, s, 1.0, None)
+        z = s.x.ravel() / r0
+        if wall:
+            z = np.append(z, s.gap / r0)
+        h, _, res = flat(z)
         for step in range(max_steps):
-            c = self._contacts(s)
-            res = self._residual(s, c)
             if res < tol:
+                s.x = _wrap(z[: 3 * n].reshape(n, 3) * r0, s.width)
+                if wall:
+                    s.gap = float(z[-1]) * r0
                 return step
+            t = _State(z[: 3 * n].reshape(n, 3) * r0, float(z[-1]) * r0 if wall else s.gap, s.width)
+            c = self._contacts(t)
             H = c.hessian(n, wall)
             rhs = c.forces(n).ravel()
             if wall:
@@ -523,15 +544,124 @@ class _Minimiser:
             eye = sp.identity(H.shape[0], format="csr")
             for _ in range(12):
                 dx = spla.spsolve((H + mu * eye).tocsc(), rhs)
-                gap = s.gap + float(dx[-1]) if wall else s.gap
-                trial = _State(_wrap(s.x + dx[: 3 * n].reshape(n, 3), s.width), gap, s.width)
-                if self._residual(trial, self._contacts(trial)) < res:
-                    s.x, s.gap = trial.x, trial.gap
+                if float(rhs @ dx) > 0.0:
                     break
                 mu *= 100.0
             else:
                 return -1
+            decrease = 1e-4 * float(rhs @ dx) / r0
+            alpha = 1.0
+            for _ in range(30):
+                z_new = z + alpha * dx / r0
+                h_new, _, res_new = flat(z_new)
+                if h_new <= h - alpha * decrease or (
+                    abs(h_new - h) <= 1e-13 * abs(h) and res_new < res
+                ):
+                    break
+                alpha *= 0.5
+            else:
+                return -1
+            z, h, res = z_new, h_new, res_new
         return -1
+
+
+#: L-BFGS history length and largest step per coordinate (units of R̄).
+LBFGS_MEMORY, LBFGS_MAX_MOVE = 10, 0.05
+#: L-BFGS hands over to Newton at this residual (max_i |F_i|/⟨f⟩).
+NEWTON_HANDOVER = 1e-6
+#: The soft (harmonic) start hands over to Hertz at this residual.
+SOFT_HANDOVER = 1e-2
+#: Unloading stresses (geometric, 10⁻⁵ → 10⁻⁷ E*); loading stress (or strain^{3/2}) ratio
+#: per continuation step; Newton steps per attempt; L-BFGS iteration limit.
+UNLOAD_STEPS = 11
+CONTINUATION_FACTOR = 1.6
+NEWTON_STEPS = 40
+MAX_LBFGS = 100_000
+
+
+def _two_loop(g: FloatArray, mem_s: list[FloatArray], mem_y: list[FloatArray]) -> FloatArray:
+    """H g by the L-BFGS two-loop recursion (Nocedal & Wright Alg. 7.4), H₀ = sᵀy/yᵀy."""
+    q = g.copy()
+    rho = [1.0 / float(y @ s) for s, y in zip(mem_s, mem_y)]
+    a = []
+    for s, y, r in zip(reversed(mem_s), reversed(mem_y), reversed(rho)):
+        ai = r * float(s @ q)
+        q -= ai * y
+        a.append(ai)
+    if mem_s:
+        q *= float(mem_s[-1] @ mem_y[-1]) / float(mem_y[-1] @ mem_y[-1])
+    for s, y, r, ai in zip(mem_s, mem_y, rho, reversed(a)):
+        q += (ai - r * float(y @ q)) * s
+    return q
+
+
+class _FlatEnergy:
+    """H (or U) and its gradient on the flat scaled variables z, with a Verlet list.
+
+    Per list (rebuilt when a centre has moved 0.5 × skin): pairs (i, j), their fixed
+    periodic image shifts, c = (4/3) E* √R* and the incidence matrix B (−1 at i, +1 at j),
+    so that the contact forces on the spheres are Bᵀ (f n) in one sparse product.
+    """
+
+    def __init__(
+        self, minimiser: _Minimiser, s: _State, f_scale: float, soft: float | None
+    ) -> None:
+        self.m, self.width, self.gap0 = minimiser, s.width, s.gap
+        self.f_scale, self.soft = f_scale, soft
+        bed = minimiser.bed
+        self.c_wall = 4.0 / 3.0 * bed.e_red * np.sqrt(bed.radii)
+        self._rebuild(s.x, s.gap)
+
+    def _rebuild(self, x: FloatArray, gap: float) -> None:
+        m, n = self.m, self.m.n
+        radii = m.bed.radii
+        ij = m.bed.pairs(x, gap, self.width, m.skin)
+        i, j = ij[:, 0], ij[:, 1]
+        d = x[j] - x[i]
+        self.shift = np.zeros_like(d)
+        self.shift[:, 1:] = -self.width * np.rint(d[:, 1:] / self.width)
+        self.i, self.j, self.ref = i, j, x.copy()
+        self.sum_r = radii[i] + radii[j]
+        self.c_pair = 4.0 / 3.0 * m.bed.e_red * np.sqrt(radii[i] * radii[j] / self.sum_r)
+        k = i.size
+        self.incidence = sp.csr_matrix(
+            (np.repeat([-1.0, 1.0], k), (np.tile(np.arange(k), 2), np.concatenate([i, j]))),
+            (k, n),
+        ).T.tocsr()
+
+    def __call__(self, z: FloatArray) -> tuple[float, FloatArray, float]:
+        """(H/(f_scale R̄), ∂/∂z of it, residual)."""
+        m, n, r0 = self.m, self.m.n, self.m.r_mean
+        wall = m.mode == "wall"
+        x = z[: 3 * n].reshape(n, 3) * r0
+        gap = float(z[-1]) * r0 if wall else self.gap0
+        if float(np.abs(x - self.ref).max()) > 0.5 * m.skin:
+            self._rebuild(x, gap)
+        d = x[self.j] - x[self.i] + self.shift
+        r = np.sqrt(np.einsum("ij,ij->i", d, d))
+        gamma = np.maximum(self.sum_r - r, 0.0)
+        f = self.c_pair * gamma * (np.sqrt(gamma) if self.soft is None else self.soft)
+        force = self.incidence @ ((f / r)[:, None] * d)
+        radii = m.bed.radii
+        g_lo = np.maximum(radii - x[:, 0], 0.0)
+        g_hi = np.maximum(radii + x[:, 0] - gap, 0.0)
+        if self.soft is None:
+            f_lo, f_hi, u = self.c_wall * g_lo * np.sqrt(g_lo), self.c_wall * g_hi * np.sqrt(g_hi), 0.4
+        else:
+            f_lo, f_hi, u = self.c_wall * g_lo * self.soft, self.c_wall * g_hi * self.soft, 0.5
+        force[:, 0] += f_lo - f_hi
+        h = u * (float(f @ gamma) + float(f_lo @ g_lo) + float(f_hi @ g_hi))
+        n_on = np.count_nonzero(f) + np.count_nonzero(f_lo) + np.count_nonzero(f_hi)
+        f_sum = float(f.sum() + f_lo.sum() + f_hi.sum())
+        res = float(np.abs(force).max()) * n_on / f_sum if f_sum > 0.0 else math.inf
+        grad = -force.ravel()
+        if wall:
+            area = self.width**2
+            f_wall = float(f_hi.sum())
+            h += m.stress * area * gap
+            grad = np.append(grad, m.stress * area - f_wall)
+            res = max(res, abs(f_wall / area - m.stress) / m.stress)
+        return h / (self.f_scale * r0), grad / self.f_scale, res
 
 
 def _draw_radii(spec: PackingSpec, rng: np.random.Generator) -> FloatArray:
@@ -547,6 +677,23 @@ def _draw_radii(spec: PackingSpec, rng: np.random.Generator) -> FloatArray:
 def _per_contact(stress: float, r_mean: float) -> float:
     """Force scale of one contact under ``stress``: σ (2R̄)²."""
     return stress * 4.0 * r_mean**2
+
+
+def _settle(m: _Minimiser, state: _State, tol: float, stress: float | None = None) -> tuple[int, int]:
+    """Force balance from a nearby state: Newton, else L-BFGS to the hand-over, then Newton.
+
+    Returns (L-BFGS iterations, Newton steps); raises ``RuntimeError`` if neither converges.
+    The L-BFGS force scale is σ (2R̄)² with σ = ``stress`` or the minimiser's wall stress.
+    """
+    k = m.newton(state, tol, NEWTON_STEPS)
+    if k >= 0:
+        return 0, k
+    sigma = m.stress if stress is None else stress
+    iterations = m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, NEWTON_HANDOVER)
+    k = m.newton(state, tol, NEWTON_STEPS)
+    if k < 0:
+        raise RuntimeError(f"no force balance at {sigma:.3g} Pa ({m.mode} wall)")
+    return iterations, k
 
 
 def generate_packing(spec: PackingSpec) -> GeneratedPacking:
@@ -570,31 +717,34 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
     bed = _Bed(radii, spec.contact_modulus)
     state = _State(_wrap(x, width), gap, width)
     r_mean = spec.radius
-    steps = newton_steps = 0
-    for ratio in np.geomspace(CONSOLIDATION_STRESS_RATIO, JAMMING_STRESS_RATIO, 3):
-        jam = _Minimiser(bed, "wall", float(ratio) * bed.e_red, r_mean)
-        steps += jam.lbfgs(state, _per_contact(jam.stress, r_mean), 100000)
-        k = jam.newton(state, 1e-8, 60)
-        if k < 0:
-            raise RuntimeError(
-                f"jamming at {jam.stress:.3g} Pa did not converge (seed {spec.seed})"
-            )
-        newton_steps += k
+    # the soft (harmonic) start relaxes the overlaps of the random start, then Hertz
+    first = _Minimiser(bed, "wall", CONSOLIDATION_STRESS_RATIO * bed.e_red, r_mean)
+    soft = float(np.sqrt(r_mean * CONSOLIDATION_STRESS_RATIO ** (2.0 / 3.0)))
+    steps = first.lbfgs(state, _per_contact(first.stress, r_mean), MAX_LBFGS, SOFT_HANDOVER, soft)
+    newton_steps = 0
+    unload = np.geomspace(CONSOLIDATION_STRESS_RATIO, JAMMING_STRESS_RATIO, UNLOAD_STEPS)
+    for ratio in unload:
+        k, m = _settle(_Minimiser(bed, "wall", float(ratio) * bed.e_red, r_mean), state, 1e-8)
+        steps, newton_steps = steps + k, newton_steps + m
     jamming_gap = state.gap
     if spec.stress is not None:
-        load = _Minimiser(bed, "wall", spec.stress, r_mean)
-        f_scale = _per_contact(spec.stress, r_mean)
+        sigma_j = JAMMING_STRESS_RATIO * bed.e_red
+        count = 1 + math.ceil(math.log(spec.stress / sigma_j) / math.log(CONTINUATION_FACTOR))
+        for sigma in np.geomspace(sigma_j, spec.stress, max(count, 2))[1:]:
+            tol = spec.force_tol if sigma == spec.stress else 1e-8
+            k, m = _settle(_Minimiser(bed, "wall", float(sigma), r_mean), state, tol)
+            steps, newton_steps = steps + k, newton_steps + m
     else:
-        target = jamming_gap * (1.0 - spec.strain)
-        state.x[:, 0] *= target / state.gap
-        state.gap = target
-        load = _Minimiser(bed, "fixed", 0.0, r_mean)
-        f_scale = _per_contact(bed.e_red * spec.strain**1.5, r_mean)
-    steps += load.lbfgs(state, f_scale, 100000)
-    k = load.newton(state, spec.force_tol, 60)
-    if k < 0:
-        raise RuntimeError(f"loading did not converge (seed {spec.seed})")
-    newton_steps += k
+        low = min(spec.strain, 1e-4)
+        count = 1 + math.ceil(1.5 * math.log(spec.strain / low) / math.log(CONTINUATION_FACTOR))
+        fixed = _Minimiser(bed, "fixed", 0.0, r_mean)
+        for eps in np.geomspace(low, spec.strain, max(count, 1)):
+            target = jamming_gap * (1.0 - float(eps))
+            state.x[:, 0] *= target / state.gap
+            state.gap = target
+            tol = spec.force_tol if eps == spec.strain else 1e-8
+            k, m = _settle(fixed, state, tol, bed.e_red * float(eps) ** 1.5)
+            steps, newton_steps = steps + k, newton_steps + m
     packing = Packing(
         positions=state.x,
         radii_ref=radii,
