@@ -1,0 +1,95 @@
+"""Effective properties: the simple-cubic calibration against Eq 22, and the definitions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis.geometry.packing import Packing
+from analysis.materials import STAINLESS_304
+from analysis.models.alpha_tilde import alpha_tilde_eq22
+from analysis.models.effective_properties import (
+    alpha_tilde_matched,
+    conductivity,
+    contact_strain,
+    oedometric_stiffness,
+    secant_expansion,
+    state_at_stress,
+    thermal_stress_coefficient,
+)
+from analysis.models.network import solve_network
+from analysis.validation import ParameterError
+
+R, N, T_REF = 1e-3, 6, 300.0
+E, NU, ALPHA = STAINLESS_304.youngs_modulus, STAINLESS_304.poisson_ratio, STAINLESS_304.expansion
+C_N = 2.0 * E / (1.0 - NU**2)
+
+
+def chain(strain: float) -> Packing:
+    """N touching spheres along x, squeezed affinely by ``strain`` between the walls."""
+    x = (2 * np.arange(N) + 1) * R * (1 - strain)
+    yz = np.full(N, 2 * R)
+    return Packing(
+        np.column_stack((x, yz, yz)),
+        np.full(N, R),
+        np.ones(N, int),
+        (0, 0, 0),
+        (2 * N * R * (1 - strain), 4 * R, 4 * R),
+        (False, False, False),
+    )
+
+
+@pytest.mark.parametrize(("stress", "dt"), [(1e6, 40.0), (1e7, 500.0), (3e6, 1000.0)])
+def test_simple_cubic_chain_reproduces_eq22(stress, dt):
+    """The calibration: the construction on the chain equals Eq 22 to ≤ 1e-6."""
+    base = chain((6 * stress / C_N) ** (2 / 3))  # near the strain carrying σ (Eq 17)
+    area = 4 * R**2  # σ = F/(4 R_ref²), Eq 17
+    kw = {"area": area, "lateral": "locked"}
+    _, cold = state_at_stress(base, STAINLESS_304, stress, T_REF, T_REF, **kw)
+    _, hot = state_at_stress(base, STAINLESS_304, stress, T_REF + dt, T_REF, **kw)
+    ratio = contact_strain(hot, base.radii_ref) / contact_strain(cold, base.radii_ref)
+    assert ratio == pytest.approx((1 + ALPHA * dt) ** (-1 / 3), rel=1e-9)
+    phi_s, z = np.pi / 6 * (1 - 0.005), 6.0
+    got = alpha_tilde_matched(stress, T_REF + dt, T_REF, ALPHA, ratio, C_N, phi_s, z)
+    want = float(alpha_tilde_eq22(stress, T_REF + dt, T_REF, ALPHA, C_N, phi_s, z))
+    assert abs(got / want - 1) <= 1e-6
+
+
+def test_chain_secant_expansion_thermal_stress_and_stiffness():
+    """At constant σ the chain's gap grows with the radii and its overlaps shrink: β > α;
+    β equals (∂σ/∂T)_L/(∂σ/∂ε)_T from the fixed-gap and fixed-temperature increments."""
+    base = chain((6e6 / C_N) ** (2 / 3))
+    area = 4 * R**2
+    kw = {"area": area, "lateral": "locked"}
+    p_ref, r_ref = state_at_stress(base, STAINLESS_304, 1e6, T_REF, T_REF, **kw)
+    p_hot, _ = state_at_stress(base, STAINLESS_304, 1e6, T_REF + 1.0, T_REF, **kw)
+    beta = secant_expansion(p_ref.gap, p_hot.gap, T_REF, T_REF + 1.0)
+    # the chain's gap is 2NR(1+αΔT) − overlaps; the overlaps shrink: β slightly above α
+    assert ALPHA < beta < 1.01 * ALPHA
+    heated = solve_network(p_ref, STAINLESS_304, T_REF + 1, T_REF + 1, t_ref=T_REF,
+                           path="sudden", lateral="locked")
+    dsig = thermal_stress_coefficient(r_ref.force_N / area, heated.force_N / area, T_REF,
+                                      T_REF + 1)
+    squeezed = solve_network(
+        p_ref.__class__(p_ref.positions * [1 - 1e-6, 1, 1], p_ref.radii_ref, p_ref.types,
+                        p_ref.box_lo, (p_ref.gap * (1 - 1e-6), 4 * R, 4 * R), p_ref.periodic),
+        STAINLESS_304, T_REF, T_REF, t_ref=T_REF, path="sudden", lateral="locked")
+    m = oedometric_stiffness(r_ref.force_N / area, squeezed.force_N / area, p_ref.gap,
+                             p_ref.gap * (1 - 1e-6))
+    assert dsig > 0 and m > 0
+    # tangent identity β = (∂σ/∂T)_L / (∂σ/∂ε)_T; the 1 K secant moves the overlap by
+    # αΔT/ε_c ≈ 3 %, so the identity holds to that order only (measured 0.6 %)
+    assert dsig / m == pytest.approx(beta, rel=1e-2)
+
+
+def test_conductivity_of_a_chain_is_positive_and_definitions_refuse_degenerate_input():
+    base = chain(0.005)
+    r = solve_network(base, STAINLESS_304, T_REF, T_REF + 10, path="sudden", lateral="locked")
+    k = conductivity(r, 4 * R**2, base.gap)
+    assert 0 < k < STAINLESS_304.conductivity
+    with pytest.raises(ParameterError):
+        secant_expansion(1.0, 1.0, 300.0, 300.0)
+    with pytest.raises(ParameterError):
+        oedometric_stiffness(1.0, 2.0, 1.0, 1.0)
+    with pytest.raises(ParameterError):
+        thermal_stress_coefficient(1.0, 2.0, 300.0, 300.0)
