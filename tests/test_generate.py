@@ -16,13 +16,22 @@ from analysis.geometry.io import read_data
 from analysis.validation import ParameterError
 
 
+N = 30  # small beds keep the tests to seconds; the statistics of n = 10²–10⁴ are in the docs
+
+
 @pytest.fixture(scope="module")
 def bed() -> GeneratedPacking:
-    return generate_packing(PackingSpec(n=100, seed=1, stress=1e6))
+    return generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+
+
+@pytest.fixture(scope="module")
+def strained() -> GeneratedPacking:
+    """A bidisperse bed (r = 1.4) at a strain target: both options in one generation."""
+    return generate_packing(PackingSpec(n=N, seed=2, strain=2e-3, size_ratio=1.4))
 
 
 def test_same_seed_same_file_bit_for_bit(bed, tmp_path):
-    again = generate_packing(PackingSpec(n=100, seed=1, stress=1e6))
+    again = generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
     a = write_packing(bed, tmp_path / "a.data").read_bytes()
     b = write_packing(again, tmp_path / "b.data").read_bytes()
     assert a == b
@@ -48,14 +57,33 @@ def test_geometry_inside_box_and_walls(bed):
 
 def test_statistics_sane_and_round_trip(bed, tmp_path):
     s = bed.stats
-    # measured: Z = 5.91, rattlers 3 %, phi = 0.592 at 1 MPa (n = 100, walls lower phi)
-    assert 5.0 < s.coordination < 7.0
-    assert 0.0 <= s.rattler_fraction < 0.2
-    assert 0.55 < s.packing_fraction < 0.66
+    # measured (n = 30, seed 1, 1 MPa): see docs/random-packings.md; walls lower phi
+    assert 4.5 < s.coordination < 7.0
+    assert 0.0 <= s.rattler_fraction < 0.3
+    assert 0.45 < s.packing_fraction < 0.66
     assert np.sum(np.asarray(s.force_pdf) * np.diff(s.force_bins)) == pytest.approx(1.0)
     assert 0.0 < bed.strain < 0.05
     read = read_data(write_packing(bed, tmp_path / "p.data")).packing
     assert packing_statistics(read).to_dict() == s.to_dict()
+
+
+def test_strain_target_is_met_at_the_jamming_gap(strained):
+    assert strained.strain == pytest.approx(2e-3, rel=1e-12)
+    assert strained.packing.gap == pytest.approx(strained.jamming_gap * (1 - 2e-3), rel=1e-14)
+    assert strained.stats.force_residual <= strained.spec.force_tol
+    # compressed beyond jamming: both walls carry the same (positive) load
+    s = strained.stats
+    assert s.wall_stress > 0.0
+    assert s.wall_stress_cold == pytest.approx(s.wall_stress_hot, rel=1e-8)
+
+
+def test_bidisperse_radii(strained):
+    r = strained.packing.radii_ref
+    r_small = 2e-3 / 2.4
+    large = r > 1.2 * r_small  # species spread ±10 %: 1.1 r_s < 0.9 × 1.4 r_s
+    assert np.count_nonzero(large) == N // 2
+    assert np.all(np.abs(r[large] / (1.4 * r_small) - 1) <= 0.1)
+    assert np.all(np.abs(r[~large] / r_small - 1) <= 0.1)
 
 
 @pytest.mark.parametrize(

@@ -30,6 +30,7 @@ a stress target, the wall stress equals σ to ``force_tol`` relative.
 from __future__ import annotations
 
 import math
+import dataclasses
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -50,6 +51,8 @@ from analysis.validation import ParameterError, finite, integer_at_least, positi
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
+#: Fewest spheres accepted.
+MIN_SPHERES = 20
 #: σ_J/E*: the wall stress at which the bed is jammed and L_J measured.
 JAMMING_STRESS_RATIO = 1e-7
 #: σ/E* of the first consolidation of the random start (then unloaded to σ_J in 3 steps).
@@ -81,7 +84,8 @@ class PackingSpec:
     """What to generate (SI units); exactly one of ``stress`` and ``strain`` is given.
 
     Attributes:
-        n: number of spheres, in [100, 100000].
+        n: number of spheres, in [20, 100000] (below 10² only for tests: the lateral width
+            must exceed 2(2 R_max + 0.2 R̄), checked when generating).
         seed: seed of ``numpy.random.default_rng``, an integer ≥ 0.
         radius: number-mean reference radius R̄ [m], > 0.
         polydispersity: p, radii uniform in R̄ (1 ± p) (per species), in [0, 0.5); 0 is
@@ -106,9 +110,9 @@ class PackingSpec:
     force_tol: float = 1e-9
 
     def __post_init__(self) -> None:
-        n = integer_at_least("n", self.n, 100)
+        n = integer_at_least("n", self.n, MIN_SPHERES)
         if n > 100000:
-            raise ParameterError(f"n must lie in [100, 100000], got {n}")
+            raise ParameterError(f"n must lie in [{MIN_SPHERES}, 100000], got {n}")
         integer_at_least("seed", self.seed, 0)
         positive("radius", self.radius, "m")
         p = _in_range("polydispersity", self.polydispersity, 0.0, 0.5)
@@ -239,10 +243,16 @@ class GeneratedPacking:
 
 @dataclass(frozen=True, eq=False)
 class _Bed:
-    """Radii and contact modulus: everything but the centres and the box."""
+    """Radii, contact modulus and force law: everything but the centres and the box.
+
+    The law f = (4/3) E* √R* γ^p γ₀^{3/2 − p} is Hertz for p = 3/2 (the default; γ₀ then
+    drops out); p < 3/2 are the softer laws of the start (p = 1 harmonic).
+    """
 
     radii: FloatArray
     e_red: float
+    exponent: float = 1.5
+    overlap_scale: float = 1.0
 
     def pairs(self, x: FloatArray, gap: float, width: float, reach: float) -> IntArray:
         """Sphere pairs (i < j, sorted) with centre distance < R_i + R_j + reach."""
@@ -286,6 +296,8 @@ class _Bed:
             g_hi[hi],
             self.radii[lo],
             self.radii[hi],
+            self.exponent,
+            self.overlap_scale,
         )
 
 
@@ -304,10 +316,18 @@ def _wrap(x: FloatArray, width: float) -> FloatArray:
     return out
 
 
-def _hertz(e_red: float, r_red: FloatArray, gamma: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """f = (4/3) E* √R* γ^{3/2} and k = df/dγ = 2 E* √R* γ^{1/2}."""
-    sq = e_red * np.sqrt(r_red * gamma)
-    return 4.0 / 3.0 * sq * gamma, 2.0 * sq
+def _law(
+    e_red: float, r_red: FloatArray, gamma: FloatArray, p: float, g0: float
+) -> tuple[FloatArray, FloatArray]:
+    """f = (4/3) E* √R* γ^p γ₀^{3/2 − p} and k = df/dγ = p f/γ (γ > 0).
+
+    For p = 3/2 (Hertz, Eq 3): f = (4/3) E* √R* γ^{3/2}, k = 2 E* √R* γ^{1/2}.
+    """
+    if p == 1.5:
+        sq = e_red * np.sqrt(r_red * gamma)
+        return 4.0 / 3.0 * sq * gamma, 2.0 * sq
+    f = 4.0 / 3.0 * e_red * np.sqrt(r_red) * gamma**p * g0 ** (1.5 - p)
+    return f, p * f / gamma
 
 
 @dataclass(frozen=True, eq=False)
@@ -328,6 +348,8 @@ class _Contacts:
     g_hi: FloatArray
     r_lo: FloatArray
     r_hi: FloatArray
+    exponent: float = 1.5
+    overlap_scale: float = 1.0
 
     @cached_property
     def normals(self) -> FloatArray:
@@ -337,28 +359,25 @@ class _Contacts:
     @cached_property
     def pair(self) -> tuple[FloatArray, FloatArray]:
         """(f, k) of the sphere pairs."""
-        return _hertz(self.e_red, self.r_red, self.gamma)
+        return _law(self.e_red, self.r_red, self.gamma, self.exponent, self.overlap_scale)
 
     @cached_property
     def cold(self) -> tuple[FloatArray, FloatArray]:
         """(f, k) of the cold-wall contacts."""
-        return _hertz(self.e_red, self.r_lo, self.g_lo)
+        return _law(self.e_red, self.r_lo, self.g_lo, self.exponent, self.overlap_scale)
 
     @cached_property
     def hot(self) -> tuple[FloatArray, FloatArray]:
         """(f, k) of the hot-wall contacts."""
-        return _hertz(self.e_red, self.r_hi, self.g_hi)
+        return _law(self.e_red, self.r_hi, self.g_hi, self.exponent, self.overlap_scale)
 
     def energy(self) -> float:
-        """U = Σ (8/15) E* √R* γ^{5/2} over sphere pairs and wall contacts."""
-        u = 0.0
-        for r_red, gamma in (
-            (self.r_red, self.gamma),
-            (self.r_lo, self.g_lo),
-            (self.r_hi, self.g_hi),
-        ):
-            u += float(np.sum(np.sqrt(r_red) * gamma**2.5))
-        return 8.0 / 15.0 * self.e_red * u
+        """U = Σ f γ/(p + 1) over sphere pairs and wall contacts ((8/15) E* √R* γ^{5/2})."""
+        u = sum(
+            float(f[0] @ g)
+            for f, g in ((self.pair, self.gamma), (self.cold, self.g_lo), (self.hot, self.g_hi))
+        )
+        return u / (self.exponent + 1.0)
 
     def mean_force(self) -> float:
         """⟨f⟩ over all contacts, walls included (0 if none)."""
@@ -457,7 +476,7 @@ class _Minimiser:
         return res
 
     def lbfgs(
-        self, s: _State, f_scale: float, max_steps: int, tol: float, soft: float | None = None
+        self, s: _State, f_scale: float, max_steps: int, tol: float
     ) -> int:
         """Minimise U (or H) by L-BFGS until the residual is below ``tol``; returns iterations.
 
@@ -473,7 +492,7 @@ class _Minimiser:
         (reach R_i + R_j + 0.2 R̄) is rebuilt when a centre has moved by 0.1 R̄.
         """
         n, r0, wall = self.n, self.r_mean, self.mode == "wall"
-        flat = _FlatEnergy(self, s, f_scale, soft)
+        flat = _FlatEnergy(self, s, f_scale)
         z = s.x.ravel() / r0
         if wall:
             z = np.append(z, s.gap / r0)
@@ -522,7 +541,7 @@ class _Minimiser:
         """
         n, wall, r0 = self.n, self.mode == "wall", self.r_mean
         area = s.width**2
-        flat = _FlatEnergy(self, s, 1.0, None)
+        flat = _FlatEnergy(self, s, 1.0)
         z = s.x.ravel() / r0
         if wall:
             z = np.append(z, s.gap / r0)
@@ -569,8 +588,10 @@ class _Minimiser:
 LBFGS_MEMORY, LBFGS_MAX_MOVE = 10, 0.05
 #: L-BFGS hands over to Newton at this residual (max_i |F_i|/⟨f⟩).
 NEWTON_HANDOVER = 1e-6
-#: The soft (harmonic) start hands over to Hertz at this residual.
+#: The harmonic start hands over to Newton at this residual; the force-law exponents of
+#: the continuation from harmonic (1) to Hertz (3/2).
 SOFT_HANDOVER = 1e-2
+SOFT_EXPONENTS = tuple(1.0 + 0.0625 * k for k in range(9))
 #: Unloading stresses (geometric, 10⁻⁵ → 10⁻⁷ E*); loading stress (or strain^{3/2}) ratio
 #: per continuation step; Newton steps per attempt; L-BFGS iteration limit.
 UNLOAD_STEPS = 11
@@ -604,10 +625,10 @@ class _FlatEnergy:
     """
 
     def __init__(
-        self, minimiser: _Minimiser, s: _State, f_scale: float, soft: float | None
+        self, minimiser: _Minimiser, s: _State, f_scale: float
     ) -> None:
         self.m, self.width, self.gap0 = minimiser, s.width, s.gap
-        self.f_scale, self.soft = f_scale, soft
+        self.f_scale = f_scale
         bed = minimiser.bed
         self.c_wall = 4.0 / 3.0 * bed.e_red * np.sqrt(bed.radii)
         self._rebuild(s.x, s.gap)
@@ -629,6 +650,13 @@ class _FlatEnergy:
             (k, n),
         ).T.tocsr()
 
+    def _power(self, gamma: FloatArray) -> FloatArray:
+        """γ^p γ₀^{3/2 − p} (γ^{3/2} for Hertz)."""
+        p = self.m.bed.exponent
+        if p == 1.5:
+            return gamma * np.sqrt(gamma)
+        return gamma**p * self.m.bed.overlap_scale ** (1.5 - p)
+
     def __call__(self, z: FloatArray) -> tuple[float, FloatArray, float]:
         """(H/(f_scale R̄), ∂/∂z of it, residual)."""
         m, n, r0 = self.m, self.m.n, self.m.r_mean
@@ -640,15 +668,13 @@ class _FlatEnergy:
         d = x[self.j] - x[self.i] + self.shift
         r = np.sqrt(np.einsum("ij,ij->i", d, d))
         gamma = np.maximum(self.sum_r - r, 0.0)
-        f = self.c_pair * gamma * (np.sqrt(gamma) if self.soft is None else self.soft)
+        f = self.c_pair * self._power(gamma)
         force = self.incidence @ ((f / r)[:, None] * d)
         radii = m.bed.radii
         g_lo = np.maximum(radii - x[:, 0], 0.0)
         g_hi = np.maximum(radii + x[:, 0] - gap, 0.0)
-        if self.soft is None:
-            f_lo, f_hi, u = self.c_wall * g_lo * np.sqrt(g_lo), self.c_wall * g_hi * np.sqrt(g_hi), 0.4
-        else:
-            f_lo, f_hi, u = self.c_wall * g_lo * self.soft, self.c_wall * g_hi * self.soft, 0.5
+        f_lo, f_hi = self.c_wall * self._power(g_lo), self.c_wall * self._power(g_hi)
+        u = 1.0 / (m.bed.exponent + 1.0)
         force[:, 0] += f_lo - f_hi
         h = u * (float(f @ gamma) + float(f_lo @ g_lo) + float(f_hi @ g_hi))
         n_on = np.count_nonzero(f) + np.count_nonzero(f_lo) + np.count_nonzero(f_hi)
@@ -717,11 +743,18 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
     bed = _Bed(radii, spec.contact_modulus)
     state = _State(_wrap(x, width), gap, width)
     r_mean = spec.radius
-    # the soft (harmonic) start relaxes the overlaps of the random start, then Hertz
-    first = _Minimiser(bed, "wall", CONSOLIDATION_STRESS_RATIO * bed.e_red, r_mean)
-    soft = float(np.sqrt(r_mean * CONSOLIDATION_STRESS_RATIO ** (2.0 / 3.0)))
-    steps = first.lbfgs(state, _per_contact(first.stress, r_mean), MAX_LBFGS, SOFT_HANDOVER, soft)
+    # the soft start: harmonic contacts relax the overlaps of the random start (L-BFGS on H
+    # to SOFT_HANDOVER), then the force-law exponent rises to Hertz by Newton continuation
+    sigma_c = CONSOLIDATION_STRESS_RATIO * bed.e_red
+    g0 = r_mean * CONSOLIDATION_STRESS_RATIO ** (2.0 / 3.0)
+    harmonic = dataclasses.replace(bed, exponent=1.0, overlap_scale=g0)
+    soft = _Minimiser(harmonic, "wall", sigma_c, r_mean)
+    steps = soft.lbfgs(state, _per_contact(sigma_c, r_mean), MAX_LBFGS, SOFT_HANDOVER)
     newton_steps = 0
+    for p in SOFT_EXPONENTS:
+        law = dataclasses.replace(bed, exponent=float(p), overlap_scale=g0)
+        k, m = _settle(_Minimiser(law, "wall", sigma_c, r_mean), state, 1e-8)
+        steps, newton_steps = steps + k, newton_steps + m
     unload = np.geomspace(CONSOLIDATION_STRESS_RATIO, JAMMING_STRESS_RATIO, UNLOAD_STEPS)
     for ratio in unload:
         k, m = _settle(_Minimiser(bed, "wall", float(ratio) * bed.e_red, r_mean), state, 1e-8)

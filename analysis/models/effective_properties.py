@@ -24,6 +24,7 @@ Definitions (docs/random-packings.md, docs/assumptions.md "Effective properties"
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 import math
 from collections.abc import Mapping
 
@@ -168,3 +169,86 @@ def state_at_stress(
         gap0, f0, gap1 = gap1, f1, gap1 - f1 * (gap1 - gap0) / (f1 - f0)
         p1, r1, f1 = solve(gap1)
     raise RuntimeError(f"no gap carrying {stress:.6g} Pa at {temperature} K")
+
+
+@dataclass(frozen=True)
+class EffectiveProperties:
+    """The effective properties of one bed at one state (σ, T) (SI units).
+
+    Attributes:
+        stress: σ [Pa]; temperature: T [K]; t_ref: T_ref [K].
+        beta: β(σ, T) [1/K], secant at constant σ from T_ref to T.
+        alpha_tilde: α̃(σ, T) [1/K] by ``alpha_tilde_matched`` with the bed's φ_s, Z.
+        contact_strain_ratio: ε_c(T)/ε_c(T_ref) at constant σ.
+        thermal_stress_coefficient: (∂σ/∂T)_L [Pa/K] at T_ref, fixed gap, +``dt_tangent``.
+        stiffness: (∂σ/∂ε)_T [Pa] at T_ref, gap reduced by ``strain_tangent``.
+        conductivity: k_eff [W/(m K)] at T_ref with T2 − T1 = ``dt_tangent``.
+        contact_changes: contacts opened + closed over the tangent increments (0: no
+            rearrangement) and the two constant-σ states' difference in closed-pair count.
+    """
+
+    stress: float
+    temperature: float
+    t_ref: float
+    beta: float
+    alpha_tilde: float
+    contact_strain_ratio: float
+    thermal_stress_coefficient: float
+    stiffness: float
+    conductivity: float
+    contact_changes: int
+
+
+def measure(
+    packing: Packing,
+    material: Material,
+    stress: float,
+    temperature: float,
+    t_ref: float,
+    *,
+    packing_fraction: float,
+    coordination: float,
+    area: float | None = None,
+    lateral: str = "free",
+    dt_tangent: float = 1.0,
+    strain_tangent: float = 1e-6,
+) -> EffectiveProperties:
+    """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
+
+    Two constant-σ states (T_ref and T, ``state_at_stress``) give β, ε_c(T)/ε_c(T_ref) and α̃
+    (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); at the T_ref state, a fixed-gap uniform
+    heating by ``dt_tangent``, a fixed-T squeeze by ``strain_tangent`` and a wall difference
+    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff.
+    """
+    a = packing.cross_section if area is None else area
+    kw = {"area": a, "lateral": lateral}
+    p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
+    p_t, r_t = state_at_stress(packing, material, stress, temperature, t_ref, **kw)
+    ratio = contact_strain(r_t, packing.radii_ref) / contact_strain(r_ref, packing.radii_ref)
+    c_n = 2.0 * material.youngs_modulus / (1.0 - material.poisson_ratio**2)
+    alpha_t = alpha_tilde_matched(
+        stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination
+    )
+    solve = {"t_ref": t_ref, "path": "sudden", "lateral": lateral}
+    heated = solve_network(p_ref, material, t_ref + dt_tangent, t_ref + dt_tangent, **solve)
+    squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
+    squeezed = solve_network(squeezed_p, material, t_ref, t_ref, **solve)
+    gradient = solve_network(p_ref, material, t_ref, t_ref + dt_tangent, **solve)
+    changes = sum(c.opened + c.closed for r in (heated, squeezed, gradient) for c in r.contact_changes)
+    changes += abs(int(r_t.pairs.shape[0]) - int(r_ref.pairs.shape[0]))
+    return EffectiveProperties(
+        stress=stress,
+        temperature=temperature,
+        t_ref=t_ref,
+        beta=secant_expansion(p_ref.gap, p_t.gap, t_ref, temperature),
+        alpha_tilde=alpha_t,
+        contact_strain_ratio=ratio,
+        thermal_stress_coefficient=thermal_stress_coefficient(
+            wall_stress(r_ref, a), wall_stress(heated, a), t_ref, t_ref + dt_tangent
+        ),
+        stiffness=oedometric_stiffness(
+            wall_stress(r_ref, a), wall_stress(squeezed, a), p_ref.gap, squeezed_p.gap
+        ),
+        conductivity=conductivity(gradient, a, p_ref.gap),
+        contact_changes=changes,
+    )
