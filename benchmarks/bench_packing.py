@@ -22,6 +22,9 @@ from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import measure
 
 STRESS, T_REF, T = 1e6, 300.0, 340.0
+#: Network-solver tolerance on the random beds: at 1e-10 three of seven n = 100 seeds stopped
+#: at force residuals 4e-10 to 8e-10 (or a singular LU).
+SOLVER_RTOL = 1e-9
 
 
 def bench(sizes):
@@ -70,10 +73,15 @@ def properties(n, seeds):
         g = generate_packing(PackingSpec(n=n, seed=seed, stress=STRESS))
         t1 = time.perf_counter()
         s = g.stats
-        e = measure(
-            g.packing, m, STRESS, T, T_REF,
-            packing_fraction=s.packing_fraction, coordination=s.coordination,
-        )
+        try:
+            e = measure(
+                g.packing, m, STRESS, T, T_REF,
+                packing_fraction=s.packing_fraction, coordination=s.coordination,
+                solver_rtol=SOLVER_RTOL,
+            )
+        except RuntimeError as err:  # reported, not hidden: the seed has no row
+            print(json.dumps({"packing": "random", "n": n, "seed": seed, "error": str(err)}))
+            continue
         print(json.dumps({"packing": "random", "n": n, "seed": seed,
                           "generate_s": t1 - t0, "time_s": time.perf_counter() - t1,
                           "phi": s.packing_fraction, "Z": s.coordination,

@@ -135,6 +135,7 @@ def state_at_stress(
     area: float | None = None,
     lateral: str = "free",
     rtol: float = 1e-10,
+    solver_rtol: float = 1e-10,
     max_iter: int = 30,
 ) -> tuple[Packing, NetworkResult]:
     """The gap at which the bed at uniform T carries wall stress σ, by secant iteration.
@@ -142,6 +143,7 @@ def state_at_stress(
     Each iterate is ``solve_network`` of the packing with radii R(T) = R_ref[1 + α(T − T_ref)]
     (uniform T: the isothermal state at T, no heating path), rescaled affinely in x, on f(L) = σ(L)^{2/3} − σ^{2/3}
     (linear in L for Hertz contacts at a fixed contact set); stops when |σ(L) − σ| ≤ rtol σ.
+    ``solver_rtol`` is the network solver's residual tolerance (keep rtol ≥ it).
     ``area`` is the A of σ = F/A (default the box cross-section; 4R² for a chain, Eq 17).
     Returns the rescaled packing (its gap is L, its radii R(T)) and the steady state.
     """
@@ -155,7 +157,8 @@ def state_at_stress(
     def solve(gap: float) -> tuple[Packing, NetworkResult, float]:
         p = with_gap(hot, gap)
         r = solve_network(
-            p, materials, temperature, temperature, t_ref=temperature, lateral=lateral
+            p, materials, temperature, temperature, t_ref=temperature, lateral=lateral,
+            rtol=solver_rtol,
         )
         return p, r, wall_stress(r, area) ** (2 / 3) - stress ** (2 / 3)
 
@@ -212,16 +215,19 @@ def measure(
     lateral: str = "free",
     dt_tangent: float = 1.0,
     strain_tangent: float = 1e-6,
+    solver_rtol: float = 1e-10,
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
     Two constant-σ states (T_ref and T, ``state_at_stress``) give β, ε_c(T)/ε_c(T_ref) and α̃
     (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); at the T_ref state, a fixed-gap uniform
     heating by ``dt_tangent``, a fixed-T squeeze by ``strain_tangent`` and a wall difference
-    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff.
+    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff. ``solver_rtol``: the network
+    solver's tolerance (the wall stress is matched to max(10⁻¹⁰, 10 × solver_rtol)).
     """
     a = packing.cross_section if area is None else area
-    kw = {"area": a, "lateral": lateral}
+    kw = {"area": a, "lateral": lateral, "solver_rtol": solver_rtol,
+          "rtol": max(1e-10, 10.0 * solver_rtol)}
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
     p_t, r_t = state_at_stress(packing, material, stress, temperature, t_ref, **kw)
     ratio = contact_strain(r_t, packing.radii_ref) / contact_strain(r_ref, packing.radii_ref)
@@ -229,7 +235,7 @@ def measure(
     alpha_t = alpha_tilde_matched(
         stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination
     )
-    solve = {"t_ref": t_ref, "path": "sudden", "lateral": lateral}
+    solve = {"t_ref": t_ref, "path": "sudden", "lateral": lateral, "rtol": solver_rtol}
     heated = solve_network(p_ref, material, t_ref + dt_tangent, t_ref + dt_tangent, **solve)
     squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
     squeezed = solve_network(squeezed_p, material, t_ref, t_ref, **solve)
