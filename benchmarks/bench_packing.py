@@ -62,12 +62,28 @@ def properties(n, seeds):
     phi_sc = np.pi / 6 * (1 - eps)
     t0 = time.perf_counter()
     sc = measure(
-        chain(6, 1e-3, eps), m, STRESS, T, T_REF, packing_fraction=phi_sc, coordination=6.0,
-        area=4e-6, lateral="locked",
+        chain(6, 1e-3, eps),
+        m,
+        STRESS,
+        T,
+        T_REF,
+        packing_fraction=phi_sc,
+        coordination=6.0,
+        area=4e-6,
+        lateral="locked",
     )
     eq22 = float(alpha_tilde_eq22(STRESS, T, T_REF, m.expansion, c_n, phi_sc, 6.0))
-    print(json.dumps({"packing": "sc", "time_s": time.perf_counter() - t0,
-                      "alpha_tilde_eq22": eq22, **sc.__dict__}), flush=True)
+    print(
+        json.dumps(
+            {
+                "packing": "sc",
+                "time_s": time.perf_counter() - t0,
+                "alpha_tilde_eq22": eq22,
+                **sc.__dict__,
+            }
+        ),
+        flush=True,
+    )
     for seed in seeds:
         t0 = time.perf_counter()
         g = generate_packing(PackingSpec(n=n, seed=seed, stress=STRESS))
@@ -75,17 +91,34 @@ def properties(n, seeds):
         s = g.stats
         try:
             e = measure(
-                g.packing, m, STRESS, T, T_REF,
-                packing_fraction=s.packing_fraction, coordination=s.coordination,
+                g.packing,
+                m,
+                STRESS,
+                T,
+                T_REF,
+                packing_fraction=s.packing_fraction,
+                coordination=s.coordination,
                 solver_rtol=SOLVER_RTOL,
             )
         except RuntimeError as err:  # reported, not hidden: the seed has no row
             print(json.dumps({"packing": "random", "n": n, "seed": seed, "error": str(err)}))
             continue
-        print(json.dumps({"packing": "random", "n": n, "seed": seed,
-                          "generate_s": t1 - t0, "time_s": time.perf_counter() - t1,
-                          "phi": s.packing_fraction, "Z": s.coordination,
-                          "rattlers": s.rattler_fraction, **e.__dict__}), flush=True)
+        print(
+            json.dumps(
+                {
+                    "packing": "random",
+                    "n": n,
+                    "seed": seed,
+                    "generate_s": t1 - t0,
+                    "time_s": time.perf_counter() - t1,
+                    "phi": s.packing_fraction,
+                    "Z": s.coordination,
+                    "rattlers": s.rattler_fraction,
+                    **e.__dict__,
+                }
+            ),
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -66,17 +66,31 @@ def test_chain_secant_expansion_thermal_stress_and_stiffness():
     beta = secant_expansion(p_ref.gap, p_hot.gap, T_REF, T_REF + 1.0)
     # the chain's gap is 2NR(1+αΔT) − overlaps; the overlaps shrink: β slightly above α
     assert ALPHA < beta < 1.01 * ALPHA
-    heated = solve_network(p_ref, STAINLESS_304, T_REF + 1, T_REF + 1, t_ref=T_REF,
-                           path="sudden", lateral="locked")
-    dsig = thermal_stress_coefficient(r_ref.force_N / area, heated.force_N / area, T_REF,
-                                      T_REF + 1)
+    heated = solve_network(
+        p_ref, STAINLESS_304, T_REF + 1, T_REF + 1, t_ref=T_REF, path="sudden", lateral="locked"
+    )
+    dsig = thermal_stress_coefficient(r_ref.force_N / area, heated.force_N / area, T_REF, T_REF + 1)
     squeezed = solve_network(
-        p_ref.__class__(p_ref.positions * [1 - 1e-6, 1, 1], p_ref.radii_ref, p_ref.types,
-                        p_ref.box_lo, (p_ref.gap * (1 - 1e-6), 4 * R, 4 * R), p_ref.periodic),
-        STAINLESS_304, T_REF, T_REF, t_ref=T_REF, path="sudden", lateral="locked")
-    m = oedometric_stiffness(r_ref.force_N / area, squeezed.force_N / area, p_ref.gap,
-                             p_ref.gap * (1 - 1e-6))
-    assert dsig > 0 and m > 0
+        p_ref.__class__(
+            p_ref.positions * [1 - 1e-6, 1, 1],
+            p_ref.radii_ref,
+            p_ref.types,
+            p_ref.box_lo,
+            (p_ref.gap * (1 - 1e-6), 4 * R, 4 * R),
+            p_ref.periodic,
+        ),
+        STAINLESS_304,
+        T_REF,
+        T_REF,
+        t_ref=T_REF,
+        path="sudden",
+        lateral="locked",
+    )
+    m = oedometric_stiffness(
+        r_ref.force_N / area, squeezed.force_N / area, p_ref.gap, p_ref.gap * (1 - 1e-6)
+    )
+    assert dsig > 0
+    assert m > 0
     # tangent identity β = (∂σ/∂T)_L / (∂σ/∂ε)_T; the 1 K secant moves the overlap by
     # αΔT/ε_c ≈ 3 %, so the identity holds to that order only (measured 0.6 %)
     assert dsig / m == pytest.approx(beta, rel=1e-2)

@@ -15,7 +15,6 @@ from analysis.geometry.generate import (
 from analysis.geometry.io import read_data
 from analysis.validation import ParameterError
 
-
 N = 30  # small beds keep the tests to seconds; the statistics of n = 10²–10⁴ are in the docs
 
 

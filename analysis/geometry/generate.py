@@ -13,24 +13,27 @@ Protocol (every step is deterministic for a given seed):
    r, half the spheres (a seeded choice) are large, R_l = r R_s, R̄ = (R_s + R_l)/2 their
    number mean, each species spread by ±p the same way;
 2. centres uniform in a box of φ = 0.7 and aspect a = L/W (an overlapping start);
-3. consolidation: minimise the enthalpy H = U + σ A L (the hot wall a variable, A = W² fixed)
-   at σ = 10⁻⁵ E*, then unload to σ_J = 10⁻⁷ E* in two steps; the gap there, L_J, defines
-   the strain of the bed, ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the
-   lattice's strain);
-4. loading: either minimise H at the target wall stress σ (the gap follows), or scale the
-   x coordinates affinely to L = L_J (1 − ε) and minimise U at that fixed gap.
+3. soft start: minimise the enthalpy H = U + σ A L (the hot wall a variable, A = W² fixed)
+   at σ = 10⁻⁵ E* with harmonic contacts f = (4/3) E* √R* γ γ₀^{1/2} (γ₀ = R̄ (10⁻⁵)^{2/3})
+   by L-BFGS, then raise the exponent p of f = (4/3) E* √R* γ^p γ₀^{3/2−p} from 1 to 3/2 in
+   steps of 1/16 (Newton continuation);
+4. unload to σ_J = 10⁻⁷ E* in 11 geometric steps; the gap there, L_J, defines the strain of
+   the bed, ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the lattice's
+   strain);
+5. loading: geometric stress steps (ratio ≤ 1.6) to the target σ, or strain steps (each
+   scaling x affinely to the new gap, U minimised at that fixed gap) to the target ε.
 
-Each minimisation is L-BFGS-B (``scipy.optimize``) on a Verlet neighbour list
-(``scipy.spatial.cKDTree``, periodic in y, z), finished by Newton steps on the sparse
-Hessian of H (exact Hertz stiffness, Levenberg shift for the two free lateral translations
-and the rattlers), until every particle is in force balance to ``force_tol`` × ⟨f⟩ and, under
-a stress target, the wall stress equals σ to ``force_tol`` relative.
+Each step is damped Newton on the sparse Hessian of H (exact stiffness, Levenberg shift,
+Armijo backtracking on H) from the previous state; where it fails, L-BFGS (numpy two-loop
+recursion on the flat arrays, Verlet list from ``scipy.spatial.cKDTree``, periodic in y, z)
+relaxes first. The result is in force balance to ``force_tol`` × ⟨f⟩ and, under a stress
+target, the wall stress equals σ to ``force_tol`` relative.
 """
 
 from __future__ import annotations
 
-import math
 import dataclasses
+import math
 from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -475,9 +478,7 @@ class _Minimiser:
             res = max(res, abs(float(c.hot[0].sum()) / s.width**2 - self.stress) / self.stress)
         return res
 
-    def lbfgs(
-        self, s: _State, f_scale: float, max_steps: int, tol: float
-    ) -> int:
+    def lbfgs(self, s: _State, f_scale: float, max_steps: int, tol: float) -> int:
         """Minimise U (or H) by L-BFGS until the residual is below ``tol``; returns iterations.
 
         Variables in units of R̄, H in units of f_scale R̄. Each iteration evaluates H and
@@ -603,15 +604,15 @@ MAX_LBFGS = 100_000
 def _two_loop(g: FloatArray, mem_s: list[FloatArray], mem_y: list[FloatArray]) -> FloatArray:
     """H g by the L-BFGS two-loop recursion (Nocedal & Wright Alg. 7.4), H₀ = sᵀy/yᵀy."""
     q = g.copy()
-    rho = [1.0 / float(y @ s) for s, y in zip(mem_s, mem_y)]
+    rho = [1.0 / float(y @ s) for s, y in zip(mem_s, mem_y, strict=True)]
     a = []
-    for s, y, r in zip(reversed(mem_s), reversed(mem_y), reversed(rho)):
+    for s, y, r in zip(reversed(mem_s), reversed(mem_y), reversed(rho), strict=True):
         ai = r * float(s @ q)
         q -= ai * y
         a.append(ai)
     if mem_s:
         q *= float(mem_s[-1] @ mem_y[-1]) / float(mem_y[-1] @ mem_y[-1])
-    for s, y, r, ai in zip(mem_s, mem_y, rho, reversed(a)):
+    for s, y, r, ai in zip(mem_s, mem_y, rho, reversed(a), strict=True):
         q += (ai - r * float(y @ q)) * s
     return q
 
@@ -624,9 +625,7 @@ class _FlatEnergy:
     so that the contact forces on the spheres are Bᵀ (f n) in one sparse product.
     """
 
-    def __init__(
-        self, minimiser: _Minimiser, s: _State, f_scale: float
-    ) -> None:
+    def __init__(self, minimiser: _Minimiser, s: _State, f_scale: float) -> None:
         self.m, self.width, self.gap0 = minimiser, s.width, s.gap
         self.f_scale = f_scale
         bed = minimiser.bed
@@ -705,7 +704,9 @@ def _per_contact(stress: float, r_mean: float) -> float:
     return stress * 4.0 * r_mean**2
 
 
-def _settle(m: _Minimiser, state: _State, tol: float, stress: float | None = None) -> tuple[int, int]:
+def _settle(
+    m: _Minimiser, state: _State, tol: float, stress: float | None = None
+) -> tuple[int, int]:
     """Force balance from a nearby state: Newton, else L-BFGS to the hand-over, then Newton.
 
     Returns (L-BFGS iterations, Newton steps); raises ``RuntimeError`` if neither converges.

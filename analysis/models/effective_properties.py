@@ -24,9 +24,9 @@ Definitions (docs/random-packings.md, docs/assumptions.md "Effective properties"
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -62,9 +62,7 @@ def secant_expansion(gap_ref: float, gap: float, t_ref: float, temperature: floa
     return (gap - gap_ref) / (gap_ref * dt)
 
 
-def thermal_stress_coefficient(
-    stress_a: float, stress_b: float, t_a: float, t_b: float
-) -> float:
+def thermal_stress_coefficient(stress_a: float, stress_b: float, t_a: float, t_b: float) -> float:
     """(∂σ/∂T)_L ≈ (σ_b − σ_a)/(T_b − T_a) [Pa/K] at a fixed gap."""
     if t_b == t_a:
         raise ParameterError("the two temperatures must differ")
@@ -157,13 +155,20 @@ def state_at_stress(
     def solve(gap: float) -> tuple[Packing, NetworkResult, float]:
         p = with_gap(hot, gap)
         r = solve_network(
-            p, materials, temperature, temperature, t_ref=temperature, lateral=lateral,
+            p,
+            materials,
+            temperature,
+            temperature,
+            t_ref=temperature,
+            lateral=lateral,
             rtol=solver_rtol,
         )
         return p, r, wall_stress(r, area) ** (2 / 3) - stress ** (2 / 3)
 
     gap0 = packing.gap
     p0, r0, f0 = solve(gap0)
+    if abs(wall_stress(r0, area) - stress) <= rtol * stress:
+        return p0, r0
     gap1 = gap0 * (1.0 + 1e-6 * math.copysign(1.0, f0))
     p1, r1, f1 = solve(gap1)
     for _ in range(max_iter):
@@ -226,8 +231,12 @@ def measure(
     solver's tolerance (the wall stress is matched to max(10⁻¹⁰, 10 × solver_rtol)).
     """
     a = packing.cross_section if area is None else area
-    kw = {"area": a, "lateral": lateral, "solver_rtol": solver_rtol,
-          "rtol": max(1e-10, 10.0 * solver_rtol)}
+    kw = {
+        "area": a,
+        "lateral": lateral,
+        "solver_rtol": solver_rtol,
+        "rtol": max(1e-10, 10.0 * solver_rtol),
+    }
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
     p_t, r_t = state_at_stress(packing, material, stress, temperature, t_ref, **kw)
     ratio = contact_strain(r_t, packing.radii_ref) / contact_strain(r_ref, packing.radii_ref)
@@ -240,7 +249,9 @@ def measure(
     squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
     squeezed = solve_network(squeezed_p, material, t_ref, t_ref, **solve)
     gradient = solve_network(p_ref, material, t_ref, t_ref + dt_tangent, **solve)
-    changes = sum(c.opened + c.closed for r in (heated, squeezed, gradient) for c in r.contact_changes)
+    changes = sum(
+        c.opened + c.closed for r in (heated, squeezed, gradient) for c in r.contact_changes
+    )
     changes += abs(int(r_t.pairs.shape[0]) - int(r_ref.pairs.shape[0]))
     return EffectiveProperties(
         stress=stress,
