@@ -1,4 +1,7 @@
-"""One entry point for the three models (PMA, CMA, Improved-CMA) on the same loads."""
+"""One entry point for the three models (PMA, CMA, Improved-CMA) on the same loads, and
+the one physical validation of a column's loads that every model, the DEM wing, the CLI
+and the workflow's config check share (``check_column``, ``check_loads``).
+"""
 
 from __future__ import annotations
 
@@ -13,13 +16,117 @@ from analysis.models.alpha_tilde import ALPHA_TILDE
 from analysis.models.cma import cma_column
 from analysis.models.effective_medium import packing_fraction
 from analysis.models.icma import icma_column
-from analysis.models.pma import Chain, solve_pma, validate_loads
+from analysis.models.pma import Chain, Contacts, resolve_walls, solve_pma, validate_loads
+from analysis.models.validity import pma_validity
 from analysis.readings import DEFAULT_READINGS, Readings
-from analysis.validation import ParameterError, choice, integer_at_least, positive, temperature
+from analysis.validation import (
+    ParameterError,
+    choice,
+    in_open_interval,
+    integer_at_least,
+    positive,
+    temperature,
+)
 
 FloatArray = NDArray[np.float64]
 
 MODELS: tuple[str, ...] = ("pma", "cma", "icma")
+
+#: Reference radii R_ref [m] the models and engines accept: 1 µm (below, the Hertz
+#: constants and the DEM time step underflow in double precision) to 1 m.
+RADIUS_RANGE_M: tuple[float, float] = (1e-6, 1.0)
+#: Particles per column N the models accept.
+MAX_PARTICLES = 1000
+#: Highest wall or reference temperature [K] accepted (above every solid's melting point).
+MAX_TEMPERATURE_K = 10_000.0
+#: Largest |α| [1/K] of a constant-property material (solids lie below 3e-4 1/K).
+MAX_EXPANSION_PER_K = 1e-3
+
+
+def check_column(n_particles: int, radius: float) -> tuple[int, float]:
+    """N in [1, ``MAX_PARTICLES``] and R_ref in ``RADIUS_RANGE_M`` (else ``ParameterError``)."""
+    n = integer_at_least("particles (N)", n_particles, 1)
+    if n > MAX_PARTICLES:
+        raise ParameterError(f"particles (N) must be <= {MAX_PARTICLES}, got {n}")
+    r = positive("radius", radius, "m")
+    low, high = RADIUS_RANGE_M
+    if not low <= r <= high:
+        raise ParameterError(f"radius must lie in [{low:g}, {high:g}] m, got {r!r}")
+    return n, r
+
+
+def check_material(material: Material) -> Material:
+    """A ``Material`` whose constant expansion coefficient is a solid's (|α| ≤ 1e-3 1/K)."""
+    if not isinstance(material, Material):
+        raise ParameterError(f"material must be a Material instance, got {material!r}")
+    if abs(material.expansion) > MAX_EXPANSION_PER_K:
+        raise ParameterError(
+            f"material {material.name}: expansion must lie in [-{MAX_EXPANSION_PER_K:g}, "
+            f"{MAX_EXPANSION_PER_K:g}] 1/K, got {material.expansion!r}"
+        )
+    return material
+
+
+def check_loads(
+    strain: float,
+    t_cold: float,
+    t_hot: float,
+    t_ref: float | None = None,
+    *,
+    n_particles: int = 10,
+    radius: float = 1e-3,
+    material: Material = STAINLESS_304,
+    wall: str = "same",
+) -> tuple[float, float, float, float]:
+    """(ε, T1, T2, T_ref) if a column of N spheres has a small-overlap Hertz state under
+    these loads, else ``ParameterError`` naming the parameter that takes it out.
+
+    Checked, before any model runs: ε ∈ (0, 1); 0 < T ≤ ``MAX_TEMPERATURE_K``; N, R_ref
+    and the material (``check_column``, ``check_material``); radii stay positive
+    (``validate_loads``). Then the closure 2ΣR − L and the overlaps are estimated with
+    the temperatures linear between the walls and one force through every contact (the
+    PMA's equal-force split, Eqs 1, 3 and 6): the spheres must fill the gap, and no
+    overlap may reach the smaller radius (the PMA's own limit). The message says whether
+    the strain or the thermal expansion is the cause.
+    """
+    check_column(n_particles, radius)
+    check_material(material)
+    strain = in_open_interval("strain", strain, 0.0, 1.0)
+    for name, t in (("t_cold", t_cold), ("t_hot", t_hot), ("t_ref", t_ref)):
+        if t is not None and temperature(name, t) > MAX_TEMPERATURE_K:
+            raise ParameterError(f"{name} must be <= {MAX_TEMPERATURE_K:g} K, got {t!r}")
+    chain = Chain.uniform(n_particles, radius, material)
+    strain, t_cold, t_hot, t_ref = validate_loads(chain, strain, t_cold, t_hot, t_ref)
+    theta = (t_hot - t_cold) * chain.initial_positions / chain.initial_length
+    thermal = chain.thermal_strain(theta, t_cold, t_ref)
+    fill = 2.0 * float(np.sum(chain.radii_ref * (strain + thermal)))
+    if not fill > 0.0:
+        raise ParameterError(
+            f"the spheres do not fill the gap: their thermal contraction below t_ref = "
+            f"{t_ref:g} K (mean thermal strain {float(np.mean(thermal)):.3g}) exceeds the "
+            f"strain {strain:g}; raise the strain or lower t_ref"
+        )
+    radii = chain.radii_ref * (1.0 + thermal)
+    r_a, r_b = Contacts.bodies(radii)
+    walls = resolve_walls(wall, chain, t_cold, t_hot)
+    contacts = Contacts.of(chain, *walls, t_cold + theta, (t_cold, t_hot))
+    _, gamma = contacts.equal_force(r_a, r_b, fill)
+    worst = float(np.max(gamma / np.minimum(r_a, r_b)))
+    if not worst < 1.0:
+        mean_thermal = float(np.mean(thermal))
+        if mean_thermal > strain:
+            cause = (
+                f"the thermal expansion (mean thermal strain {mean_thermal:.3g} between "
+                f"t_cold = {t_cold:g} K and t_hot = {t_hot:g} K, above the strain "
+                f"{strain:g}) is the main cause; lower t_hot (or raise t_ref)"
+            )
+        else:
+            cause = f"the strain {strain:g} is the main cause; lower the strain"
+        raise ParameterError(
+            f"the largest contact overlap would be {worst:.3g} of the radius (Hertz needs "
+            f"an overlap well below the radius): {cause}"
+        )
+    return strain, t_cold, t_hot, t_ref
 
 
 @dataclass(frozen=True)
@@ -35,9 +142,11 @@ class ModelResult:
     displacements_m: FloatArray
     initial_positions_m: FloatArray
     alpha_tilde_per_K: float | None = None
+    validity: dict[str, object] | None = None
 
     def to_dict(self) -> dict[str, object]:
-        """JSON-serialisable view (SI units in the key names)."""
+        """JSON-serialisable view (SI units in the key names; ``validity`` when computed)."""
+        extra = {} if self.validity is None else {"validity": dict(self.validity)}
         return {
             "model": self.model,
             "force_N": self.force_N,
@@ -48,6 +157,7 @@ class ModelResult:
             "displacements_m": self.displacements_m.tolist(),
             "initial_positions_m": self.initial_positions_m.tolist(),
             "alpha_tilde_per_K": self.alpha_tilde_per_K,
+            **extra,
         }
 
 
@@ -63,22 +173,32 @@ def solve_model(
     t_ref: float | None = None,
     readings: Readings = DEFAULT_READINGS,
     rtol: float = 1e-10,
+    validity: bool = False,
 ) -> ModelResult:
     """Solve ``model`` ∈ {pma, cma, icma} for a column of N spheres of radius R_ref.
 
+    Every model takes the same loads, checked by ``check_loads`` before any work.
     The continuum models use L_i = 2 N R_ref and report T(X_m), u(X_m) at the PMA's
     reference sites X_m = (2m − 1) R_ref. For ``icma`` the reported α̃ is Eq 22 (or 23,
     per ``readings.alpha_tilde``) at the mean wall temperature and the model's stress.
     ``rtol`` is the PMA's required relative residual of Eqs 1, 2 and 6 (``solve_pma``);
-    the closed-form continuum models ignore it.
+    the closed-form continuum models ignore it. With ``validity`` the PMA's result carries
+    ``analysis.models.validity.pma_validity`` (elastic limit, contact size, Biot number).
     """
     choice("model", model, MODELS)
     if not isinstance(readings, Readings):
         raise ParameterError(f"readings must be a Readings instance, got {readings!r}")
-    if not isinstance(material, Material):
-        raise ParameterError(f"material must be a Material instance, got {material!r}")
+    strain, t_cold, t_hot, t_ref = check_loads(
+        strain,
+        t_cold,
+        t_hot,
+        t_ref,
+        n_particles=n_particles,
+        radius=radius,
+        material=material,
+        wall=readings.wall,
+    )
     chain = Chain.uniform(n_particles, radius, material)
-    strain, t_cold, t_hot, t_ref = validate_loads(chain, strain, t_cold, t_hot, t_ref)
     x = chain.initial_positions
     area = chain.cross_section
     if model == "pma":
@@ -101,6 +221,7 @@ def solve_model(
             r.temperatures_K,
             r.displacements_m,
             x,
+            validity=pma_validity(r, chain, t_cold, t_hot, wall=readings.wall) if validity else None,
         )
     build = cma_column if model == "cma" else icma_column
     col = build(strain, t_cold, t_hot, t_ref, material, chain.initial_length, readings)
@@ -153,12 +274,10 @@ class Setup:
     readings: Readings = DEFAULT_READINGS
 
     def __post_init__(self) -> None:
-        if not isinstance(self.material, Material):
-            raise ParameterError("material must be a Material")
-        object.__setattr__(
-            self, "n_particles", integer_at_least("n_particles", self.n_particles, 1)
-        )
-        object.__setattr__(self, "radius", positive("radius", self.radius, "m"))
+        check_material(self.material)
+        n, radius = check_column(self.n_particles, self.radius)
+        object.__setattr__(self, "n_particles", n)
+        object.__setattr__(self, "radius", radius)
         object.__setattr__(self, "t_cold", temperature("t_cold", self.t_cold))
         object.__setattr__(self, "t_ref", temperature("t_ref", self.t_ref))
 

@@ -17,6 +17,7 @@ never an empty string.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.resources
 import json
 import math
@@ -165,8 +166,16 @@ class Engine(Protocol):
         """Write the case directory; returns the input path."""
         ...
 
-    def run_case(self, workdir: Path, *, np: int = 1) -> None:
-        """Run the case in ``workdir`` on ``np`` MPI ranks; ``DEMError`` on failure."""
+    def run_case(
+        self,
+        workdir: Path,
+        *,
+        np: int = 1,
+        progress: Callable[[Progress], None] | None = None,
+        interval_s: float = 5.0,
+    ) -> None:
+        """Run the case in ``workdir`` on ``np`` MPI ranks; ``DEMError`` on failure.
+        ``progress`` gets the latest convergence window every ``interval_s`` seconds."""
         ...
 
     def parse_case(self, workdir: Path) -> DEMResult:
@@ -243,6 +252,90 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
         # mechanical balance, within the step limit's windows
         "hold_windows": input_count(numerics.max_steps // window),
     }
+
+
+#: The convergence measures of every history window (``convergence_metrics``'s keys).
+CONVERGENCE_KEYS: tuple[str, ...] = (
+    "force_change", "heat_change", "force_imbalance", "heat_imbalance",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Where a running case stands: its latest convergence window.
+
+    ``worst`` is the largest of the window's four convergence measures (all must fall
+    below ``tolerance``); ``time_left_s`` extrapolates the decay of ``worst`` over the
+    later half of the windows so far to the tolerance, at the run's mean rate of steps,
+    capped by the step limit (``None`` before the first window).
+    """
+
+    step: int
+    max_steps: int
+    worst: float
+    tolerance: float
+    elapsed_s: float
+    time_left_s: float | None
+    finished: bool = False
+
+    def describe(self) -> str:
+        """One line: step, worst measure against the tolerance and the time left."""
+        if self.finished:
+            left = f"finished after {self.elapsed_s:.1f} s"
+        elif self.time_left_s is None:
+            left = "time left unknown"
+        else:
+            left = f"about {self.time_left_s:.0f} s left"
+        return (
+            f"step {self.step}/{self.max_steps}: worst convergence measure "
+            f"{self.worst:.3e} (tolerance {self.tolerance:g}), {left}"
+        )
+
+
+class HistoryTail:
+    """Reads the windows an engine appends to its JSON-lines history while it runs."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self.offset = 0
+        self.partial = ""
+        #: (step, worst convergence measure) of every complete window read so far.
+        self.windows: list[tuple[int, float]] = []
+
+    def poll(self) -> None:
+        """Read the lines appended since the last call (an incomplete last line waits)."""
+        try:
+            with self.path.open("rb") as f:
+                f.seek(self.offset)
+                chunk = f.read()
+        except FileNotFoundError:
+            return
+        self.offset += len(chunk)
+        *lines, self.partial = (self.partial + chunk.decode(errors="replace")).split("\n")
+        for line in lines:
+            try:
+                row = json.loads(line)
+                worst = max(float(row[k]) for k in CONVERGENCE_KEYS)
+                self.windows.append((int(row["step"]), worst))
+            except (ValueError, KeyError, TypeError):
+                continue
+
+    def progress(
+        self, max_steps: int, tolerance: float, elapsed: float, finished: bool = False
+    ) -> Progress | None:
+        """The ``Progress`` of the latest window (``None`` before the first)."""
+        if not self.windows:
+            return None
+        step, worst = self.windows[-1]
+        left = max(max_steps - step, 0)
+        earlier = [w for w in self.windows if w[0] >= step / 2 and w[0] < step]
+        if earlier and step > 0:
+            s0, w0 = earlier[0]
+            if 0.0 < worst < w0 and math.isfinite(w0):
+                rate = (math.log(w0) - math.log(worst)) / (step - s0)
+                left = min(left, max(math.ceil(math.log(worst / tolerance) / rate), 0))
+        seconds = left * elapsed / step if step > 0 else None
+        return Progress(step, max_steps, worst, tolerance, elapsed, seconds, finished)
 
 
 def check_ranks(np: int) -> int:
@@ -402,9 +495,19 @@ class TemplateEngine:
         (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))
         return path
 
-    def run_case(self, workdir: Path, *, np: int = 1) -> None:
+    def run_case(
+        self,
+        workdir: Path,
+        *,
+        np: int = 1,
+        progress: Callable[[Progress], None] | None = None,
+        interval_s: float = 5.0,
+    ) -> None:
         """Run the input in ``workdir``: ``EngineNotFoundError`` if the engine is missing,
-        ``UnconvergedError`` at the step limit, ``EngineFailedError`` on an engine error."""
+        ``UnconvergedError`` at the step limit, ``EngineFailedError`` on an engine error.
+
+        With ``progress``, the history is read every ``interval_s`` seconds while the
+        engine runs and once when it stops, and ``progress`` gets each new window."""
         workdir = Path(workdir)
         check_ranks(np)
         files = self.files
@@ -412,7 +515,16 @@ class TemplateEngine:
             raise ParameterError(f"{self.name} runs on one process only, not on np = {np} ranks")
         cmd = self.command()
         prefix, env = self.launcher(np)
-        status = launch([*prefix, *cmd], workdir, files, np, env)
+        watch = None
+        if progress is not None:
+            _, case, numerics = load_case(workdir)
+            watch = _watcher(
+                HistoryTail(workdir / files.history),
+                int(numerics["max_steps"]),
+                case.control.tolerance,
+                progress,
+            )
+        status = launch([*prefix, *cmd], workdir, files, np, env, watch, interval_s)
         result = workdir / files.result
         info = read_result(result) if result.exists() else None
         if info is not None and info.get("converged") is True and status == 0:
@@ -448,9 +560,14 @@ class TemplateEngine:
         result_path = workdir / files.result
         if not result_path.exists():
             raise DEMError(f"{result_path} missing: the case has not run (or failed)")
-        info = read_result(result_path)
+        run = _read_run(workdir)
+        try:
+            info = read_result(result_path)
+        except OutputFormatError as exc:
+            raise EngineFailedError(f"{exc}; run the case again") from None
         if info.get("converged") is not True:
             raise UnconvergedError(f"{self.name} case in {workdir} is not converged: {info}")
+        _check_result_matches(info, case, numerics, result_path)
         try:
             history = read_history(workdir / files.history)
             atoms = self.read_particles(workdir, numerics)
@@ -476,18 +593,14 @@ class TemplateEngine:
         if not max(check.values()) < tol:
             raise DEMError(f"history of {workdir} does not meet the tolerance {tol:g}: {check}")
         atoms = _in_packing_order(atoms, np.arange(1, case.packing.n + 1), workdir / files.atoms)
+        if not np.all(atoms["radius"].to_numpy() > 0.0):
+            raise EngineFailedError(f"{workdir / files.atoms}: a particle radius is not > 0")
         totals = {}
-        for key in ("force_cold_N", "force_hot_N", "heat_cold_W", "heat_hot_W", "steps"):
-            value = info.get(key)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-            ):
-                raise EngineFailedError(f"{result_path}: {key} is not a finite number: {value!r}")
-            totals[key] = float(value)
-        run_path = workdir / RUN_FILE
-        run = json.loads(run_path.read_text()) if run_path.exists() else {}
+        for key in ("force_cold_N", "force_hot_N", "heat_cold_W", "heat_hot_W", "steps",
+                    *check):  # fmt: skip
+            totals[key] = _finite_output(info.get(key), f"{result_path}: {key}")
+        if not totals["steps"].is_integer() or totals["steps"] < 0:
+            raise EngineFailedError(f"{result_path}: steps is not a count: {info['steps']!r}")
         return DEMResult(
             engine=self.name,
             force_N=0.5 * (totals["force_cold_N"] + totals["force_hot_N"]),
@@ -502,12 +615,12 @@ class TemplateEngine:
             wall_forces_N=atoms[["force_cold_N", "force_hot_N"]].to_numpy(),
             wall_heats_W=atoms[["heat_cold_W", "heat_hot_W"]].to_numpy(),
             steps=int(totals["steps"]),
-            wall_time_s=float(run.get("wall_time_s", math.nan)),
+            wall_time_s=run["wall_time_s"],
             converged=True,
             heat_capacity_scale=float(numerics["heat_capacity_scale"]),
             timestep_s=float(numerics["timestep_s"]),
-            n_ranks=int(run.get("np", 1)),
-            convergence={k: float(info[k]) for k in check},
+            n_ranks=int(run["np"]),
+            convergence={k: totals[k] for k in check},
             history=history,
         )
 
@@ -527,6 +640,72 @@ def _in_packing_order(atoms: pd.DataFrame, ids: NDArray[np.int64], path: Path) -
         bad = table.columns[~np.isfinite(table.to_numpy()).all(axis=0)].tolist()
         raise EngineFailedError(f"{path}: non-finite per-particle values in {bad}")
     return table.set_index(table["id"].astype(np.int64)).loc[ids].reset_index(drop=True)
+
+
+def _finite_output(value: object, what: str) -> float:
+    """A finite number of an engine output, else ``EngineFailedError`` naming it."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise EngineFailedError(f"{what} is not a finite number: {value!r}")
+    return float(value)
+
+
+def case_digest(workdir: Path) -> str:
+    """SHA-256 of the case directory's ``case.json`` (recorded in ``run.json`` at launch)."""
+    return hashlib.sha256((Path(workdir) / CASE_FILE).read_bytes()).hexdigest()
+
+
+def _read_run(workdir: Path) -> dict[str, Any]:
+    """``run.json`` checked: written by ``launch`` for the ``case.json`` now present."""
+    path = Path(workdir) / RUN_FILE
+    try:
+        run = json.loads(path.read_text())
+        recorded, wall, ranks = run["case_sha256"], float(run["wall_time_s"]), int(run["np"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise EngineFailedError(
+            f"{path} is missing or not a run record ({exc!r}); run the case again"
+        ) from None
+    if recorded != case_digest(workdir):
+        raise DEMError(
+            f"{path}: the engine ran another case than the {CASE_FILE} now in {workdir} "
+            "(the directory was rewritten during the run); run the case again"
+        )
+    if not (math.isfinite(wall) and wall >= 0.0 and ranks >= 1):
+        raise EngineFailedError(f"{path}: wall_time_s {wall!r} or np {ranks!r} out of range")
+    return {**run, "wall_time_s": wall, "np": ranks}
+
+
+def _check_result_matches(
+    info: Mapping[str, Any], case: DEMCase, numerics: Mapping[str, Any], path: Path
+) -> None:
+    """The engine's result reports this case's atom count, tolerance and numerics."""
+    atoms = info.get("atoms")
+    if isinstance(atoms, bool) or not isinstance(atoms, int) or atoms != case.packing.n:
+        raise DEMError(f"{path}: {atoms!r} atoms, the case has {case.packing.n}")
+    expected = {
+        "tolerance": case.control.tolerance,
+        "timestep_s": float(numerics["timestep_s"]),
+        "heat_capacity_scale": float(numerics["heat_capacity_scale"]),
+    }
+    for key, want in expected.items():
+        got = _finite_output(info.get(key), f"{path}: {key}")
+        if not math.isclose(got, want, rel_tol=1e-9):
+            raise DEMError(f"{path}: {key} {got!r} is not the case's {want!r}")
+
+
+def _watcher(
+    tail: HistoryTail, max_steps: int, tolerance: float, progress: Callable[[Progress], None]
+) -> Callable[[float, bool], None]:
+    """A ``launch`` watch calling ``progress`` with each new window of ``tail``."""
+    reported = [-1]
+
+    def watch(elapsed: float, finished: bool) -> None:
+        tail.poll()
+        p = tail.progress(max_steps, tolerance, elapsed, finished)
+        if p is not None and (p.step != reported[0] or finished):
+            reported[0] = p.step
+            progress(p)
+
+    return watch
 
 
 def error_lines(workdir: Path, files: CaseFiles) -> list[str]:
@@ -562,29 +741,48 @@ def launch(
     files: CaseFiles,
     np: int,
     env: Mapping[str, str],
+    watch: Callable[[float, bool], None] | None = None,
+    interval_s: float = 5.0,
 ) -> int:
     """Run ``cmd`` in ``workdir`` with output to the screen file; returns the status.
 
-    Old outputs are removed first; ``run.json`` records the command, status, wall time and
-    MPI ranks.
+    Old outputs are removed first; ``run.json`` records the command, status, wall time,
+    MPI ranks and the SHA-256 of the ``case.json`` the run started from. ``watch``, if
+    given, is called with the elapsed seconds every ``interval_s`` while the engine runs
+    and once after it stops (``finished`` true). An interrupted launch stops the engine.
     """
     workdir = Path(workdir)
     if not (workdir / files.input).exists():
         raise DEMError(f"{workdir / files.input} does not exist; call write_case first")
     for name in files.outputs:
         (workdir / name).unlink(missing_ok=True)
+    digest = case_digest(workdir)
     start = time.perf_counter()
     with (workdir / files.screen).open("w") as screen:
-        proc = subprocess.run(
-            cmd,
-            cwd=workdir,
-            stdout=screen,
-            stderr=subprocess.STDOUT,
-            env=dict(env),
-            check=False,
+        proc = subprocess.Popen(
+            cmd, cwd=workdir, stdout=screen, stderr=subprocess.STDOUT, env=dict(env)
         )
+        try:
+            while True:
+                try:
+                    proc.wait(timeout=interval_s)
+                    break
+                except subprocess.TimeoutExpired:
+                    if watch is not None:
+                        watch(time.perf_counter() - start, False)
+        except BaseException:
+            proc.kill()
+            proc.wait()
+            raise
     wall = time.perf_counter() - start
-    (workdir / RUN_FILE).write_text(
-        json.dumps({"command": cmd, "returncode": proc.returncode, "wall_time_s": wall, "np": np})
-    )
+    if watch is not None:
+        watch(wall, True)
+    record = {
+        "command": cmd,
+        "returncode": proc.returncode,
+        "wall_time_s": wall,
+        "np": np,
+        "case_sha256": digest,
+    }
+    (workdir / RUN_FILE).write_text(json.dumps(record))
     return proc.returncode
