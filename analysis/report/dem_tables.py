@@ -40,14 +40,29 @@ def _finite_list(name: str, values: Any, n: int, where: str) -> np.ndarray:
     return arr
 
 
-def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
-    """The record's case if every field the tables use is present and finite (else raises).
+def _all_finite(value: Any, key: str, where: str) -> None:
+    """Every number anywhere in ``value`` (nested dicts and lists) is finite."""
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            _all_finite(v, f"{key}.{k}", where)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _all_finite(v, f"{key}[{i}]", where)
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise RecordError(f"{where}: {key} is not a finite number: {value!r}")
 
-    Checked: ``converged`` is true; the wall totals, steps and numerics of the result; the
-    per-particle arrays; the reference and the lattice view. ``where`` names the record's
-    file in the message.
+
+def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
+    """The record's case if every field is present and finite (else raises).
+
+    Checked: ``converged`` is true; every number of the result, the reference and the
+    lattice view is finite; the wall totals, steps and numerics of the result, the
+    per-particle arrays (radii > 0), the reference and the lattice view the tables take are
+    present with their sizes. ``where`` names the record's file in the message.
     """
     try:
+        for part in ("result", "reference", "lattice"):
+            _all_finite(rec[part], part, where)
         case = DEMCase.from_dict(rec["case"])
         res, ref, lat = rec["result"], rec["reference"], rec["lattice"]
         if res.get("converged") is not True:
@@ -55,9 +70,13 @@ def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
         for key in ("force_N", "heat_W", "force_cold_N", "force_hot_N", "heat_cold_W",
                     "heat_hot_W", "heat_capacity_scale", "timestep_s", "steps"):  # fmt: skip
             _finite(key, res[key], where)
+        if not float(res["steps"]).is_integer() or res["steps"] < 0:
+            raise RecordError(f"{where}: steps is not a count: {res['steps']!r}")
         n = case.packing.n
         for key in ("temperatures_K", "radii_m", "positions_m", "wall_forces_N", "wall_heats_W"):
             _finite_list(key, res[key], n, where)
+        if not np.all(np.asarray(res["radii_m"], dtype=float) > 0.0):
+            raise RecordError(f"{where}: a particle radius (radii_m) is not > 0")
         _finite("reference force_N", ref["force_N"], where)
         _finite("reference heat_W", ref["heat_W"], where)
         _finite_list("reference temperatures_K", ref["temperatures_K"], n, where)
@@ -187,6 +206,68 @@ def dem_tables(
         cases_df = cases_df.sort_values(order, ignore_index=True)
         particles_df = particles_df.sort_values([*order, "particle"], ignore_index=True)
     return cases_df, particles_df
+
+
+class ValidationFailure(ValueError):
+    """A DEM result misses its PMA reference beyond the validation tolerance."""
+
+
+#: What a DEM run must reproduce: (quantity, error column, DEM column, PMA column, unit).
+CHECKED_QUANTITIES: tuple[tuple[str, str, str | None, str | None, str], ...] = (
+    ("force", "err_force", "force_dem_N", "force_pma_N", "N"),
+    ("heat", "err_heat", "heat_dem_W", "heat_pma_W", "W"),
+    ("temperature", "err_temperature", None, None, ""),
+    ("position", "err_position", None, None, ""),
+)
+#: What ``judge_validation`` does with a miss: ``fail`` the run, or ``flag`` the row.
+ON_FAILURE: tuple[str, ...] = ("fail", "flag")
+
+
+def judge_validation(
+    table: pd.DataFrame, tolerance: float, on_failure: str = "fail"
+) -> pd.DataFrame:
+    """The validation table with ``validation_tolerance``, ``flagged`` and ``flag`` columns.
+
+    A row is flagged when any relative error of ``CHECKED_QUANTITIES`` exceeds
+    ``tolerance`` (a NaN error, e.g. the heat at ΔT = 0, is not judged). With
+    ``on_failure = "fail"`` (the default) a flagged row raises ``ValidationFailure``
+    naming the engine, the case, the quantity and both numbers.
+    """
+    if on_failure not in ON_FAILURE:
+        raise ValueError(f"on_failure must be one of {', '.join(ON_FAILURE)}, got {on_failure!r}")
+    if not (math.isfinite(tolerance) and tolerance > 0.0):
+        raise ValueError(f"validation tolerance must be finite and > 0, got {tolerance!r}")
+    flags = []
+    for row in table.itertuples():
+        misses = []
+        for name, err, dem, pma, unit in CHECKED_QUANTITIES:
+            value = float(getattr(row, err))
+            if math.isnan(value) or value <= tolerance:
+                continue
+            both = (
+                f"DEM {getattr(row, dem):.6g} {unit} vs PMA {getattr(row, pma):.6g} {unit}, "
+                if dem is not None and pma is not None
+                else ""
+            )
+            misses.append(f"{name}: {both}relative error {value:.3g} > tolerance {tolerance:g}")
+        flags.append("; ".join(misses))
+    out = table.assign(
+        validation_tolerance=tolerance,
+        flagged=[bool(f) for f in flags],
+        flag=flags,
+    )
+    failed = [
+        f"{row.engine} case {row.case}: {flag}"
+        for row, flag in zip(table.itertuples(), flags, strict=True)
+        if flag
+    ]
+    if failed and on_failure == "fail":
+        raise ValidationFailure(
+            f"{len(failed)} DEM case(s) miss their PMA reference: "
+            + " | ".join(failed)
+            + " (set dem.validation.on_failure: flag to report them as flagged rows instead)"
+        )
+    return out
 
 
 VALIDATION_COLUMNS: tuple[str, ...] = (

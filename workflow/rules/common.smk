@@ -1,15 +1,17 @@
 # Config loading and validation, DEM case naming, parameter slices and target lists.
 
+import math
 from pathlib import Path
 
 from snakemake.utils import min_version, validate
 
+from analysis.dem import budget
 from analysis.dem.api import check_engine, lattice_case
 from analysis.dem.cluster import batch_resources, mpi_resources
 from analysis.config import write_config_schema
 from analysis.dem.engines import ENGINES
 from analysis.dem.errors import EngineNotFoundError
-from analysis.models.solve import Setup
+from analysis.models.solve import Setup, check_loads
 from analysis.report.claims import ClaimLoads
 
 min_version("8.20")
@@ -95,8 +97,89 @@ def dem_loads():
     return {case_id(e, t): (e, t) for e in d["strains"] for t in d["thermal_loads"]}
 
 
+def non_finite(value, key=""):
+    """The first config key holding NaN or ±inf (YAML .nan/.inf pass the schema's number
+    type and bounds), else None."""
+    if isinstance(value, dict):
+        items = ((f"{key}.{k}" if key else str(k), v) for k, v in value.items())
+    elif isinstance(value, list):
+        items = ((f"{key}[{i}]", v) for i, v in enumerate(value))
+    else:
+        return key if isinstance(value, float) and not math.isfinite(value) else None
+    for sub, v in items:
+        found = non_finite(v, sub)
+        if found is not None:
+            return found
+    return None
+
+
+def model_loads():
+    """{config key: [(strain, ΔT), ...]} of every load a model rule solves, reduced to
+    the corners of each sweep (the physical limits are monotone in ε and ΔT)."""
+    c, m = config["curves"], config["map"]
+
+    def ends(spec):
+        return (spec["min"], spec["max"])
+
+    return {
+        "curves.strain/thermal_load": [
+            (e, t) for e in ends(c["strain"]) for t in ends(c["thermal_load"])
+        ],
+        "curves.figure_strains/figure_thermal_loads": [
+            (e, t) for e in c["figure_strains"] for t in c["figure_thermal_loads"]
+        ],
+        "curves.alpha_tilde_thermal_loads": [
+            (e, t) for e in ends(c["strain"]) for t in c["alpha_tilde_thermal_loads"]
+        ],
+        "map": [(e, t) for e in ends(m["strain"]) for t in ends(m["thermal_load"])],
+        "sensitivity_loads": [tuple(load) for load in config["sensitivity_loads"]],
+        "dem.strains/thermal_loads": list(dem_loads().values()),
+    }
+
+
+def check_physics():
+    """Every load of the config through the models' own validation (``check_loads``)."""
+    t_cold, t_ref = float(config["t_cold"]), float(config["t_ref"])
+    for key, loads in model_loads().items():
+        wall = (
+            config["dem"]["wall"]
+            if key.startswith("dem")
+            else config["readings"].get("wall", "same")
+        )
+        for strain, delta_t in loads:
+            try:
+                check_loads(
+                    float(strain),
+                    t_cold,
+                    t_cold + float(delta_t),
+                    t_ref,
+                    n_particles=int(config["n_particles"]),
+                    radius=float(config["radius"]),
+                    material=Setup.from_config(setup_params()).material,
+                    wall=wall,
+                )
+            except ValueError as exc:
+                raise ConfigError(
+                    f"{key} (strain {strain:g}, thermal load {delta_t:g} K): {exc}"
+                ) from None
+
+
+def check_dem_budget(engine, case):
+    """The DEM case within dem.max_memory_mb and dem.max_time_s (estimates, before any
+    job)."""
+    d = config["dem"]
+    memory = int(d["max_memory_mb"] * 1e6) or None
+    spheres = int(config["n_particles"]) * d["columns"][0] * d["columns"][1]
+    budget.check_spheres(spheres, memory, "each DEM case (n_particles x dem.columns)")
+    if case is not None:
+        budget.check_time(case, engine, int(d["np"]), float(d["max_time_s"]))
+
+
 def check_config():
     """Cross-key checks the schema cannot express; each message names its key."""
+    bad = non_finite(config)
+    if bad is not None:
+        raise ConfigError(f"{bad}: must be a finite number (NaN and inf are refused)")
     for key in (
         "curves.strain",
         "curves.thermal_load",
@@ -125,6 +208,12 @@ def check_config():
         claim_loads()
     except ValueError as exc:
         raise ConfigError(f"invalid config: {exc}") from None
+    check_physics()
+    if d["engines"]:
+        try:
+            check_dem_budget(d["engines"][0], None)
+        except ValueError as exc:
+            raise ConfigError(f"dem.columns / n_particles: {exc}") from None
     for engine in d["engines"]:
         try:
             check_engine(engine)
@@ -135,7 +224,9 @@ def check_config():
             ) from None
         for cid, (e, t) in dem_loads().items():
             try:
-                lattice_case(engine, dem_case_params(e, t, engine))
+                check_dem_budget(
+                    engine, lattice_case(engine, dem_case_params(e, t, engine))
+                )
             except ValueError as exc:
                 raise ConfigError(f"dem ({engine} case {cid}): {exc}") from None
 

@@ -66,6 +66,8 @@ rule dem_validation:
         ENV
     params:
         readings=config["readings"],
+        tolerance=config["dem"]["validation"]["tolerance"],
+        on_failure=config["dem"]["validation"]["on_failure"],
     script:
         "../scripts/dem_validation.py"
 

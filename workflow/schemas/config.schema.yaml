@@ -21,9 +21,11 @@ properties:
     maximum: 1000
     default: 10
   radius:
-    description: Reference radius R_ref [m] of the spheres at t_ref.
+    description: >-
+      Reference radius R_ref [m] of the spheres at t_ref (analysis.models.solve.RADIUS_RANGE_M:
+      below 1 µm the Hertz constants and the DEM time step underflow).
     type: number
-    exclusiveMinimum: 0
+    minimum: 1.0e-6
     maximum: 1.0
     default: 1.0e-3
   t_cold:
@@ -343,3 +345,39 @@ properties:
         minimum: 1
         maximum: 4096
         default: 1
+      max_memory_mb:
+        description: >-
+          Memory budget [MB] of one DEM case; a case estimated above it (analysis.dem.budget,
+          20 kB per sphere) is refused when the workflow loads. 0 for the memory available then.
+        type: number
+        minimum: 0
+        default: 0
+      max_time_s:
+        description: >-
+          Time budget [s] of one DEM case; a case whose step limit is estimated to take longer
+          (analysis.dem.budget) is refused when the workflow loads.
+        type: number
+        exclusiveMinimum: 0
+        default: 86400
+      validation:
+        description: >-
+          How a DEM result is judged against its PMA reference (results/tables/validation.csv).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          tolerance:
+            description: >-
+              Largest relative error of F, Q, T and u against the PMA (err_force, err_heat,
+              err_temperature, err_position) a DEM case may have.
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 1.0e-4
+          on_failure:
+            description: >-
+              fail: a case beyond the tolerance fails the run, naming the case, the quantity and
+              both numbers; flag: the row is kept with flagged = true and the reason in flag.
+            type: string
+            enum: ["fail", "flag"]
+            default: "fail"
