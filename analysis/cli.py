@@ -16,7 +16,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -118,6 +118,13 @@ class _Parser(argparse.ArgumentParser):
         self.register("action", None, _Once)
         self.register("action", "store", _Once)
         self.register("action", "store_true", _OnceFlag)
+
+    def error(self, message: str) -> NoReturn:
+        """One line on stderr and exit status 2 (``EXIT_CODES["input"]``)."""
+        self.exit(
+            EXIT_CODES["input"],
+            f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n",
+        )
 
 
 def _version() -> str:
@@ -473,9 +480,7 @@ def _simulate(args: argparse.Namespace) -> dict[str, object]:
     if not args.quiet:
         print(f"alphatilde: {args.engine}: {estimate.describe()}", file=sys.stderr)
         progress = progress_printer(sys.stderr)
-    result = simulate(
-        case, args.engine, workdir, args.np, progress, interval_s=args.progress_every
-    )
+    result = simulate(case, args.engine, workdir, args.np, progress, interval_s=args.progress_every)
     out = result.to_dict()
     out["notes"] = {
         "force_N": "whole bed: the mean of the cold and hot walls' total forces",

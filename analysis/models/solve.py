@@ -221,7 +221,9 @@ def solve_model(
             r.temperatures_K,
             r.displacements_m,
             x,
-            validity=pma_validity(r, chain, t_cold, t_hot, wall=readings.wall) if validity else None,
+            validity=pma_validity(r, chain, t_cold, t_hot, wall=readings.wall)
+            if validity
+            else None,
         )
     build = cma_column if model == "cma" else icma_column
     col = build(strain, t_cold, t_hot, t_ref, material, chain.initial_length, readings)

@@ -208,7 +208,7 @@ def dem_tables(
     return cases_df, particles_df
 
 
-class ValidationFailure(ValueError):
+class ValidationError(ValueError):
     """A DEM result misses its PMA reference beyond the validation tolerance."""
 
 
@@ -230,7 +230,7 @@ def judge_validation(
 
     A row is flagged when any relative error of ``CHECKED_QUANTITIES`` exceeds
     ``tolerance`` (a NaN error, e.g. the heat at ΔT = 0, is not judged). With
-    ``on_failure = "fail"`` (the default) a flagged row raises ``ValidationFailure``
+    ``on_failure = "fail"`` (the default) a flagged row raises ``ValidationError``
     naming the engine, the case, the quantity and both numbers.
     """
     if on_failure not in ON_FAILURE:
@@ -262,7 +262,7 @@ def judge_validation(
         if flag
     ]
     if failed and on_failure == "fail":
-        raise ValidationFailure(
+        raise ValidationError(
             f"{len(failed)} DEM case(s) miss their PMA reference: "
             + " | ".join(failed)
             + " (set dem.validation.on_failure: flag to report them as flagged rows instead)"

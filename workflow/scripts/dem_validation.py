@@ -11,4 +11,6 @@ with logged(snakemake.log[0]):
     p = snakemake.params
     cases, particles = pd.read_csv(snakemake.input.cases), pd.read_csv(snakemake.input.particles)
     table = dem_validation(cases, particles, Readings(**p.readings))
-    judge_validation(table, float(p.tolerance), p.on_failure).to_csv(snakemake.output[0], index=False)
+    judge_validation(table, float(p.tolerance), p.on_failure).to_csv(
+        snakemake.output[0], index=False
+    )
