@@ -568,7 +568,7 @@ def _leaves(value: object, path: tuple) -> Iterator[tuple]:
     if isinstance(value, dict):
         for k, v in value.items():
             yield from _leaves(v, (*path, k))
-    elif isinstance(value, list):
+    elif isinstance(value, list) and value:
         yield from _leaves(value[0], (*path, 0))
     elif isinstance(value, float | int) and not isinstance(value, bool):
         yield path
@@ -730,7 +730,7 @@ CONFIG_BAD: list[tuple[dict, str]] = [
     ({"curves": {"alpha_tilde_thermal_loads": [40.0, float("nan")]}}, "curves.alpha_tilde_thermal_loads[1]: must be a finite number"),
     ({"sensitivity_loads": [[0.005, float("nan")]]}, "sensitivity_loads[0][1]: must be a finite number"),
     ({"sensitivity_loads": [[float("nan"), 40.0]]}, "sensitivity_loads[0][0]: must be a finite number"),
-    ({"map": {"thermal_load": {"min": 0.0, "max": float("inf"), "n": 5}}}, "map.thermal_load.max: must be a finite number"),
+    ({"map": {"thermal_load": {"min": 0.0, "max": float("inf"), "n": 5}}}, "inf is greater than the maximum of 5000"),
     ({"dem": {"tolerance": float("nan")}}, "dem.tolerance: must be a finite number"),
     ({"dem": {"strains": [0.9]}}, "dem.strains/thermal_loads (strain 0.9, thermal load 0 K): the largest contact overlap"),
     ({"sensitivity_loads": [[0.8, 40.0]]}, "sensitivity_loads (strain 0.8, thermal load 40 K): the largest contact overlap"),
@@ -777,23 +777,30 @@ def test_a_bad_config_is_refused_before_any_job(overlay, message, tmp_path):
 # -- the table in docs/reliability.md ---------------------------------------------------
 
 
+def _plain(pattern: str) -> str:
+    """A message pattern as text for the table (regex escapes dropped, ``.*`` as …)."""
+    return re.sub(r"\\(.)", r"\1", pattern.replace(".*", "…")).replace("\\S+", "…")
+
+
 def trials() -> dict[str, list[Trial]]:
     """Every trial above, by area, with the outcome the tests require."""
     physical = [
-        Trial(f"solve --model {m} {flag} {value}", f"exit 2: `{msg}`")
+        Trial(f"solve --model {m} {flag} {value}", f"exit 2: `{_plain(msg)}`")
         for m in MODELS
         for flag, value, msg in PHYSICAL
     ]
     return {
         "solve: physical limits, the same for the PMA, CMA and Improved-CMA": physical,
         "solve: command-line syntax": [
-            Trial("solve " + " ".join(a), f"exit 2, one line: `{m}`") for a, m in SOLVE_SYNTAX
+            Trial("solve " + " ".join(a), f"exit 2, one line: `{_plain(m)}`")
+            for a, m in SOLVE_SYNTAX
         ],
         "simulate: the models' limits, before any file is written": [
-            Trial(f"simulate {flag} {value}", f"exit 2: `{msg}`") for flag, value, msg in PHYSICAL
+            Trial(f"simulate {flag} {value}", f"exit 2: `{_plain(msg)}`")
+            for flag, value, msg in PHYSICAL
         ],
         "simulate: options, budgets and case directories, before any engine runs": [
-            Trial("simulate " + " ".join(a), f"exit {c}: `{m}`") for a, c, m in SIMULATE_BAD
+            Trial("simulate " + " ".join(a), f"exit {c}: `{_plain(m)}`") for a, c, m in SIMULATE_BAD
         ]
         + [
             Trial(
@@ -822,14 +829,14 @@ def trials() -> dict[str, list[Trial]]:
             Trial("stdout on a full device (/dev/full)", "exit 3, one line"),
         ],
         "engine output (LAMMPS and LIGGGHTS each), refused by parse_case naming the file": [
-            Trial(f"{engine}: {what}", f"refused: `{msg}`")
+            Trial(f"{engine}: {what}", f"refused: `{_plain(msg)}`")
             for engine in ("lammps", "liggghts")
             for what, _, msg in OUTPUT_FAULTS
         ],
         "records, refused by dem_tables naming the file and the key": [
             Trial(f"NaN in {_key(p)}", "refused naming the key") for p in RECORD_LEAVES
         ]
-        + [Trial(w, f"refused: `{m}`") for w, _, _, m in RECORD_FAULTS]
+        + [Trial(w, f"refused: `{_plain(m)}`") for w, _, _, m in RECORD_FAULTS]
         + [
             Trial(w, "refused: delete it; the pipeline re-runs that case")
             for w, _ in RECORD_FILE_FAULTS
@@ -842,9 +849,9 @@ def trials() -> dict[str, list[Trial]]:
             )
             for w, _, _, _ in VALIDATION_FAULTS
         ]
-        + [Trial(w, f"refused: `{m}`") for w, _, m in VALIDATION_SETTINGS],
+        + [Trial(w, f"refused: `{_plain(m)}`") for w, _, m in VALIDATION_SETTINGS],
         "pipeline config, refused when the workflow loads (snakemake -n)": [
-            Trial(f"`{json.dumps(o)}`", f"ConfigError: `{m}`") for o, m in CONFIG_BAD
+            Trial(f"`{json.dumps(o)}`", f"ConfigError: `{_plain(m)}`") for o, m in CONFIG_BAD
         ],
     }
 
