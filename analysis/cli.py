@@ -10,11 +10,13 @@ bug and shows its traceback (status 1).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.metadata
 import json
 import os
+import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -425,7 +427,27 @@ def _solve(args: argparse.Namespace) -> dict[str, object]:
     return result.to_dict()
 
 
+@contextlib.contextmanager
+def _terminate_as_exit() -> Iterator[None]:
+    """SIGTERM raises ``SystemExit(143)`` (so the engine of a terminated run is stopped,
+    never left writing into a directory whose lock is gone); restored afterwards."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _simulate(args: argparse.Namespace) -> dict[str, object]:
+    with _terminate_as_exit():
+        return _run_simulate(args)
+
+
+def _run_simulate(args: argparse.Namespace) -> dict[str, object]:
     from analysis.dem import budget
     from analysis.dem.api import check_case, prepare_workdir, progress_printer, simulate
     from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
@@ -474,7 +496,7 @@ def _simulate(args: argparse.Namespace) -> dict[str, object]:
             max_steps=args.max_steps,
         )
     case = check_case(case, args.engine)
-    estimate = budget.check_time(case, args.engine, args.np, args.max_time)
+    estimate = budget.check_time(case, args.np, args.max_time)
     workdir = None if args.workdir is None else prepare_workdir(Path(args.workdir))
     progress = None
     if not args.quiet:

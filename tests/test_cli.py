@@ -136,3 +136,128 @@ def test_simulate_json_runs_lammps(tmp_path, capsys):
     assert out["converged"] is True
     assert out["heat_capacity_scale"] > 0
     assert (tmp_path / "case.json").exists()
+
+
+# -- what a researcher expects at the terminal -----------------------------------------
+
+
+def _subparsers():
+    from analysis.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    return parser, sub.choices
+
+
+def test_version(capsys):
+    import importlib.metadata
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert (
+        capsys.readouterr().out.strip() == f"alphatilde {importlib.metadata.version('alphatilde')}"
+    )
+
+
+@pytest.mark.parametrize("command", ["solve", "simulate"])
+def test_every_option_has_help_with_its_default_or_required(command):
+    _, commands = _subparsers()
+    for action in commands[command]._actions:
+        if action.dest == "help":
+            continue
+        text = action.help or ""
+        assert text, action.dest
+        assert "default" in text or "required" in text, action.dest
+        if action.type in (float, int) and action.dest not in ("particles", "np", "max_steps", "columns"):
+            assert re.search(r"\[(K|m|s|MB)\]|strain|tolerance", text), action.dest
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["solve", "--help"], ["simulate", "--help"]])
+def test_help_explains_the_models_in_plain_text(argv, capsys):
+    with pytest.raises(SystemExit):
+        main(argv)
+    text = capsys.readouterr().out
+    for phrase in ("Particle Mechanics Approach", "Continuum Approach", "Improved-CMA",
+                   "contact-network model", "Eqs 1-10", "Eqs 11-16", "Eq 22", "Exit status"):  # fmt: skip
+        assert phrase in text, phrase
+    for rst in ("``", ":math:", ":func:", ".. "):
+        assert rst not in text, rst
+
+
+def test_pma_json_has_the_validity_block_and_warns_outside_the_range(capsys):
+    argv = ["solve", "--model", "pma", "--strain", "0.005", "--t-cold", "300"]
+    assert main([*argv, "--t-hot", "1300", "--json"]) == 0
+    captured = capsys.readouterr()
+    block = json.loads(captured.out)["validity"]
+    for key in ("max_contact_pressure_Pa", "yield_onset_pressure_Pa", "elastic",
+                "max_contact_radius_ratio", "biot_number"):  # fmt: skip
+        assert key in block
+    assert block["elastic"] is False
+    assert block["max_contact_pressure_Pa"] > block["yield_onset_pressure_Pa"]
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith("alphatilde: warning: the case leaves the range")
+    assert "not elastic" in lines[0]
+
+
+def test_a_case_inside_the_range_does_not_warn(capsys):
+    argv = ["solve", "--model", "pma", "--strain", "1e-7", "--t-cold", "300", "--t-hot", "300.1"]
+    assert main([*argv, "--json"]) == 0
+    captured = capsys.readouterr()
+    block = json.loads(captured.out)["validity"]
+    assert block["elastic"]
+    assert block["small_contact"]
+    assert block["low_biot"]
+    assert captured.err == ""
+
+
+@pytest.mark.parametrize("model", ["cma", "icma"])
+def test_continuum_json_has_no_validity_block(model, capsys):
+    argv = ["solve", "--model", model, "--strain", "0.005", "--t-cold", "300", "--t-hot", "1300"]
+    assert main([*argv, "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "validity" not in json.loads(captured.out)
+    assert captured.err == ""
+
+
+def _readme_keys() -> set[str]:
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = text[text.index("## The JSON output") :]
+    section = section[: section.index("\n## ", 4)]
+    return set(re.findall(r"`([a-z_0-9A-Z]+)`", section))
+
+
+def _keys(d: dict) -> set[str]:
+    out = set()
+    for k, v in d.items():
+        out.add(k)
+        if isinstance(v, dict):
+            out |= _keys(v)
+    return out
+
+
+def test_readme_lists_every_solve_json_key(capsys):
+    for model in ("pma", "icma"):
+        argv = ["solve", "--model", model, "--strain", "0.005", "--t-cold", "300"]
+        main([*argv, "--t-hot", "1300", "--json"])
+        keys = _keys(json.loads(capsys.readouterr().out))
+        assert keys <= _readme_keys(), keys - _readme_keys()
+
+
+@pytest.mark.engine
+def test_simulate_json_of_a_bed_says_what_force_is_and_gives_columns(tmp_path, capsys):
+    argv = ["simulate", "--engine", "lammps", "--strain", "0.05", "--t-cold", "300", "--quiet"]
+    argv += ["--t-hot", "340", "--particles", "3", "--columns", "2", "1"]
+    assert main([*argv, "--workdir", str(tmp_path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["notes"]["force_N"].startswith("whole bed")
+    lattice = out["lattice"]
+    assert lattice["force_per_column_N"] == pytest.approx(out["force_N"] / 2)
+    assert len(lattice["column_force_N"]) == 2
+    assert sum(lattice["column_force_N"]) == pytest.approx(out["force_N"], rel=1e-9)
+    chain = solve_model("pma", 0.05, 300.0, 340.0, n_particles=3).force_N
+    assert lattice["force_per_column_N"] == pytest.approx(chain, rel=1e-4)
+    assert _keys(out) <= _readme_keys(), _keys(out) - _readme_keys()

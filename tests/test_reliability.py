@@ -779,7 +779,9 @@ def test_a_bad_config_is_refused_before_any_job(overlay, message, tmp_path):
 
 def _plain(pattern: str) -> str:
     """A message pattern as text for the table (regex escapes dropped, ``.*`` as …)."""
-    return re.sub(r"\\(.)", r"\1", pattern.replace(".*", "…")).replace("\\S+", "…")
+    for token in (r"\S+", r"\w+", ".*"):
+        pattern = pattern.replace(token, "…")
+    return re.sub(r"\\(.)", r"\1", pattern)
 
 
 def trials() -> dict[str, list[Trial]]:

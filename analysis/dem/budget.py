@@ -5,8 +5,8 @@ Measured on this project's 2-core test machine (a simple-cubic bed of 10 Ã— 40 Ã
 Python memory per sphere; a 1 000-sphere case ran 800 steps in 2.72 s in LAMMPS and 769
 steps in 9.64 s in LIGGGHTS (start-up included), i.e. 3.4e-6 and 1.25e-5 s per sphere
 and step on one rank. The estimates take 20 kB per sphere (the Python side plus the
-engine's own arrays) and those costs, divided by the MPI ranks, over the step limit: an
-upper bound, since a run stops when it converges.
+engine's own arrays) and the slower rate for every engine, divided by the MPI ranks, over
+the step limit: an upper bound, since a run stops when it converges.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from analysis.validation import ParameterError, integer_at_least
 
 #: Memory per sphere [bytes] of building, writing and running a case.
 BYTES_PER_SPHERE = 20_000
-#: Seconds per sphere and step on one rank, per engine (see the module docstring).
-SECONDS_PER_SPHERE_STEP: dict[str, float] = {"lammps": 3.4e-6, "liggghts": 1.25e-5}
+#: Seconds per sphere and step on one rank (the slower measured engine, see above).
+SECONDS_PER_SPHERE_STEP = 1.25e-5
 #: Default time budget of one case [s]: the worst case (the step limit) above it is
 #: refused unless a larger budget is given.
 DEFAULT_TIME_BUDGET_S = 3600.0
@@ -51,11 +51,9 @@ def memory_estimate(n_spheres: int) -> int:
     return int(n_spheres) * BYTES_PER_SPHERE
 
 
-def time_estimate(n_spheres: int, steps: int, engine: str, np: int = 1) -> float:
-    """Seconds ``steps`` steps of ``n_spheres`` spheres take on ``np`` ranks (the costliest
-    engine's rate for an engine not measured)."""
-    rate = SECONDS_PER_SPHERE_STEP.get(engine, max(SECONDS_PER_SPHERE_STEP.values()))
-    return n_spheres * steps * rate / max(np, 1)
+def time_estimate(n_spheres: int, steps: int, np: int = 1) -> float:
+    """Seconds ``steps`` steps of ``n_spheres`` spheres take on ``np`` ranks."""
+    return n_spheres * steps * SECONDS_PER_SPHERE_STEP / max(np, 1)
 
 
 def _size(n_bytes: float) -> str:
@@ -105,20 +103,20 @@ class Estimate:
         )
 
 
-def estimate(case: DEMCase, engine: str, np: int = 1) -> Estimate:
+def estimate(case: DEMCase, np: int = 1) -> Estimate:
     """The case's memory and step-limit time estimates."""
     n = case.packing.n
     steps = choose_numerics(case).max_steps
-    return Estimate(n, steps, memory_estimate(n), time_estimate(n, steps, engine, np))
+    return Estimate(n, steps, memory_estimate(n), time_estimate(n, steps, np))
 
 
-def check_time(case: DEMCase, engine: str, np: int = 1, budget_s: float | None = None) -> Estimate:
+def check_time(case: DEMCase, np: int = 1, budget_s: float | None = None) -> Estimate:
     """The case's ``Estimate`` if its step-limit time fits ``budget_s`` (default
     ``DEFAULT_TIME_BUDGET_S``), else ``ParameterError`` with both numbers."""
     limit = DEFAULT_TIME_BUDGET_S if budget_s is None else budget_s
     if not (math.isfinite(limit) and limit > 0.0):
         raise ParameterError(f"time budget must be a finite number of seconds > 0, got {limit!r}")
-    est = estimate(case, engine, np)
+    est = estimate(case, np)
     if est.time_s > limit:
         raise ParameterError(
             f"the case may take about {est.time_s:.3g} s ({est.describe()}), above the time "

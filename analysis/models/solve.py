@@ -43,11 +43,14 @@ MAX_TEMPERATURE_K = 10_000.0
 MAX_EXPANSION_PER_K = 1e-3
 
 
-def check_column(n_particles: int, radius: float) -> tuple[int, float]:
-    """N in [1, ``MAX_PARTICLES``] and R_ref in ``RADIUS_RANGE_M`` (else ``ParameterError``)."""
-    n = integer_at_least("particles (N)", n_particles, 1)
+def check_column(
+    n_particles: int, radius: float, name: str = "particles (N)"
+) -> tuple[int, float]:
+    """N in [1, ``MAX_PARTICLES``] and R_ref in ``RADIUS_RANGE_M`` (else ``ParameterError``
+    naming N as ``name``)."""
+    n = integer_at_least(name, n_particles, 1)
     if n > MAX_PARTICLES:
-        raise ParameterError(f"particles (N) must be <= {MAX_PARTICLES}, got {n}")
+        raise ParameterError(f"{name} must be <= {MAX_PARTICLES}, got {n}")
     r = positive("radius", radius, "m")
     low, high = RADIUS_RANGE_M
     if not low <= r <= high:
@@ -277,7 +280,7 @@ class Setup:
 
     def __post_init__(self) -> None:
         check_material(self.material)
-        n, radius = check_column(self.n_particles, self.radius)
+        n, radius = check_column(self.n_particles, self.radius, "n_particles")
         object.__setattr__(self, "n_particles", n)
         object.__setattr__(self, "radius", radius)
         object.__setattr__(self, "t_cold", temperature("t_cold", self.t_cold))

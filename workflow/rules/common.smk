@@ -164,7 +164,7 @@ def check_physics():
                 ) from None
 
 
-def check_dem_budget(engine, case):
+def check_dem_budget(case):
     """The DEM case within dem.max_memory_mb and dem.max_time_s (estimates, before any
     job)."""
     d = config["dem"]
@@ -172,7 +172,7 @@ def check_dem_budget(engine, case):
     spheres = int(config["n_particles"]) * d["columns"][0] * d["columns"][1]
     budget.check_spheres(spheres, memory, "each DEM case (n_particles x dem.columns)")
     if case is not None:
-        budget.check_time(case, engine, int(d["np"]), float(d["max_time_s"]))
+        budget.check_time(case, int(d["np"]), float(d["max_time_s"]))
 
 
 def check_config():
@@ -211,7 +211,7 @@ def check_config():
     check_physics()
     if d["engines"]:
         try:
-            check_dem_budget(d["engines"][0], None)
+            check_dem_budget(None)
         except ValueError as exc:
             raise ConfigError(f"dem.columns / n_particles: {exc}") from None
     for engine in d["engines"]:
@@ -224,9 +224,7 @@ def check_config():
             ) from None
         for cid, (e, t) in dem_loads().items():
             try:
-                check_dem_budget(
-                    engine, lattice_case(engine, dem_case_params(e, t, engine))
-                )
+                check_dem_budget(lattice_case(engine, dem_case_params(e, t, engine)))
             except ValueError as exc:
                 raise ConfigError(f"dem ({engine} case {cid}): {exc}") from None
 
