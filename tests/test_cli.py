@@ -169,7 +169,12 @@ def test_every_option_has_help_with_its_default_or_required(command):
         text = action.help or ""
         assert text, action.dest
         assert "default" in text or "required" in text, action.dest
-        if action.type in (float, int) and action.dest not in ("particles", "np", "max_steps", "columns"):
+        if action.type in (float, int) and action.dest not in (
+            "particles",
+            "np",
+            "max_steps",
+            "columns",
+        ):
             assert re.search(r"\[(K|m|s|MB)\]|strain|tolerance", text), action.dest
 
 

@@ -339,6 +339,39 @@ def test_simulate_reports_progress_unless_quiet(tmp_path):
     assert json.loads(quiet.stdout)["force_N"] == json.loads(loud.stdout)["force_N"]
 
 
+def _processes_in(directory: Path) -> list[int]:
+    """Process ids whose working directory is ``directory``."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit():
+            with contextlib.suppress(OSError):
+                if Path(os.readlink(proc / "cwd")) == directory.resolve():
+                    found.append(int(proc.name))
+    return found
+
+
+@pytest.mark.engine
+def test_a_terminated_simulate_stops_its_engine(tmp_path):
+    """SIGTERM to ``alphatilde simulate`` while the engine runs: status 143 and no engine
+    process left writing into the case directory (whose lock is released)."""
+    workdir = tmp_path / "case"
+    cmd = _simulate_cmd(0.005, workdir, "--quiet", "--columns", "10", "10")
+    cmd[cmd.index("--particles") + 1] = "10"
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_cli_env())
+    try:
+        while not _processes_in(workdir):
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                proc.wait(timeout=0.05)
+                pytest.fail("the run ended before its engine started")
+        proc.terminate()
+        assert proc.wait(timeout=120) == 143
+    finally:
+        proc.kill()
+        proc.communicate()
+    assert _processes_in(workdir) == []
+    assert not (workdir / "result.json").exists()
+
+
 @contextlib.contextmanager
 def _tiny_filesystem(path: Path) -> Iterator[Path]:
     path.mkdir()
@@ -829,6 +862,10 @@ def trials() -> dict[str, list[Trial]]:
                 "exit 3, one line: No space left on device",
             ),
             Trial("stdout on a full device (/dev/full)", "exit 3, one line"),
+            Trial(
+                "SIGTERM to `simulate` while its engine runs",
+                "exit 143, no engine process left in the case directory",
+            ),
         ],
         "engine output (LAMMPS and LIGGGHTS each), refused by parse_case naming the file": [
             Trial(f"{engine}: {what}", f"refused: `{_plain(msg)}`")

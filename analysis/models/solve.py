@@ -43,9 +43,7 @@ MAX_TEMPERATURE_K = 10_000.0
 MAX_EXPANSION_PER_K = 1e-3
 
 
-def check_column(
-    n_particles: int, radius: float, name: str = "particles (N)"
-) -> tuple[int, float]:
+def check_column(n_particles: int, radius: float, name: str = "particles (N)") -> tuple[int, float]:
     """N in [1, ``MAX_PARTICLES``] and R_ref in ``RADIUS_RANGE_M`` (else ``ParameterError``
     naming N as ``name``)."""
     n = integer_at_least(name, n_particles, 1)
