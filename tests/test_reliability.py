@@ -20,7 +20,7 @@ import shutil
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import pandas as pd
@@ -32,7 +32,8 @@ from analysis.dem.api import LOCK_FILE, locked, parse_case, simulate, write_case
 from analysis.dem.case import DEMCase
 from analysis.dem.errors import DEMError
 from analysis.dem.reference import case_record
-from analysis.models.solve import MODELS, solve_model
+from analysis.materials import STAINLESS_304
+from analysis.models.solve import MODELS, Setup, solve_model
 from analysis.readings import Readings
 from analysis.report.dem_tables import (
     RecordError,
@@ -248,7 +249,41 @@ def test_simulate_refuses_a_directory_in_use(tmp_path, capsys):
     assert sorted(p.name for p in workdir.iterdir()) == [LOCK_FILE]
 
 
+#: (what, call, message): library calls refused by the same validation.
+LIBRARY_BAD: list[tuple[str, Callable[[], object], str]] = [
+    ("solve_model with Material(expansion=1.0)",
+     lambda: solve_model("cma", 0.005, 300.0, 1300.0, material=replace(STAINLESS_304, expansion=1.0)),
+     r"expansion must lie in \[-0.001, 0.001\] 1/K, got 1.0"),
+    ("Setup with Material(expansion=-0.01)",
+     lambda: Setup(replace(STAINLESS_304, expansion=-0.01), 10, 1e-3, 300.0, 300.0),
+     r"expansion must lie in \[-0.001, 0.001\] 1/K"),
+    ("Setup with n_particles 5000", lambda: Setup(STAINLESS_304, 5000, 1e-3, 300.0, 300.0),
+     "n_particles must be <= 1000"),
+    ("Setup with radius 1e300", lambda: Setup(STAINLESS_304, 10, 1e300, 300.0, 300.0),
+     r"radius must lie in \[1e-06, 1\] m"),
+    ("solve_model icma at T2 = 1e6 K", lambda: solve_model("icma", 0.005, 300.0, 1e6),
+     "t_hot must be <= 10000 K"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("what", "call", "message"), LIBRARY_BAD, ids=[b[0] for b in LIBRARY_BAD])
+def test_library_calls_share_the_validation(what, call, message):
+    with pytest.raises(ValueError, match=message):
+        call()
+
+
 # -- real engines: concurrency, read-back, progress, disk full -------------------------
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("engine", ["lammps", "liggghts"])
+def test_a_step_limit_too_small_says_so(engine, tmp_path, capsys):
+    argv = [*SIM_BASE, "--engine", engine, "--max-steps", "10", "--workdir", str(tmp_path)]
+    assert main(argv) == 4
+    err = capsys.readouterr().err
+    _one_error_line(err, r"did not converge within \d+ steps \(max_steps 10\): worst relative")
+    worst = float(re.search(r"worst relative residual (\S+) >", err).group(1))
+    assert worst > 1e-6
 
 
 def _simulate_cmd(strain: float, workdir: Path, *extra: str) -> list[str]:
@@ -844,7 +879,17 @@ def trials() -> dict[str, list[Trial]]:
             ),
             Trial("simulate --workdir DIR locked by another run", "exit 3, nothing written"),
         ],
+        "library calls, through the same validation": [
+            Trial(w, f"refused: `{_plain(m)}`") for w, _, m in LIBRARY_BAD
+        ],
         "faults with real engines and processes": [
+            Trial(
+                f"simulate --engine {e} --max-steps 10",
+                "exit 4: did not converge within … steps, worst residual above the tolerance",
+            )
+            for e in ("lammps", "liggghts")
+        ]
+        + [
             Trial(
                 "two real `simulate` processes on one --workdir, ε = 0.005 then 0.05",
                 "each returns its own case's force (PMA to 1e-4) or exits 3 (in use)",
