@@ -842,6 +842,61 @@ def test_a_bad_config_is_refused_before_any_job(overlay, message, tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+def _pipeline(
+    workdir: Path, target: str, *args: str, configs: tuple[Path, ...] = (TEST_CONFIG,)
+) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [
+            PYTHON,
+            "-m",
+            "snakemake",
+            target,
+            "-c1",
+            "--snakefile",
+            str(ROOT / "Snakefile"),
+            "--directory",
+            str(workdir),
+            *args,
+            "--configfile",
+            *map(str, configs),
+        ],
+        capture_output=True,
+        text=True,
+        env=_cli_env(),
+        check=False,
+        timeout=1800,
+    )
+
+
+@pytest.mark.workflow
+def test_the_pipeline_fails_on_a_dem_result_off_its_reference(tmp_path):
+    """The real pipeline to validation.csv, then the LAMMPS ε = 0.005, ΔT = 0 force × 1.5 in
+    dem_cases.csv: the dem_validation job fails naming the case, the quantity and both
+    numbers; with dem.validation.on_failure: flag it writes a flagged row instead."""
+    target = "results/tables/validation.csv"
+    first = _pipeline(tmp_path, target)
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert not pd.read_csv(tmp_path / target)["flagged"].any()
+    cases_csv = tmp_path / "results" / "tables" / "dem_cases.csv"
+    cases = pd.read_csv(cases_csv)
+    row = cases.index[(cases["engine"] == "lammps") & (cases["case"] == "eps0.005_dT0")][0]
+    cases.loc[row, "force_N"] *= 1.5
+    cases.to_csv(cases_csv, index=False)
+    rerun = ("--allowed-rules", "dem_validation", "--rerun-triggers", "mtime", "params")
+    failed = _pipeline(tmp_path, target, *rerun)
+    assert failed.returncode != 0
+    log = (tmp_path / "results" / "logs" / "dem_validation.log").read_text()
+    assert re.search(
+        r"lammps case eps0.005_dT0: force: DEM \S+ N vs PMA \S+ N, relative error 0.5", log
+    )
+    flag = tmp_path / "flag.yaml"
+    flag.write_text("dem: {validation: {on_failure: flag}}\n")
+    flagged = _pipeline(tmp_path, target, *rerun, configs=(TEST_CONFIG, flag))
+    assert flagged.returncode == 0, flagged.stderr[-3000:]
+    table = pd.read_csv(tmp_path / target)
+    assert table.loc[table["flagged"], "case"].tolist() == ["eps0.005_dT0"]
+
+
 # -- the table in docs/reliability.md ---------------------------------------------------
 
 
@@ -934,6 +989,13 @@ def trials() -> dict[str, list[Trial]]:
             for w, _, _, _ in VALIDATION_FAULTS
         ]
         + [Trial(w, f"refused: `{_plain(m)}`") for w, _, m in VALIDATION_SETTINGS],
+        "the real pipeline": [
+            Trial(
+                "a DEM force x 1.5 in dem_cases.csv, then the pipeline",
+                "the dem_validation job fails naming case, quantity and both numbers; "
+                "with dem.validation.on_failure: flag, one flagged row and status 0",
+            ),
+        ],
         "pipeline config, refused when the workflow loads (snakemake -n)": [
             Trial(f"`{json.dumps(o)}`", f"ConfigError: `{_plain(m)}`") for o, m in CONFIG_BAD
         ],
