@@ -23,7 +23,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from analysis.contact import CONDUCTANCE_LAWS
-from analysis.dem.case import LATERAL_CONSTRAINTS
+from analysis.dem.case import HEATING_PATHS, LATERAL_CONSTRAINTS
 from analysis.dem.engines import ENGINES
 from analysis.dem.errors import DEMError
 from analysis.materials import MATERIALS, get_material
@@ -250,13 +250,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     solve.add_argument(
         "--model",
-        choices=MODELS,
+        choices=(*MODELS, "network"),
         required=True,
-        help="pma (exact particle model, Eqs 1-10), cma (continuum, Eqs 11-16) or icma "
-        "(Improved-CMA with alpha~, Eqs 22-26) (required)",
+        help="pma (exact particle model, Eqs 1-10), cma (continuum, Eqs 11-16), icma "
+        "(Improved-CMA with alpha~, Eqs 22-26) or network (exact steady state of any "
+        "packing, Eqs 1-9 on its contact network; needs --packing) (required)",
     )
     _loads(solve)
     _readings(solve)
+    solve.add_argument(
+        "--packing",
+        default=None,
+        metavar="FILE",
+        help="the packing of --model network: a LAMMPS data file (atom_style sphere; walls "
+        "at its x bounds, y and z periodic, diameters 2 R_ref at T_ref) (default: none)",
+    )
+    _path(solve, "network")
+    solve.add_argument(
+        "--lateral",
+        choices=LATERAL_CONSTRAINTS,
+        default="free",
+        help="lateral motion of a --model network packing: free (3D) or locked (x only, "
+        "for simple-cubic lattices, which have no shear stiffness) (default: %(default)s)",
+    )
 
     sim = sub.add_parser(
         "simulate",
@@ -294,6 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
         "bounds, y and z periodic, diameters 2 R_ref at T_ref) instead of a simple-cubic "
         "bed (default: a simple-cubic bed)",
     )
+    _path(sim, "--packing")
     sim.add_argument(
         "--lateral",
         choices=LATERAL_CONSTRAINTS,
@@ -400,7 +417,41 @@ def _warn_validity(validity: dict[str, object]) -> None:
     )
 
 
+def _path(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument(
+        "--path",
+        choices=HEATING_PATHS,
+        default=None,
+        help=f"heating path of a {what} case: quasi-static (both walls ramp from T_ref to "
+        "T1, T2 together, the reference) or sudden (walls at T1, T2 from the start) "
+        "(default: quasi-static for packings, sudden for simple-cubic beds)",
+    )
+
+
+def _solve_network(args: argparse.Namespace) -> dict[str, object]:
+    from analysis.models.network import solve_data_file
+
+    if args.packing is None:
+        raise ParameterError("--model network needs --packing FILE (a LAMMPS data file)")
+    result = solve_data_file(
+        Path(args.packing),
+        get_material(args.material),
+        args.t_cold,
+        args.t_hot,
+        t_ref=args.t_ref,
+        wall=args.wall,
+        conductance_law=args.conductance,
+        path=args.path or "quasi-static",
+        lateral=args.lateral,
+    )
+    return result.to_dict()
+
+
 def _solve(args: argparse.Namespace) -> dict[str, object]:
+    if args.model == "network":
+        return _solve_network(args)
+    if args.packing is not None or args.path is not None:
+        raise ParameterError("--packing and --path belong to --model network")
     readings = Readings(
         conductance=args.conductance,
         wall=args.wall,
@@ -460,7 +511,7 @@ def _run_simulate(args: argparse.Namespace) -> dict[str, object]:
     material = get_material(args.material)
     laws = Laws(material, args.wall, args.conductance)
     control = RunControl(tolerance=args.tolerance, max_steps=args.max_steps)
-    loads = Loads(args.t_cold, args.t_hot, args.t_ref)
+    loads = Loads(args.t_cold, args.t_hot, args.t_ref, path=args.path)
     if args.packing is not None:
         case = DEMCase(PackingBed.from_file(Path(args.packing), args.lateral), loads, laws, control)
         budget.check_spheres(case.packing.n, memory)
@@ -492,6 +543,7 @@ def _run_simulate(args: argparse.Namespace) -> dict[str, object]:
             material=material,
             wall=args.wall,
             conductance=args.conductance,
+            path=args.path,
             tolerance=args.tolerance,
             max_steps=args.max_steps,
         )

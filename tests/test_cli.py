@@ -266,3 +266,28 @@ def test_simulate_json_of_a_bed_says_what_force_is_and_gives_columns(tmp_path, c
     chain = solve_model("pma", 0.05, 300.0, 340.0, n_particles=3).force_N
     assert lattice["force_per_column_N"] == pytest.approx(chain, rel=1e-4)
     assert _keys(out) <= _readme_keys(), _keys(out) - _readme_keys()
+
+
+def test_solve_network_on_a_packing_file_equals_the_pma(tmp_path, capsys):
+    """``solve --model network --packing FILE``: a touching 3 × 3 simple-cubic bed written as
+    a data file (y, z periodic), lateral motion locked, is nine PMA chains; the JSON has the
+    network model's keys."""
+    from analysis.geometry.io import write_data
+    from analysis.geometry.lattice import SimpleCubic
+    from analysis.materials import STAINLESS_304
+    from analysis.models.pma import Chain, solve_pma
+
+    bed = SimpleCubic(6, 3, 3, radius=1e-3, strain=0.01).packing()
+    path = write_data(bed, tmp_path / "c.data", densities={1: 8000.0})
+    argv = ["solve", "--model", "network", "--packing", str(path), "--t-cold", "300"]
+    argv += ["--t-hot", "500", "--lateral", "locked", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    ref = solve_pma(Chain.uniform(6, 1e-3, STAINLESS_304), 0.01, 300.0, 500.0)
+    assert out["force_N"] == pytest.approx(9 * ref.force_N, rel=1e-9)
+    assert out["heat_W"] == pytest.approx(9 * ref.heat_W, rel=1e-9)
+    for key in ("force_cold_N", "heat_hot_W", "temperatures_K", "positions_m", "radii_m",
+                "n_contacts", "n_wall_contacts", "rattlers", "rearrangements", "residuals"):  # fmt: skip
+        assert key in out, key
+    assert main(["solve", "--model", "network", "--t-cold", "300", "--t-hot", "400"]) == 2
+    assert "--model network needs --packing FILE" in capsys.readouterr().err

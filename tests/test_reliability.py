@@ -1026,7 +1026,8 @@ def reliability_markdown() -> str:
             "|---|---|---|",
         ]
         for i, t in enumerate(rows, 1):
-            what = t.what.replace("|", "\\|")
+            # paths inside the checkout are written relative to it, so any clone agrees
+            what = t.what.replace(f"{ROOT}/", "").replace("|", "\\|")
             outcome = t.outcome.replace("|", "\\|")
             out.append(f"| {i} | {what} | {outcome} |")
         out.append("")
