@@ -291,7 +291,10 @@ def all_outputs():
     return [*figures, *(f"{TABLES}/{n}.csv" for n in table_names())]
 
 
-check_config()
+# Once, in the main process: every job's own process reads the workflow again, and the
+# checks (every DEM case through its engine's refusals) would cost each job seconds.
+if workflow.is_main_process:
+    check_config()
 
 
 wildcard_constraints:
