@@ -36,8 +36,11 @@ dem:
   thermal_loads: [0.0, 40.0, 500.0, 1000.0]
   columns: [1, 1]
   wall: "same"
-  conductance: {lammps: "batchelor-obrien", liggghts: "liggghts"}
+  conductance: {lammps: "batchelor-obrien", liggghts: "liggghts", yade: "batchelor-obrien"}
   tolerance: 1.0e-6
   max_steps: 0
   batch: 16
   np: 1
+  max_memory_mb: 0
+  max_time_s: 86400
+  validation: {tolerance: 1.0e-4, on_failure: "fail"}

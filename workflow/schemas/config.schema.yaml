@@ -351,6 +351,7 @@ properties:
           20 kB per sphere) is refused when the workflow loads. 0 for the memory available then.
         type: number
         minimum: 0
+        maximum: 1.0e+8
         default: 0
       max_time_s:
         description: >-
@@ -358,6 +359,7 @@ properties:
           (analysis.dem.budget) is refused when the workflow loads.
         type: number
         exclusiveMinimum: 0
+        maximum: 3.0e+7
         default: 86400
       validation:
         description: >-
