@@ -28,7 +28,7 @@ modulus from below there.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -59,6 +59,9 @@ class PropertyTable:
     values: tuple[float, ...]
     interpolation: str = "pchip"
     source: str = ""
+    _pchip: PchipInterpolator | None = field(
+        init=False, default=None, repr=False, compare=False, hash=False
+    )
 
     def __post_init__(self) -> None:
         t = np.asarray(self.temperatures_K, dtype=float)
@@ -77,6 +80,9 @@ class PropertyTable:
         choice("interpolation", self.interpolation, INTERPOLATIONS)
         object.__setattr__(self, "temperatures_K", tuple(float(x) for x in t))
         object.__setattr__(self, "values", tuple(float(x) for x in v))
+        if self.interpolation == "pchip":
+            # Built once: constructing the interpolant costs ~1 ms, evaluating it ~0.1 ms.
+            object.__setattr__(self, "_pchip", PchipInterpolator(t, v, extrapolate=False))
 
     @property
     def range_K(self) -> tuple[float, float]:
@@ -87,7 +93,7 @@ class PropertyTable:
         """Raise ``ParameterError`` if any of ``t`` lies outside the table's range."""
         t = np.asarray(t, dtype=float)
         lo, hi = self.range_K
-        if t.size and not (np.all(t >= lo) and np.all(t <= hi)):
+        if t.size and not (lo <= t.min() and t.max() <= hi):
             raise ParameterError(
                 f"{what} must lie in [{lo:g}, {hi:g}] K, the range of the {self.name} table; "
                 f"got {float(np.min(t)):g} to {float(np.max(t)):g} K"
@@ -97,10 +103,9 @@ class PropertyTable:
         """The property at temperatures ``t`` [K] (any shape; inside ``range_K``)."""
         t = np.asarray(t, dtype=float)
         self.check_range(t)
-        nodes, values = np.asarray(self.temperatures_K), np.asarray(self.values)
-        if self.interpolation == "linear":
-            return np.interp(t, nodes, values)
-        return np.asarray(PchipInterpolator(nodes, values, extrapolate=False)(t), dtype=float)
+        if self._pchip is None:
+            return np.interp(t, self.temperatures_K, self.values)
+        return np.asarray(self._pchip(t), dtype=float)
 
     def slopes(self) -> FloatArray:
         """Slope of each linear segment (T_k, T_{k+1}), shape (n − 1,)."""

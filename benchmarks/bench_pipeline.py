@@ -1,18 +1,21 @@
 """Pipeline overhead: the main job's wall time next to the compute it contains.
 
-Runs the workflow of a checkout (default: this one) on a config into a fresh directory,
-then, in this process and on the same machine, the model tables and claims it computes
-(``compute_models``). Printed side by side from one run:
+Runs the workflow of a checkout (default: this one) on a config into a fresh directory and
+prints, from that one run:
 
 * wall: the ``snakemake --cores 2`` wall time of the whole main job (report excluded);
 * engine: the engines' own wall time, summed over every DEM case (``run.json``);
-* models: the model tables and claims, computed in-process;
-* ratio = wall / (engine + models): how much of the job is outside the physics;
+* models: the model tables, claims and DEM tables, summed over their jobs: each job's log
+  ends with ``compute <s> s``, the time its script spent after its imports
+  (``workflow/scripts/script_log.py``);
+* figures: the same for the figures job (drawing and writing PNG and SVG);
+* ratio = wall / (engine + models + figures): how much of the job is outside the work
+  itself (job start-up, imports, scheduling); also without the figures, as ``ratio_phys``;
 * per-case overhead: wall time of a DEM case outside its engine (batched runs log it).
 
 Run from the project root: ``python benchmarks/bench_pipeline.py [--repo DIR] [--config F]``;
-``--repo`` runs another checkout's pipeline (e.g. a previous main) for a before/after
-comparison; the model compute is always this checkout's (the models are the same).
+``--repo`` runs another checkout's pipeline for a before/after comparison (its jobs must
+log their compute the same way).
 """
 
 from __future__ import annotations
@@ -27,8 +30,6 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-
-import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,40 +57,17 @@ def case_overheads(workdir: Path) -> list[float]:
     return [float(m.group(1)) for p in logs for m in pattern.finditer(p.read_text())]
 
 
-def compute_models(config_path: Path) -> float:
-    """Seconds to compute, in this process, the model tables and claims the pipeline's
-    model jobs compute (the DEM tables, a few milliseconds, are left out so that checkouts
-    with other record formats compare alike)."""
-    from analysis.models.solve import Setup
-    from analysis.report import claims, tables
-
-    base = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    over = yaml.safe_load(config_path.read_text()) or {}
-    for key, value in over.items():
-        base[key] = {**base[key], **value} if isinstance(value, dict) else value
-    c = base
-    start = time.perf_counter()
-    setup = Setup.from_config(c)
-    tables.model_curves(
-        setup,
-        tables.grid(c["curves"]["strain"]),
-        tables.grid(c["curves"]["thermal_load"]),
-        c["curves"]["figure_thermal_loads"],
-        c["curves"]["figure_strains"],
-    )
-    tables.ratio_map(setup, tables.grid(c["map"]["strain"]), tables.grid(c["map"]["thermal_load"]))
-    loads = [
-        (e, t) for e in c["curves"]["figure_strains"] for t in c["curves"]["figure_thermal_loads"]
-    ]
-    tables.displacement_profiles(setup, loads)
-    tables.alpha_tilde_table(
-        setup, tables.grid(c["curves"]["strain"]), c["curves"]["alpha_tilde_thermal_loads"]
-    )
-    tables.readings_sensitivity(setup, [tuple(x) for x in c["sensitivity_loads"]])
-    claim_loads = claims.ClaimLoads.from_config(c["curves"], c["map"])
-    table = claims.claims_table(setup, claim_loads)
-    claims.claims_by_readings(setup, claim_loads, table)
-    return time.perf_counter() - start
+def job_compute(workdir: Path) -> dict[str, float]:
+    """Seconds of compute per job log (``compute <s> s``, last line), by log name; the
+    DEM batches (whose engines ``engine_seconds`` counts) are left out."""
+    pattern = re.compile(r"^compute ([0-9.]+) s$", re.MULTILINE)
+    out = {}
+    for path in (workdir / "results" / "logs").glob("*.log"):
+        found = pattern.findall(path.read_text())
+        if not found:
+            raise RuntimeError(f"{path}: no 'compute <s> s' line (job failed or not logged)")
+        out[path.stem] = float(found[-1])
+    return out
 
 
 def main() -> None:
@@ -102,16 +80,20 @@ def main() -> None:
         workdir = Path(tmp)
         wall = run_pipeline(args.repo.resolve(), args.config.resolve(), workdir)
         engine, n_cases = engine_seconds(workdir)
-        models = compute_models(args.config.resolve())
+        jobs = job_compute(workdir)
         overheads = case_overheads(workdir)
+    figures = jobs.pop("figures", 0.0)
+    models = sum(jobs.values())
     load = os.getloadavg()[0]
     print(f"pipeline of {args.repo} on {args.config.name} (load average at the end {load:.1f})")
+    print("compute per job [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in sorted(jobs.items())))
+    head = ("wall s", "engine s", "models s", "figures s", "compute s", "ratio", "ratio_phys")
+    print(" ".join(f"{h:>10}" for h in head), f"{'cases':>6}")
+    compute = engine + models + figures
+    values = (wall, engine, models, figures, compute)
     print(
-        f"{'wall s':>8} {'engine s':>9} {'models s':>9} {'compute s':>10} {'ratio':>6} {'cases':>6}"
-    )
-    compute = engine + models
-    print(
-        f"{wall:8.1f} {engine:9.1f} {models:9.1f} {compute:10.1f} {wall / compute:6.2f} {n_cases:6d}"
+        " ".join(f"{v:10.1f}" for v in values),
+        f"{wall / compute:10.2f} {wall / (engine + models):10.2f} {n_cases:6d}",
     )
     if overheads:
         print(

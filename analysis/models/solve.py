@@ -320,8 +320,11 @@ class Setup:
             self.material, self.n_particles, self.radius, self.t_cold, self.t_ref, readings
         )
 
-    def solve(self, model: str, strain: float, delta_t: float) -> ModelResult:
-        """``solve_model`` at strain ε and thermal load ΔT (T2 = T1 + ΔT)."""
+    def solve(
+        self, model: str, strain: float, delta_t: float, *, validity: bool = False
+    ) -> ModelResult:
+        """``solve_model`` at strain ε and thermal load ΔT (T2 = T1 + ΔT); with ``validity``
+        the PMA's result carries its validity block."""
         return solve_model(
             model,
             strain,
@@ -332,4 +335,5 @@ class Setup:
             material=self.material,
             t_ref=self.t_ref,
             readings=self.readings,
+            validity=validity,
         )

@@ -25,7 +25,7 @@ from analysis.models.cma import cma_column, cma_stress_eq16
 from analysis.models.icma import icma_column
 from analysis.models.solve import ModelResult, Setup
 from analysis.readings import DEFAULT_READINGS, Readings
-from analysis.report.tables import alternatives, grid, validity_row
+from analysis.report.tables import alternatives, grid, validity_columns
 from analysis.validation import ParameterError
 
 #: The paper's chain (Sec 2.3, Figs 2–8): ten spheres per column.
@@ -145,16 +145,15 @@ class Evidence:
         key_readings = (rd.conductance, rd.wall) if model == "pma" else rd
         key = (model, s.material.name, s.n_particles, key_readings, float(eps), float(dt))
         if key not in self._memo:
-            self._memo[key] = s.solve(model, eps, dt)
+            # A PMA solution carries its validity block, so the map's validity claims
+            # reuse the map's solves instead of solving the PMA again.
+            self._memo[key] = s.solve(model, eps, dt, validity=model == "pma")
         return self._memo[key]
 
     def validity(self, eps: float, dt: float) -> dict[str, object]:
-        """``validity_row`` of the PMA at (ε, ΔT) (memoised like ``solve``)."""
-        s, rd = self.setup, self.setup.readings
-        key = ("validity", s.material.name, s.n_particles, rd.conductance, rd.wall, eps, dt)
-        if key not in self._memo:
-            self._memo[key] = validity_row(s, eps, dt)  # type: ignore[assignment]
-        return self._memo[key]  # type: ignore[return-value]
+        """The ``VALIDITY_COLUMNS`` of the PMA at (ε, ΔT), from its memoised solution
+        (``validity_row``'s values: the same solve and ``pma_validity``)."""
+        return validity_columns(self.solve("pma", eps, dt))
 
     def strain_sweep(self, model: str, dt: float) -> FloatArray:
         """(F, Q) of ``model`` along the strain sweep at fixed ΔT, shape (2, n)."""
@@ -651,14 +650,16 @@ def claims_by_readings(
     base: pd.DataFrame | None = None,
     *,
     paper_case: bool = True,
+    memo: CLAIMS_MEMO | None = None,
 ) -> pd.DataFrame:
     """Every claim under the base readings and under each alternative reading.
 
     Columns: reading (``default`` or ``field=value``), claim, found, holds, and
     ``verdict_changed`` (holds differs from the base readings' verdict). ``base`` is
-    ``claims_table(setup, loads)`` if already computed.
+    ``claims_table(setup, loads)`` if already computed; pass the ``memo`` it was computed
+    with, so that alternatives sharing the PMA's readings reuse its solutions.
     """
-    memo: CLAIMS_MEMO = {}
+    memo = {} if memo is None else memo
     if base is None:
         base = claims_table(setup, loads, memo, paper_case=paper_case)
     frames = [base.assign(reading="default")]

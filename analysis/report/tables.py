@@ -127,17 +127,18 @@ def model_curves(
         for dt in np.asarray(thermal_loads, dtype=float)
     ]
     for sweep, eps, dt in sweeps:
-        valid = validity_row(setup, eps, dt)
-        for model in MODELS:
-            rows.append(
-                {
-                    "sweep": sweep,
-                    **_load_row(setup, eps, dt),
-                    **_result_row(setup.solve(model, eps, dt)),
-                    **valid,
-                }
-            )
+        results = [setup.solve(m, eps, dt, validity=m == "pma") for m in MODELS]
+        valid = validity_columns(next(r for r in results if r.model == "pma"))
+        for r in results:
+            rows.append({"sweep": sweep, **_load_row(setup, eps, dt), **_result_row(r), **valid})
     return pd.DataFrame(rows)
+
+
+def validity_columns(pma: ModelResult) -> dict[str, object]:
+    """The ``VALIDITY_COLUMNS`` of a PMA result solved with its validity block."""
+    if pma.validity is None:
+        raise ValueError("the PMA result was solved without its validity block")
+    return {k: pma.validity[k] for k in VALIDITY_COLUMNS}
 
 
 def ratio_map(setup: Setup, strains: ArrayLike, thermal_loads: ArrayLike) -> pd.DataFrame:

@@ -42,19 +42,6 @@ FIGURES = f"{RESULTS}/figures"
 LOGS = f"{RESULTS}/logs"
 DEM_DIR = f"{RESULTS}/dem"
 
-FIGURE_NAMES = (
-    "fig2_force_ratio",
-    "fig3_heat_ratio",
-    "fig4_force_vs_strain",
-    "fig5_force_vs_thermal_load",
-    "fig6_heat_vs_thermal_load",
-    "fig7_heat_vs_strain",
-    "fig8_displacement",
-    "alpha_tilde",
-    "dem_validation",
-    "readings_sensitivity",
-    "validity_map",
-)
 TABLE_NAMES = (
     "model_curves",
     "ratio_map",
@@ -277,6 +264,75 @@ def dem_batch_resources(wildcards):
     return batch_resources(cases, config["dem"]["np"])
 
 
+def profile_loads():
+    """The (ε, ΔT) of the displacement profiles (Fig 8): every figure strain at the
+    largest figure thermal load."""
+    curves = config["curves"]
+    return [[e, max(curves["figure_thermal_loads"])] for e in curves["figure_strains"]]
+
+
+#: For each figure: its function's table arguments (argument name → table name) and options.
+FIGURE_SPECS = {
+    "fig2_force_ratio": {
+        "tables": {"ratio": "ratio_map", "validation": "validation"},
+        "options": {},
+    },
+    "fig3_heat_ratio": {
+        "tables": {"ratio": "ratio_map", "validation": "validation"},
+        "options": {"conductance": config["readings"]["conductance"]},
+    },
+    "fig4_force_vs_strain": {
+        "tables": {"curves": "model_curves", "dem": "dem_cases"},
+        "options": {"thermal_loads": config["curves"]["figure_thermal_loads"]},
+    },
+    "fig5_force_vs_thermal_load": {
+        "tables": {"curves": "model_curves", "dem": "dem_cases"},
+        "options": {"strains": config["curves"]["figure_strains"]},
+    },
+    "fig6_heat_vs_thermal_load": {
+        "tables": {"curves": "model_curves", "dem": "dem_cases"},
+        "options": {
+            "strains": config["curves"]["figure_strains"],
+            "conductance": config["readings"]["conductance"],
+        },
+    },
+    "fig7_heat_vs_strain": {
+        "tables": {"curves": "model_curves", "dem": "dem_cases"},
+        "options": {
+            "thermal_loads": config["curves"]["figure_thermal_loads"],
+            "conductance": config["readings"]["conductance"],
+        },
+    },
+    "fig8_displacement": {
+        "tables": {
+            "profiles": "displacement_profiles",
+            "dem_particles": "dem_particles",
+        },
+        "options": {"loads": profile_loads()},
+    },
+    "alpha_tilde": {"tables": {"alpha": "alpha_tilde"}, "options": {}},
+    "dem_validation": {"tables": {"validation": "validation"}, "options": {}},
+    "readings_sensitivity": {
+        "tables": {"sensitivity": "readings_sensitivity"},
+        "options": {},
+    },
+    "validity_map": {"tables": {"ratio": "ratio_map"}, "options": {}},
+}
+
+
+def figure_outputs():
+    """``<name>_png`` (in the report, with its caption) and ``<name>_svg`` per figure."""
+    out = {}
+    for name in FIGURE_SPECS:
+        out[f"{name}_png"] = report(
+            f"{FIGURES}/{name}.png",
+            caption=f"../report/{name}.rst",
+            category="Figures",
+        )
+        out[f"{name}_svg"] = f"{FIGURES}/{name}.svg"
+    return out
+
+
 def table_names():
     """Every table; the cross-engine comparison needs the reference engine (the first
     registered) and another one in ``dem.engines``."""
@@ -286,8 +342,9 @@ def table_names():
 
 
 def all_outputs():
-    """Targets of the default target: every figure (PNG and SVG) and table."""
-    figures = [f"{FIGURES}/{n}.{ext}" for n in FIGURE_NAMES for ext in ("png", "svg")]
+    """Targets of the default target: every figure (PNG and SVG, ``FIGURE_SPECS`` of
+    figures.smk) and table."""
+    figures = [f"{FIGURES}/{n}.{ext}" for n in FIGURE_SPECS for ext in ("png", "svg")]
     return [*figures, *(f"{TABLES}/{n}.csv" for n in table_names())]
 
 

@@ -58,10 +58,7 @@ rule displacement_profiles:
         ENV
     params:
         setup=setup_params(),
-        loads=[
-            [e, max(config["curves"]["figure_thermal_loads"])]
-            for e in config["curves"]["figure_strains"]
-        ],
+        loads=profile_loads(),
     script:
         "../scripts/displacement_profiles.py"
 
@@ -116,11 +113,6 @@ rule claims:
             category="Claims",
         ),
         markdown=f"{TABLES}/claims_by_readings.md",
-        tdep=report(
-            f"{TABLES}/claims_tdep.csv",
-            caption="../report/table_claims_tdep.rst",
-            category="Claims",
-        ),
     log:
         f"{LOGS}/claims.log",
     conda:
@@ -129,9 +121,28 @@ rule claims:
         setup=setup_params(),
         curves=config["curves"],
         map=config["map"],
-        tdep_material=TDEP_MATERIAL,
     script:
         "../scripts/claims.py"
+
+
+rule claims_tdep:
+    output:
+        report(
+            f"{TABLES}/claims_tdep.csv",
+            caption="../report/table_claims_tdep.rst",
+            category="Claims",
+        ),
+    log:
+        f"{LOGS}/claims_tdep.log",
+    conda:
+        ENV
+    params:
+        setup=setup_params(),
+        curves=config["curves"],
+        map=config["map"],
+        tdep_material=TDEP_MATERIAL,
+    script:
+        "../scripts/claims_tdep.py"
 
 
 rule material_effect:
