@@ -393,6 +393,20 @@ def ratio_norm(values: ArrayLike) -> tuple[Normalize, str]:
     return norm, "Reds" if lo >= 1.0 else "Blues_r"
 
 
+def colorbar_ticks(norm: Normalize) -> FloatArray:
+    """Ticks for a ratio colour bar: for a diverging scale (``TwoSlopeNorm``), ticks on both
+    sides of 1, each side spaced by its own range (a linear locator leaves the short side
+    bare when one side spans far less than the other); otherwise five even ticks. Rounded
+    to four decimals and kept inside [vmin, vmax] (a tick outside a ``TwoSlopeNorm`` blanks
+    the bar)."""
+    lo, hi = float(norm.vmin), float(norm.vmax)
+    if isinstance(norm, TwoSlopeNorm):
+        ticks = np.concatenate((np.linspace(lo, 1.0, 3), np.linspace(1.0, hi, 5)))
+    else:
+        ticks = np.linspace(lo, hi, 5)
+    return np.unique(np.clip(np.round(ticks, 4), lo, hi))
+
+
 def _label_row(dts: FloatArray, dem_loads: FloatArray) -> float:
     """ΔT of the row where the map's contour labels go: the one of 0.2–0.9 ΔT_max that is
     farthest from the DEM rows (their markers and labels)."""
@@ -477,7 +491,8 @@ def fig_ratio_map(
         _contour_labels(ax, lines, row, (x_span, y_span))
     _validity_contours(ax, ratio)
     name = "force" if quantity == "force" else "heat flow"
-    fig.colorbar(mesh, ax=ax, label=f"{name} ratio CMA / PMA")
+    bar = fig.colorbar(mesh, ax=ax, label=f"{name} ratio CMA / PMA")
+    bar.set_ticks(colorbar_ticks(norm))
     if not dem.empty:
         for k, (engine, rows) in enumerate(dem.groupby("engine", sort=True)):
             style = ENGINE_STYLE.get(str(engine), {"label": f"DEM ({engine})", "marker": "^"})
