@@ -303,7 +303,10 @@ def test_a_diverging_colour_bar_has_ticks_on_both_sides_of_one_inside_its_range(
     # The Fig 2 force ratio spans 0.88–1.87: a linear locator put no tick below 1.
     norm, _ = plots.ratio_norm(np.array([0.88363191554655, 1.86581927798076]))
     ticks = plots.colorbar_ticks(norm)
-    assert (ticks < 1.0).sum() >= 2 and (ticks > 1.0).sum() >= 2 and 1.0 in ticks
-    assert ticks.min() >= norm.vmin and ticks.max() <= norm.vmax
+    assert (ticks < 1.0).sum() >= 2
+    assert (ticks > 1.0).sum() >= 2
+    assert 1.0 in ticks
+    assert ticks.min() >= norm.vmin
+    assert ticks.max() <= norm.vmax
     one_sided, _ = plots.ratio_norm(np.array([1.017, 1.2997]))
     assert len(plots.colorbar_ticks(one_sided)) == 5
