@@ -27,6 +27,10 @@ TABLE_FIELDS: tuple[str, ...] = (
 )
 
 
+#: Largest |α| [1/K] of a material (solids lie below 3e-4 1/K).
+MAX_EXPANSION_PER_K = 1e-3
+
+
 @dataclass(frozen=True)
 class Material:
     """An isotropic, linear thermo-elastic solid, optionally with tabulated T-dependence.
@@ -41,7 +45,7 @@ class Material:
         youngs_modulus: E [Pa], > 0.
         poisson_ratio: ν [-], in (−1, 0.5).
         conductivity: k [W/(m K)], > 0.
-        expansion: linear thermal expansion coefficient α [1/K], finite.
+        expansion: linear thermal expansion coefficient α [1/K], |α| ≤ ``MAX_EXPANSION_PER_K``.
         density: ρ [kg/m³], > 0 (engines only: the steady state does not depend on it).
         heat_capacity: specific heat c_p [J/(kg K)], > 0 (engines only).
         yield_strength: σ_y [Pa], > 0; ``inf`` (default) for a solid that never yields.
@@ -78,6 +82,11 @@ class Material:
         )
         object.__setattr__(self, "conductivity", positive("conductivity", self.conductivity))
         object.__setattr__(self, "expansion", finite("expansion", self.expansion))
+        if abs(self.expansion) > MAX_EXPANSION_PER_K:
+            raise ParameterError(
+                f"material {self.name}: expansion must lie in [-{MAX_EXPANSION_PER_K:g}, "
+                f"{MAX_EXPANSION_PER_K:g}] 1/K, got {self.expansion!r}"
+            )
         object.__setattr__(self, "density", positive("density", self.density))
         object.__setattr__(self, "heat_capacity", positive("heat_capacity", self.heat_capacity))
         sigma_y = real("yield_strength", self.yield_strength)

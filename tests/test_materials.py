@@ -44,6 +44,8 @@ def test_normal_stiffness_eq12():
         ("poisson_ratio", -1.0, r"poisson_ratio must lie in \(-1, 0.5\)"),
         ("conductivity", -1.0, "conductivity must be > 0"),
         ("expansion", math.inf, "expansion must be finite"),
+        ("expansion", 1.0, r"material m: expansion must lie in \[-0.001, 0.001\] 1/K, got 1.0"),
+        ("expansion", -2e-3, r"expansion must lie in \[-0.001, 0.001\] 1/K"),
         ("density", 0.0, "density must be > 0"),
         ("heat_capacity", 0.0, "heat_capacity must be > 0"),
         ("name", "bad name;", "material name"),

@@ -39,8 +39,6 @@ RADIUS_RANGE_M: tuple[float, float] = (1e-6, 1.0)
 MAX_PARTICLES = 1000
 #: Highest wall or reference temperature [K] accepted (above every solid's melting point).
 MAX_TEMPERATURE_K = 10_000.0
-#: Largest |α| [1/K] of a constant-property material (solids lie below 3e-4 1/K).
-MAX_EXPANSION_PER_K = 1e-3
 
 
 def check_column(n_particles: int, radius: float, name: str = "particles (N)") -> tuple[int, float]:
@@ -57,14 +55,9 @@ def check_column(n_particles: int, radius: float, name: str = "particles (N)") -
 
 
 def check_material(material: Material) -> Material:
-    """A ``Material`` whose constant expansion coefficient is a solid's (|α| ≤ 1e-3 1/K)."""
+    """``material`` if it is a ``Material`` (which checks its own values, |α| included)."""
     if not isinstance(material, Material):
         raise ParameterError(f"material must be a Material instance, got {material!r}")
-    if abs(material.expansion) > MAX_EXPANSION_PER_K:
-        raise ParameterError(
-            f"material {material.name}: expansion must lie in [-{MAX_EXPANSION_PER_K:g}, "
-            f"{MAX_EXPANSION_PER_K:g}] 1/K, got {material.expansion!r}"
-        )
     return material
 
 
