@@ -7,12 +7,14 @@ perfectly conducting one an infinite conductivity.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.validation import choice
+from analysis.validation import ParameterError, choice
 
 FloatArray = NDArray[np.float64]
 
@@ -171,10 +173,81 @@ CONDUCTANCE_SUMMARIES: dict[str, str] = {
         "15 on the paper's chains), R += alpha R dT per step, kno frozen at contact, wall spheres"
     ),
     "yade-kern": (
-        "ThermalEngine H = 2 (k1 + k2) rc^2/d (Kern): wall spheres of radius R_w conduct "
-        "~1/R_w, so Q ~ 0"
+        "ThermalEngine H = 2 (k1 + k2) rc^2/d (Kern, ~2 k gamma between equal spheres; a wall "
+        "sphere of radius R_w conducts ~1/R_w), walls spheres of the particles' radius: "
+        "Q/Q_paper 0.13 to 0.45, F -5.3 to -5.6 % on the paper's chains"
     ),
 }
+
+
+#: R(T) laws: ``linear`` R_ref [1 + ε_th(T) − ε_th(T_ref)] (the paper's), ``exponential``
+#: R_ref exp(α (T − T_ref)), what an expansion applied incrementally every step
+#: (R += α R ΔT, YADE's ThermalEngine) integrates to.
+RADIUS_LAWS: tuple[str, ...] = ("linear", "exponential")
+#: Hertz stiffness: ``current`` (Eq 3 with the current radii) or ``frozen`` at the radii
+#: the contacts formed with (YADE's Mindlin kno is fixed when a contact forms).
+STIFFNESS_MODELS: tuple[str, ...] = ("current", "frozen")
+
+
+@dataclass(frozen=True)
+class LawModel:
+    """The rest of the model a conductance law comes with: what an engine running the law
+    also computes, and so what its exact reference must solve.
+
+    Attributes:
+        radius_law: one of ``RADIUS_LAWS`` (``linear``: the paper's Eq 10).
+        stiffness: one of ``STIFFNESS_MODELS`` (``current``: Eq 3); ``frozen`` is the
+            stiffness of the radii the contacts formed with, those of the heating path's
+            initial temperatures under ``radius_law``.
+        wall_radius_factor: walls are flat (inf, the paper's) or spheres of this many
+            times the largest reference radius, tangent to the wall planes on a column's
+            axis (the PMA's ``wall_radius``).
+    """
+
+    radius_law: str = "linear"
+    stiffness: str = "current"
+    wall_radius_factor: float = math.inf
+
+    def __post_init__(self) -> None:
+        choice("radius_law", self.radius_law, RADIUS_LAWS)
+        choice("stiffness", self.stiffness, STIFFNESS_MODELS)
+        if not self.wall_radius_factor > 0.0:
+            raise ParameterError(
+                f"wall_radius_factor must be > 0 (inf: flat walls), got {self.wall_radius_factor!r}"
+            )
+
+    @property
+    def paper(self) -> bool:
+        """Whether this is the paper's model (linear R(T), current stiffness, flat walls)."""
+        return self == LawModel()
+
+    def describe(self) -> str:
+        """One line: the R(T), stiffness and walls of the model."""
+        walls = (
+            "flat walls"
+            if math.isinf(self.wall_radius_factor)
+            else f"wall spheres of {self.wall_radius_factor:g} R_ref"
+        )
+        return f"{self.radius_law} R(T), {self.stiffness} Hertz stiffness, {walls}"
+
+
+#: YADE's ThermalEngine (docs/engine-yade.md): R += α R ΔT every step, Mindlin kno fixed
+#: when a contact forms, and walls that are fixed-temperature spheres (it conducts between
+#: spheres only). ``yade`` walls are spheres of 10⁶ R_ref, whose conductance is the
+#: flat-wall limit 2 (k1 + k2) R. A Kern wall sphere conducts ∝ 1/R_w (there is no
+#: flat-wall limit), so ``yade-kern`` walls are spheres of the particles' own reference
+#: radius: with 10⁶ R_ref the bed's slowest thermal mode is 10⁷ time steps long, beyond any
+#: explicit run (docs/assumptions.md).
+LAW_MODELS: dict[str, LawModel] = {
+    "yade": LawModel("exponential", "frozen", 1e6),
+    "yade-kern": LawModel("exponential", "frozen", 1.0),
+}
+
+
+def law_model(law: str) -> LawModel:
+    """The model conductance law ``law`` comes with (the paper's unless ``LAW_MODELS`` has one)."""
+    choice("conductance", law, CONDUCTANCE_LAWS)
+    return LAW_MODELS.get(law, LawModel())
 
 
 def conductance(

@@ -709,6 +709,9 @@ RECORD_FAULTS: list[tuple[str, tuple, object, str]] = [
     ("radii of 3 particles", ("result", "radii_m"), [1e-3] * 3, "radii_m must be 4 finite values"),
     ("no lattice view", ("lattice",), None, "no lattice view"),
     ("case without loads", ("case", "loads"), {}, "not a complete DEM record"),
+    ("reference of another law", ("reference", "law"), "liggghts", "solved under law 'liggghts', the case ran 'batchelor-obrien'"),
+    ("reference without its law", ("reference",), {"force_N": 1.0}, "not a complete DEM record"),
+    ("reference law model not a text", ("reference", "law_model"), 1.0, "reference law_model is not a text"),
 ]  # fmt: skip
 
 
@@ -757,8 +760,8 @@ def _scale(column: str, factor: float) -> Callable[[pd.DataFrame, pd.DataFrame],
 
 
 VALIDATION_FAULTS: list[tuple[str, str, float, str]] = [
-    ("force x 1.5", "force_N", 1.5, r"lammps case eps0.01_dT500: force: DEM \S+ N vs PMA \S+ N, relative error 0.5 > tolerance 0.0001"),
-    ("heat x 1.001", "heat_W", 1.001, r"eps0.01_dT500: heat: DEM \S+ W vs PMA \S+ W, relative error 0.001 > tolerance"),
+    ("force x 1.5", "force_N", 1.5, r"lammps case eps0.01_dT500: force: DEM \S+ N vs PMA \(batchelor-obrien law\) \S+ N, relative error 0.5 > tolerance 0.0001"),
+    ("heat x 1.001", "heat_W", 1.001, r"eps0.01_dT500: heat: DEM \S+ W vs PMA \(batchelor-obrien law\) \S+ W, relative error 0.001 > tolerance"),
     ("temperatures x 1.01", "temperature_K", 1.01, r"eps0.01_dT500: temperature: relative error \S+ > tolerance"),
     ("displacements x 1.01", "displacement_m", 1.01, r"eps0.01_dT500: position: relative error \S+ > tolerance"),
 ]  # fmt: skip
@@ -887,7 +890,8 @@ def test_the_pipeline_fails_on_a_dem_result_off_its_reference(tmp_path):
     assert failed.returncode != 0
     log = (tmp_path / "results" / "logs" / "dem_validation.log").read_text()
     assert re.search(
-        r"lammps case eps0.005_dT0: force: DEM \S+ N vs PMA \S+ N, relative error 0.5", log
+        r"lammps case eps0.005_dT0: force: DEM \S+ N vs PMA \(batchelor-obrien law\) \S+ N, relative error 0.5",
+        log,
     )
     flag = tmp_path / "flag.yaml"
     flag.write_text("dem: {validation: {on_failure: flag}}\n")

@@ -202,7 +202,8 @@ def test_dem_tables_and_validation_from_a_real_lammps_run(lammps_record, tmp_pat
     pd.testing.assert_frame_equal(pd.read_csv(tmp), cases)
     table = dem_validation(cases, particles, Readings())
     v = table.iloc[0]
-    assert v["conductance"] == "batchelor-obrien"
+    assert v["conductance"] == v["reference_law"] == "batchelor-obrien"
+    assert v["reference_model"] == "linear R(T), current Hertz stiffness, flat walls"
     for col in ("err_force", "err_heat", "err_temperature", "err_position"):
         assert v[col] < 1e-4, col
     assert v["force_ratio_cma_dem"] == pytest.approx(v["force_cma_N"] / v["force_dem_N"])

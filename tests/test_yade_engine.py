@@ -8,13 +8,17 @@ import shutil
 import numpy as np
 import pytest
 
-from analysis.contact import CONDUCTANCE_LAWS, CONDUCTANCE_SUMMARIES, conductance
+from analysis.contact import CONDUCTANCE_LAWS, CONDUCTANCE_SUMMARIES, LawModel, conductance
 from analysis.dem.api import check_case, simulate
 from analysis.dem.case import DEMCase
-from analysis.dem.engines.yade import ENGINE, native_reference, wall_radius
-from analysis.dem.reference import reference
+from analysis.dem.engines.yade import ENGINE, wall_axes
+from analysis.dem.numerics import choose_numerics, contact_state
+from analysis.dem.reference import case_record, formed_radii, reference
+from analysis.geometry.network import ContactNetwork
 from analysis.models.pma import solve_pma
+from analysis.readings import Readings
 from analysis.report.crossengine import VALIDATION_CASES, cross_engine_table
+from analysis.report.dem_tables import ValidationError, dem_tables, dem_validation, judge_validation
 from analysis.validation import ParameterError
 
 T_COLD = 300.0
@@ -61,6 +65,58 @@ def test_native_mode_refuses_what_thermal_engine_lacks():
         check_case(_case(0.05, 1000.0, conductance="yade", wall="rigid"), "yade")
     with pytest.raises(ParameterError, match="not"):
         check_case(_case(0.05, 1000.0, conductance="liggghts"), "yade")
+    with pytest.raises(ParameterError, match="path 'quasi-static' is not supported there"):
+        check_case(_case(0.05, 1000.0, conductance="yade", path="quasi-static"), "yade")
+    # 10^6 R_ref wall spheres reach every column: off their axis a column sees a curved wall
+    with pytest.raises(ParameterError, match="reach every column"):
+        check_case(_case(0.005, 40.0, conductance="yade", columns=(2, 2)), "yade")
+
+
+def test_kern_walls_are_one_sphere_of_the_particle_radius_per_column():
+    case = check_case(_case(0.005, 40.0, conductance="yade-kern", columns=(2, 3)), "yade")
+    assert case.wall_radius == pytest.approx(1e-3)
+    axes = wall_axes(case)
+    assert len(axes) == 6
+    assert sorted(axes) == sorted(map(tuple, case.packing.positions[::10, 1:]))
+
+
+def test_the_reference_is_the_pma_under_the_laws_the_case_runs():
+    """One mechanism for every law: a LIGGGHTS-law case gets the PMA under that law with the
+    paper's model, a native YADE case the PMA under YADE's law model (exponential R(T),
+    kno frozen at the initial radii, wall spheres)."""
+    liggghts = check_case(_case(0.05, 1000.0), "liggghts")
+    ref = reference(liggghts)
+    assert (ref.law, ref.law_model) == ("liggghts", LawModel().describe())
+    paper = solve_pma(liggghts.chain(), 0.05, T_COLD, T_COLD + 1000.0, conductance_law="liggghts")
+    assert ref.force_N == paper.force_N
+    for law, factor in (("yade", 1e6), ("yade-kern", 1.0)):
+        case = check_case(_case(0.05, 1000.0, conductance=law), "yade")
+        ref = reference(case)
+        assert ref.law == law
+        walls = f"wall spheres of {factor:g} R_ref"
+        assert ref.law_model == f"exponential R(T), frozen Hertz stiffness, {walls}"
+        native = solve_pma(case.chain(), 0.05, T_COLD, T_COLD + 1000.0, conductance_law=law,
+                           radius_law="exponential", stiffness="frozen",
+                           wall_radius=factor * 1e-3, frozen_radii=formed_radii(case))  # fmt: skip
+        assert ref.force_N == native.force_N
+        assert ref.heat_W == native.heat_W
+
+
+def test_numerics_follow_the_walls_of_the_law():
+    """A Kern wall sphere conducts ~1/R_w: the contact states the time step, heat capacity,
+    damping, step limit and heat floor come from have the law model's wall spheres (R_ref
+    here: a quarter of the flat-wall conductance), and the heat floor is 1e-3 of the
+    reference's heat flow."""
+    case = check_case(_case(0.005, 40.0, conductance="yade-kern"), "yade")
+    num = choose_numerics(case)
+    x, r0 = case.packing.positions, case.radius_at(num.initial_temperature_K)
+    state = contact_state(case, ContactNetwork.build(case.packing, x, r0), x, r0)
+    wall = state.j < 0
+    r, gamma, k = r0[state.i[wall]], state.overlap_m[wall], case.laws.material.conductivity
+    sphere = conductance("yade-kern", k, k, r, case.wall_radius, gamma)
+    assert np.allclose(state.conductance_W_K[wall], sphere, rtol=1e-12, atol=0.0)
+    assert np.all(sphere < 0.5 * conductance("yade-kern", k, k, r, np.inf, gamma))
+    assert 0.5 < num.heat_floor_W / (1e-3 * reference(case).heat_W) < 2.0
 
 
 @needs_yade
@@ -75,34 +131,77 @@ def test_paper_mode_reaches_the_pma(tmp_path):
 
 
 PAPER_CASES = [(0.005, 40.0), (0.005, 1000.0), (0.05, 40.0), (0.05, 1000.0)]
+#: YADE's native laws: ThermalEngine's default conductance and its Kern variant.
+NATIVE_LAWS = ["yade", "yade-kern"]
 
 
 @needs_yade
 @pytest.mark.engine
+@pytest.mark.parametrize("law", NATIVE_LAWS)
 @pytest.mark.parametrize(("strain", "dt"), PAPER_CASES)
-def test_native_mode_reaches_the_pma_under_yade_laws(strain, dt, tmp_path):
+def test_native_mode_reaches_the_pma_under_yade_laws(strain, dt, law, tmp_path):
     """ThermalEngine with sphere walls, started from the linear temperature profile: the PMA
     under YADE's laws (exponential R(T), kno frozen at the initial radii, wall spheres)
-    predicts F and Q to 1e-5, and both are far from the paper's steady state."""
-    case = check_case(_case(strain, dt, conductance="yade"), "yade")
+    predicts F and Q to 1e-5, and both are far from the paper's steady state (the default
+    law conducts 4 to 15 times the paper's heat, the Kern law 0.13 to 0.45 times)."""
+    case = check_case(_case(strain, dt, conductance=law), "yade")
     res = simulate(case, "yade", tmp_path)
-    ref = native_reference(case)
-    assert wall_radius(case) == pytest.approx(1e3)
+    ref = reference(case)
+    assert case.wall_radius == pytest.approx(1e3 if law == "yade" else 1e-3)
     assert abs(res.force_N / ref.force_N - 1.0) <= 1e-5
     assert abs(res.heat_W / ref.heat_W - 1.0) <= 1e-5
     assert np.max(np.abs(res.temperatures_K - ref.temperatures_K)) <= 1e-3
     paper = reference(case.with_conductance("batchelor-obrien"))
-    assert res.heat_W / paper.heat_W > 4.0
+    ratio = res.heat_W / paper.heat_W
+    assert ratio > 4.0 if law == "yade" else 0.1 < ratio < 0.5
+
+
+@needs_yade
+@pytest.mark.engine
+def test_kern_bed_of_columns_reaches_the_tiled_pma(tmp_path):
+    """2 x 2 columns, each on its own wall spheres (ThermalEngine's wall totals over the four
+    bodies of a side equal the per-contact sums): every column is the PMA chain."""
+    case = check_case(_case(0.005, 40.0, conductance="yade-kern", n_particles=3, columns=(2, 2)),
+                      "yade")  # fmt: skip
+    res = simulate(case, "yade", tmp_path)
+    ref = reference(case)
+    assert abs(res.force_N / ref.force_N - 1.0) <= 1e-5
+    assert abs(res.heat_W / ref.heat_W - 1.0) <= 1e-5
+    assert np.max(np.abs(res.temperatures_K - ref.temperatures_K)) <= 1e-3
+
+
+@needs_yade
+@pytest.mark.engine
+def test_a_native_record_validates_against_the_pma_under_its_laws(tmp_path):
+    """The record of a native YADE case holds the PMA under YADE's laws: the validation
+    table names that law and passes at 1e-5; the paper's PMA in its place (what the record
+    held before) fails the validation, naming the law."""
+    case = check_case(_case(0.05, 40.0, conductance="yade"), "yade")
+    result = simulate(case, "yade", tmp_path)
+    record = case_record(tmp_path, "eps0.05_dT40", result)
+    assert record["reference"]["law"] == "yade"
+    cases, particles = dem_tables([("record.json", record)])
+    table = judge_validation(dem_validation(cases, particles, Readings()), 1e-5)
+    row = table.iloc[0]
+    assert row["reference_law"] == "yade"
+    assert row["reference_model"].startswith("exponential R(T), frozen Hertz stiffness")
+    assert row["err_force"] <= 1e-5
+    assert row["err_heat"] <= 1e-5
+    assert not row["flagged"]
+    paper = reference(case.with_conductance("batchelor-obrien"))
+    cases = cases.assign(heat_pma_W=paper.heat_W)
+    with pytest.raises(ValidationError, match=r"heat: DEM \S+ W vs PMA \(yade law\)"):
+        judge_validation(dem_validation(cases, particles, Readings()), 1e-5)
 
 
 def test_native_reference_models_the_stiffness_frozen_at_the_initial_radii():
     """The frozen stiffness matters beyond the tolerance: kno of the reference radii (a
     uniform start at T_ref) instead of the initial ones moves F by more than 1e-5."""
     case = check_case(_case(0.05, 1000.0, conductance="yade"), "yade")
-    ref = native_reference(case)
+    ref = reference(case)
     at_ref = solve_pma(case.chain(), 0.05, T_COLD, T_COLD + 1000.0, conductance_law="yade",
                        radius_law="exponential", stiffness="frozen",
-                       wall_radius=wall_radius(case))  # fmt: skip
+                       wall_radius=case.wall_radius)  # fmt: skip
     assert abs(at_ref.force_N / ref.force_N - 1.0) > 1e-5
     assert at_ref.heat_W == pytest.approx(ref.heat_W, rel=1e-3)
 

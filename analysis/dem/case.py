@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from analysis.contact import CONDUCTANCE_LAWS
+from analysis.contact import CONDUCTANCE_LAWS, RADIUS_LAWS, LawModel, law_model
 from analysis.geometry.io import read_data
 from analysis.geometry.lattice import SimpleCubic
 from analysis.geometry.packing import Packing
@@ -380,9 +380,19 @@ class DEMCase:
         t = np.asarray(t, dtype=float)
         return material_radius(self.laws.material, r_ref, t - self.t_ref, self.t_ref, self.t_ref)
 
-    def radius_at(self, t: FloatArray | float) -> FloatArray:
-        """Radius of every particle at temperature(s) ``t``."""
-        return self._radius(self.packing.radii_ref, t)
+    def radius_at(self, t: FloatArray | float, radius_law: str = "linear") -> FloatArray:
+        """Radius of every particle at temperature(s) ``t`` under ``radius_law``
+        (``analysis.contact.RADIUS_LAWS``): ``linear`` is the one R(T) law, ``exponential``
+        R_ref exp(α(T − T_ref)) with the material's constant α."""
+        if radius_law == "linear":
+            return self._radius(self.packing.radii_ref, t)
+        choice("radius_law", radius_law, RADIUS_LAWS)
+        if self.laws.material.thermal_strain_table is not None:
+            raise ParameterError(
+                f"radius_law {radius_law!r} needs a constant expansion coefficient"
+            )
+        alpha = self.laws.material.expansion
+        return self.packing.radii_ref * np.exp(alpha * (np.asarray(t, dtype=float) - self.t_ref))
 
     def chain(self) -> Chain:
         """One column of a lattice as a PMA chain (``ParameterError`` for other packings)."""
@@ -404,6 +414,16 @@ class DEMCase:
         if self.laws.conductance is None:
             raise ParameterError("the conductance law is not resolved: let an engine take the case")
         return self.laws.conductance
+
+    @property
+    def law_model(self) -> LawModel:
+        """R(T), stiffness and walls the conductance law comes with (``analysis.contact``)."""
+        return law_model(self.conductance)
+
+    @property
+    def wall_radius(self) -> float:
+        """Radius of the walls under the law model [m] (inf: flat walls)."""
+        return self.law_model.wall_radius_factor * float(np.max(self.packing.radii_ref))
 
     def with_conductance(self, law: str) -> DEMCase:
         """The same case under another conductance law."""

@@ -72,7 +72,13 @@ def contact_state(
     case: DEMCase, network: ContactNetwork, positions: FloatArray, radii: FloatArray
 ) -> ContactState:
     """Hertz force F = 4/3 E* √R* γ^{3/2} (Eq 3), stiffness dF/dγ = 2 E* √(R* γ) and
-    conductance H (the case's law, Eqs 7–9) of every contact with γ > 0."""
+    conductance H (the case's law, Eqs 7–9) of every contact with γ > 0.
+
+    The walls are those of the law's model (``DEMCase.wall_radius``): flat (R* = R), or
+    spheres tangent to the wall planes, R* = R R_w/(R + R_w), with the same overlap on the
+    column's axis; a law whose wall contacts conduct like 1/R_w (``yade-kern``) needs the
+    sphere's R_w here, or the time scales and heat floor follow a wall it does not have.
+    """
     mat = case.laws.material
     cold, hot = case.walls
     pair_gap, wall_gap = network.overlaps(positions, radii)
@@ -86,7 +92,7 @@ def contact_state(
     e, nu, k = mat.youngs_modulus, mat.poisson_ratio, mat.conductivity
     wp = network.wall_particles
     r_a = np.concatenate((radii[pi], radii[wp]))
-    r_b = np.concatenate((radii[pj], np.full(wp.size, np.inf)))
+    r_b = np.concatenate((radii[pj], np.full(wp.size, case.wall_radius)))
     gamma = np.concatenate((pair_gap, wall_gap))
     e_red = np.concatenate(
         (np.full(pi.size, float(reduced_modulus(e, nu, e, nu))), reduced_modulus(e, nu, e_w, nu_w))

@@ -1,12 +1,15 @@
 """The exact steady state a DEM case must reach, and the record of a parsed case.
 
 For a simple-cubic bed the reference is the PMA chain (Eqs 1–10) under the case's own
-material, wall model and conductance law: every column of a bed is the chain (lateral
-motion is locked and the columns are identical, so no heat crosses between them). For any
-other packing it is the contact-network steady state (``analysis.models.network``) on the
-case's heating path and lateral constraint; ``model`` says which (``pma`` or ``network``). The
-reference is solved once per case, when the case is parsed, and stored in its record,
-so tables and checks read it instead of solving it again.
+material, wall model and conductance law, with the R(T), stiffness and walls that law comes
+with (``DEMCase.law_model``: the paper's for every law but YADE's native ones): every column
+of a bed is the chain (lateral motion is locked and the columns are identical, so no heat
+crosses between them). For any other packing it is the contact-network steady state
+(``analysis.models.network``) on the case's heating path and lateral constraint, which has
+the paper's law model only; ``model`` says which (``pma`` or ``network``), ``law`` the
+conductance law it was solved under. The reference is solved once per case, when the case
+is parsed, and stored in its record, so tables and checks read it instead of solving it
+again.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from analysis.dem.case import DEMCase
-from analysis.dem.engines.base import load_case
+from analysis.dem.engines.base import initial_numerics, load_case
 from analysis.dem.errors import DEMError
 from analysis.dem.result import DEMResult, lattice_view
 from analysis.models.network import solve_network
@@ -34,12 +37,15 @@ class Reference:
 
     ``force_N``/``heat_W`` are the means of the two walls (whole bed); ``temperatures_K``
     and ``x_m`` follow the packing's order; ``model`` names the solver (``pma`` or
-    ``network``), ``path`` the heating path it followed, ``rattlers`` the ids of particles
-    without a load path (network only) and ``rearrangements`` the wall temperatures
-    (T1, T2) of every event on the path (empty when none).
+    ``network``), ``law`` the conductance law and ``law_model`` its R(T), stiffness and
+    walls (``LawModel.describe``), ``path`` the heating path it followed, ``rattlers`` the
+    ids of particles without a load path (network only) and ``rearrangements`` the wall
+    temperatures (T1, T2) of every event on the path (empty when none).
     """
 
     model: str
+    law: str
+    law_model: str
     force_N: float
     heat_W: float
     temperatures_K: FloatArray
@@ -52,6 +58,8 @@ class Reference:
         """JSON-serialisable view."""
         return {
             "model": self.model,
+            "law": self.law,
+            "law_model": self.law_model,
             "force_N": self.force_N,
             "heat_W": self.heat_W,
             "temperatures_K": self.temperatures_K.tolist(),
@@ -62,12 +70,23 @@ class Reference:
         }
 
 
+def formed_radii(case: DEMCase) -> FloatArray:
+    """The radii the contacts form with: the heating path's initial temperatures
+    (``initial_numerics``) under the law model's R(T), per particle [m]."""
+    temperatures = initial_numerics(case).initial_temperature_K
+    return case.radius_at(temperatures, case.law_model.radius_law)
+
+
 def reference(case: DEMCase) -> Reference:
-    """The exact steady state of ``case``: a lattice's PMA chain tiled over the columns, any
-    other packing's contact-network steady state (``network_reference``)."""
+    """The exact steady state of ``case`` under the laws it runs: a lattice's PMA chain
+    (with the law model's R(T), stiffness and walls; a frozen stiffness is that of
+    ``formed_radii``) tiled over the columns, any other packing's contact-network steady
+    state (``network_reference``)."""
     lattice = case.lattice_geometry
     if lattice is None:
         return network_reference(case)
+    model = case.law_model
+    frozen = model.stiffness == "frozen"
     pma = solve_pma(
         case.chain(),
         lattice.strain,
@@ -76,10 +95,16 @@ def reference(case: DEMCase) -> Reference:
         t_ref=case.t_ref,
         wall=case.laws.wall,
         conductance_law=case.conductance,
+        radius_law=model.radius_law,
+        stiffness=model.stiffness,
+        wall_radius=case.wall_radius,
+        frozen_radii=lattice.layer_mean(formed_radii(case)) if frozen else None,
     )
     cols = lattice.n_columns
     return Reference(
         model="pma",
+        law=case.conductance,
+        law_model=model.describe(),
         force_N=pma.force_N * cols,
         heat_W=pma.heat_W * cols,
         temperatures_K=np.tile(pma.temperatures_K, cols),
@@ -93,9 +118,18 @@ def network_reference(case: DEMCase) -> Reference:
     case's heating path, lateral constraint, material, wall model and conductance law.
 
     Raises ``DEMError`` for a tabulated thermal strain (the network solver takes the
-    constant expansion coefficient of the one R(T) law).
+    constant expansion coefficient of the one R(T) law) and for a law whose model is not
+    the paper's (the network solver has flat walls, the linear R(T) and the current
+    stiffness only).
     """
     material = case.laws.material
+    model = case.law_model
+    if not model.paper:
+        raise DEMError(
+            f"conductance law {case.conductance!r} comes with {model.describe()}: the network "
+            "reference of a packing has the paper's model only (linear R(T), current "
+            "stiffness, flat walls); run a simple-cubic bed for an exact reference"
+        )
     if material.thermal_strain_table is not None:
         raise DEMError(
             f"material {material.name}: the network reference takes a constant expansion "
@@ -114,6 +148,8 @@ def network_reference(case: DEMCase) -> Reference:
     )
     return Reference(
         model="network",
+        law=case.conductance,
+        law_model=model.describe(),
         force_N=res.force_N,
         heat_W=res.heat_W,
         temperatures_K=res.temperatures_K,

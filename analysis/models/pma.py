@@ -32,6 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.contact import (
     CONDUCTANCE_LAWS,
+    RADIUS_LAWS,
+    STIFFNESS_MODELS,
     conductance,
     hertz_force,
     reduced_modulus,
@@ -57,13 +59,6 @@ WALL_MODELS: tuple[str, ...] = ("same", "rigid")
 #: Where a contact's temperature-dependent properties are evaluated: ``particle`` (each
 #: body at its own temperature, default) or ``contact`` (both at (T^m + T^n)/2, Eq 20).
 PROPERTY_TEMPERATURES: tuple[str, ...] = ("particle", "contact")
-#: R(T) laws: ``linear`` R_ref [1 + ε_th(T) − ε_th(T_ref)] (the paper's), ``exponential``
-#: R_ref exp(α (T − T_ref)), what an expansion applied incrementally every step
-#: (R += α R ΔT, YADE's ThermalEngine) integrates to.
-RADIUS_LAWS: tuple[str, ...] = ("linear", "exponential")
-#: Hertz stiffness: ``current`` (Eq 3 with the current radii) or ``frozen`` at the radii
-#: the contacts formed with (YADE's Mindlin kno is fixed when a contact forms).
-STIFFNESS_MODELS: tuple[str, ...] = ("current", "frozen")
 
 
 class PMAConvergenceError(RuntimeError):

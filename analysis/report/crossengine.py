@@ -10,8 +10,9 @@ its case ran with (``analysis.contact.CONDUCTANCE_SUMMARIES``):
   which the undeformed spheres intersect — the ``liggghts`` law, A ≈ 2π γ R^{mn}, so
   H ≈ √(2π) × LAMMPS's H (docs/engine-liggghts.md);
 * YADE: the paper's laws through a per-step hook (ratio 1 to LAMMPS), or its native
-  ``ThermalEngine`` (laws ``yade``/``yade-kern``, docs/engine-yade.md), whose exact model
-  is ``analysis.dem.engines.yade.native_reference``.
+  ``ThermalEngine`` (laws ``yade``/``yade-kern``, docs/engine-yade.md), whose laws come
+  with their own R(T), stiffness and walls (``analysis.contact.LAW_MODELS``), which the
+  case's reference solves.
 
 Each engine is compared with the PMA solved under its own law; the engine-to-engine
 ratios are then compared with the PMA-to-PMA ratios. If the ``*_unexplained`` columns are
@@ -31,7 +32,6 @@ from analysis.contact import CONDUCTANCE_SUMMARIES
 from analysis.dem.api import check_case, simulate
 from analysis.dem.case import DEMCase
 from analysis.dem.engines import ENGINES, REGISTRY
-from analysis.dem.engines.yade import NATIVE_LAWS, native_reference
 from analysis.dem.reference import reference
 from analysis.materials import STAINLESS_304, Material
 
@@ -51,13 +51,6 @@ def explanation(laws: dict[str, str]) -> str:
         "same Hertz mechanics in every engine; " + "; ".join(parts) + "; the PMA under each "
         "engine's laws predicts each engine and the ratios between them (*_unexplained)"
     )
-
-
-def exact_reference(case: DEMCase) -> tuple[float, float]:
-    """(F, Q) of the PMA under the case's laws: YADE's native laws bring their own R(T),
-    stiffness and walls (``native_reference``), the others are ``reference``."""
-    ref = native_reference(case) if case.conductance in NATIVE_LAWS else reference(case)
-    return ref.force_N, ref.heat_W
 
 
 #: Columns that identify one physical case across engines.
@@ -159,15 +152,15 @@ def cross_engine_table(
             res = simulate(
                 case, engine, Path(workdir) / f"{engine}_eps{strain!r}_dT{delta_t!r}", np
             )
-            force_pma, heat_pma = exact_reference(case)
+            ref = reference(case)
             runs.append(
                 {
                     "engine": engine,
                     "conductance": case.conductance,
                     "force_N": res.force_N,
                     "heat_W": res.heat_W,
-                    "force_pma_N": force_pma,
-                    "heat_pma_W": heat_pma,
+                    "force_pma_N": ref.force_N,
+                    "heat_pma_W": ref.heat_W,
                     "steps": res.steps,
                     "strain": strain,
                     "delta_T_K": delta_t,

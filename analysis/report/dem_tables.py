@@ -55,7 +55,8 @@ def _all_finite(value: Any, key: str, where: str) -> None:
 def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
     """The record's case if every field is present and finite (else raises).
 
-    Checked: ``converged`` is true; every number of the result, the reference and the
+    Checked: ``converged`` is true; the reference was solved under the law the case ran
+    (``law``, with its ``law_model``); every number of the result, the reference and the
     lattice view is finite; the wall totals, steps and numerics of the result, the
     per-particle arrays (radii > 0), the reference and the lattice view the tables take are
     present with their sizes. ``where`` names the record's file in the message.
@@ -77,6 +78,13 @@ def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
             _finite_list(key, res[key], n, where)
         if not np.all(np.asarray(res["radii_m"], dtype=float) > 0.0):
             raise RecordError(f"{where}: a particle radius (radii_m) is not > 0")
+        if not isinstance(ref["law_model"], str):
+            raise RecordError(f"{where}: reference law_model is not a text: {ref['law_model']!r}")
+        if ref["law"] != case.conductance:
+            raise RecordError(
+                f"{where}: the reference was solved under law {ref['law']!r}, the case ran "
+                f"{case.conductance!r}; delete the record and the pipeline re-runs that case"
+            )
         _finite("reference force_N", ref["force_N"], where)
         _finite("reference heat_W", ref["heat_W"], where)
         _finite_list("reference temperatures_K", ref["temperatures_K"], n, where)
@@ -130,9 +138,10 @@ def dem_tables(
 
     ``records`` are (file name, record) pairs. Forces and heats are per column (the
     chain's), with the PMA reference beside them (``force_pma_N``, ``heat_pma_W`` and, per
-    layer, ``temperature_pma_K`` and ``position_pma_m``). Run-time measurements (wall time)
-    are left out so that the tables depend on the physics only; u is measured from
-    X_m = (2m − 1) R_ref.
+    layer, ``temperature_pma_K`` and ``position_pma_m``), solved under the case's law
+    (``reference_law``) and the R(T), stiffness and walls it comes with
+    (``reference_model``). Run-time measurements (wall time) are left out so that the
+    tables depend on the physics only; u is measured from X_m = (2m − 1) R_ref.
     """
     cases, particles = [], []
     for where, rec in records:
@@ -172,6 +181,8 @@ def dem_tables(
                 "heat_hot_W": float(res["heat_hot_W"]) / cols,
                 "force_pma_N": float(ref["force_N"]) / cols,
                 "heat_pma_W": float(ref["heat_W"]) / cols,
+                "reference_law": str(ref["law"]),
+                "reference_model": str(ref["law_model"]),
                 "steps": int(res["steps"]),
                 "converged": True,
                 "heat_capacity_scale": float(res["heat_capacity_scale"]),
@@ -245,7 +256,8 @@ def judge_validation(
             if math.isnan(value) or value <= tolerance:
                 continue
             both = (
-                f"DEM {getattr(row, dem):.6g} {unit} vs PMA {getattr(row, pma):.6g} {unit}, "
+                f"DEM {getattr(row, dem):.6g} {unit} vs PMA ({row.reference_law} law) "
+                f"{getattr(row, pma):.6g} {unit}, "
                 if dem is not None and pma is not None
                 else ""
             )
@@ -272,7 +284,7 @@ def judge_validation(
 
 VALIDATION_COLUMNS: tuple[str, ...] = (
     "engine", "case", "strain", "delta_T_K", "conductance", "wall", "tolerance",
-    "force_dem_N", "force_pma_N", "heat_dem_W", "heat_pma_W",
+    "reference_law", "reference_model", "force_dem_N", "force_pma_N", "heat_dem_W", "heat_pma_W",
     "err_force", "err_heat", "err_temperature", "err_position",
     "force_cma_N", "heat_cma_W", "force_icma_N", "heat_icma_W",
     "force_ratio_cma_dem", "heat_ratio_cma_dem",
@@ -282,7 +294,9 @@ VALIDATION_COLUMNS: tuple[str, ...] = (
 def dem_validation(
     dem_cases: pd.DataFrame, dem_particles: pd.DataFrame, readings: Readings
 ) -> pd.DataFrame:
-    """DEM against the PMA solved (once, at parse time) with the case's own law and walls.
+    """DEM against the PMA solved (once, at parse time) under the laws the case ran
+    (``reference_law`` and ``reference_model``: its conductance law with the R(T), stiffness
+    and walls that law comes with) and its wall model.
 
     Relative errors: ``err_force`` = |F_DEM/F_PMA − 1|, ``err_heat`` likewise (NaN at
     ΔT = 0), ``err_temperature`` = max_m |T_DEM − T_PMA| / |ΔT| (/ T_PMA at ΔT = 0),
@@ -320,6 +334,8 @@ def dem_validation(
                 "conductance": case.conductance,
                 "wall": case.wall,
                 "tolerance": case.tolerance,
+                "reference_law": case.reference_law,
+                "reference_model": case.reference_model,
                 "force_dem_N": case.force_N,
                 "force_pma_N": case.force_pma_N,
                 "heat_dem_W": case.heat_W,

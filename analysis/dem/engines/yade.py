@@ -17,15 +17,17 @@ conductance law (see docs/engine-yade.md):
   wall as a sphere of the particle's radius, R* = R/2). Reaches the PMA.
 * ``native`` (laws ``yade`` and ``yade-kern``): YADE's ``ThermalEngine`` conducts between
   spheres and expands them, R += α R ΔT every step; the walls are fixed-temperature
-  spheres of radius ``WALL_RADIUS_FACTOR`` R_ref (ThermalEngine ignores Wall and Box
-  contacts); kno stays what it was when the contact formed. The run starts from the
-  heating path's initial temperatures T_0 (the linear profile of a sudden heating) with
-  R_0 = R_ref exp(α(T_0 − T_ref)) (``native_radii``), so every step's ΔT is small and the
-  product Π(1 + α ΔT_i) is exp(α(T − T_0)) to O(α² Σ ΔT_i²); a uniform start at T_ref
-  makes the first steps' ΔT hundreds of kelvin next to the hot wall and leaves that
-  particle's R 3.5e-5 short of the exponential law. ``analysis.models.pma.solve_pma``
-  with ``radius_law="exponential"``, ``stiffness="frozen"`` at R_0 and ``wall_radius`` is
-  its exact model (``native_reference``).
+  spheres (ThermalEngine ignores Wall and Box contacts) of the law model's radius
+  (``DEMCase.wall_radius``: 10⁶ R_ref for ``yade``, R_ref for ``yade-kern``), one per
+  column of a simple-cubic bed on the column's axis (one on the box's axis for a
+  packing), which do not touch each other; kno stays what it was when the contact
+  formed. The run starts from the heating path's initial temperatures T_0 (the linear
+  profile of a sudden heating) with R_0 = R_ref exp(α(T_0 − T_ref)), so every step's ΔT
+  is small and the product Π(1 + α ΔT_i) is exp(α(T − T_0)) to O(α² Σ ΔT_i²); a uniform
+  start at T_ref makes the first steps' ΔT hundreds of kelvin next to the hot wall and
+  leaves that particle's R 3.5e-5 short of the exponential law. Its exact model is the
+  case's reference (``analysis.dem.reference``): the PMA under the law and its model
+  (``analysis.contact.LAW_MODELS``: exponential R(T), kno frozen at R_0, wall spheres).
 """
 
 from __future__ import annotations
@@ -45,21 +47,20 @@ from analysis.dem.engines.base import (
     CaseFiles,
     TemplateEngine,
     find_executable,
-    initial_numerics,
     input_number,
 )
 from analysis.dem.errors import DEMError
 from analysis.dem.numerics import Numerics
 from analysis.dem.output import read_history, read_result
-from analysis.models.pma import FloatArray, PMAResult, solve_pma
 from analysis.validation import ParameterError
 
 #: Environment variable naming a ``yade`` executable to use instead of the one on PATH.
 YADE_ENV = "ALPHATILDE_YADE"
 #: YADE's own conductance laws (``ThermalEngine``: default and ``useKernMethod``).
 NATIVE_LAWS: tuple[str, ...] = ("yade", "yade-kern")
-#: Radius of the fixed wall spheres of the native mode, in units of the largest R_ref.
-WALL_RADIUS_FACTOR = 1e6
+#: A packing's native walls are one sphere per side on the box's axis: it must be at
+#: least this many times the box's largest lateral size to stand for a plane.
+PACKING_WALL_SPHERE = 1e3
 #: Largest relative difference between ThermalEngine's wall totals and the script's sum.
 ENGINE_HEAT_RTOL = 1e-9
 
@@ -83,45 +84,22 @@ def _paper_law(law: str) -> bool:
     return True
 
 
-def wall_radius(case: DEMCase) -> float:
-    """Radius of the native mode's wall spheres [m]."""
-    return WALL_RADIUS_FACTOR * float(np.max(case.packing.radii_ref))
+def wall_axes(case: DEMCase) -> list[tuple[float, float]]:
+    """(y, z) of the native mode's wall spheres: every column's axis of a simple-cubic bed
+    whose wall spheres cannot reach a neighbouring column, else one on the box's axis.
 
-
-def native_radii(case: DEMCase, temperatures: FloatArray) -> FloatArray:
-    """R_ref exp(α(T − T_ref)) [m]: the radii ThermalEngine's R += α R ΔT integrates to."""
-    alpha = case.laws.material.expansion
-    return case.packing.radii_ref * np.exp(alpha * (np.asarray(temperatures) - case.t_ref))
-
-
-def native_reference(case: DEMCase) -> PMAResult:
-    """The exact steady state of a native YADE chain: the PMA under YADE's laws.
-
-    YADE's conductance (``yade`` or ``yade-kern``), R = R_ref exp(α(T − T_ref)), the Hertz
-    stiffness frozen at the initial radii R_0 (``native_radii`` of the heating path's
-    initial temperatures, the radii the contacts form with), and walls that are spheres
-    of radius ``wall_radius`` and of the particles' material.
+    A wall sphere of radius R_w on one column's axis touches a sphere of the next column
+    (a pitch p away, radius R ≤ R_max, overlap γ < R) only if p² < 2 γ (R_w + R), so
+    p² ≥ 2 R_max (R_w + R_max) keeps every column on its own wall sphere.
     """
-    if case.conductance not in NATIVE_LAWS:
-        raise ParameterError(f"{case.conductance!r} is not one of YADE's laws {NATIVE_LAWS}")
     lattice = case.lattice_geometry
-    if lattice is None:
-        raise DEMError("only simple-cubic beds have an exact reference (the PMA chain)")
-    return solve_pma(
-        case.chain(),
-        lattice.strain,
-        case.loads.t_cold,
-        case.loads.t_hot,
-        t_ref=case.t_ref,
-        wall=case.laws.wall,
-        conductance_law=case.conductance,
-        radius_law="exponential",
-        stiffness="frozen",
-        wall_radius=wall_radius(case),
-        frozen_radii=lattice.layer_mean(
-            native_radii(case, initial_numerics(case).initial_temperature_K)
-        ),
-    )
+    if lattice is not None:
+        r_max = float(np.max(case.radius_at(case.t_max_radius, case.law_model.radius_law)))
+        if lattice.pitch**2 >= 2.0 * r_max * (case.wall_radius + r_max):
+            first = case.packing.positions[lattice.layers == 0]
+            return [(float(y), float(z)) for y, z in first[:, 1:]]
+    lo, hi = case.packing.box_lo, case.packing.box_hi
+    return [(0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2]))]
 
 
 class YadeFiles(CaseFiles):
@@ -169,8 +147,11 @@ class YadeEngine(TemplateEngine):
 
     def refuse(self, case: DEMCase) -> None:
         """The law must be a paper-mode law (H = 2 a k) or one of YADE's; the native mode
-        has walls of the particles' material (``same``) and constant thermal expansion;
-        packings run without periodic images, so only locked lateral motion is exact."""
+        has walls of the particles' material (``same``), constant thermal expansion, the
+        walls at T1, T2 from the first step (the ``sudden`` path), one wall sphere per
+        column of a lattice with more than one (``wall_axes``) and, for a packing, a wall
+        sphere large enough to stand for a plane; packings run without periodic images, so
+        only locked lateral motion is exact."""
         if case.conductance not in self.laws:
             raise ParameterError(
                 f"YADE represents the conductance laws {', '.join(self.laws)}, not "
@@ -187,6 +168,27 @@ class YadeEngine(TemplateEngine):
                     "YADE's ThermalEngine expands with one constant alpha: a tabulated thermal "
                     "strain runs in the paper mode only"
                 )
+            if case.path != "sudden":
+                raise ParameterError(
+                    "YADE's native mode holds the walls at T1, T2 from the first step: path "
+                    f"{case.path!r} is not supported there, use 'sudden'"
+                )
+            lattice = case.lattice_geometry
+            if lattice is not None and lattice.n_columns > 1 and len(wall_axes(case)) == 1:
+                raise ParameterError(
+                    f"conductance {case.conductance!r}: YADE's wall spheres of "
+                    f"{case.wall_radius:g} m reach every column, so the columns off their "
+                    "axis see a curved wall the reference chain does not have; run one column"
+                )
+            lo, hi = case.packing.box_lo, case.packing.box_hi
+            lateral = max(hi[1] - lo[1], hi[2] - lo[2])
+            if case.bed.kind == "packing" and case.wall_radius < PACKING_WALL_SPHERE * lateral:
+                raise ParameterError(
+                    f"conductance {case.conductance!r}: YADE's walls are spheres of "
+                    f"{case.wall_radius:g} m, one per column of a simple-cubic bed; a packing "
+                    f"has one on the box's axis, which must be >= {PACKING_WALL_SPHERE:g} times "
+                    f"the box's lateral size ({lateral:g} m); use a simple-cubic bed"
+                )
         if case.bed.kind == "packing" and case.lateral != "locked":
             raise ParameterError(
                 "YADE runs packings without periodic images (its Wall bodies are not "
@@ -202,16 +204,14 @@ class YadeEngine(TemplateEngine):
         packing = case.packing
         e, nu = mat.youngs_modulus, mat.poisson_ratio
         temperatures = numerics.initial_temperature_K
+        radii = case.radius_at(temperatures, case.law_model.radius_law)
         if native:
-            radii = native_radii(case, temperatures)
             k_pair = k_wall = mat.conductivity
         else:
-            radii = case.radius_at(temperatures)
             k_pair = paper_conductivity(case.conductance, mat.conductivity, mat.conductivity)
             k_wall = paper_conductivity(case.conductance, mat.conductivity, wall.conductivity)
         masses = numerics.masses_kg
         table = mat.thermal_strain_table
-        lo, hi = packing.box_lo, packing.box_hi
         atoms = [
             {
                 "x": input_number(p[0]),
@@ -248,9 +248,8 @@ class YadeEngine(TemplateEngine):
             "alpha": input_number(mat.expansion),
             "strain_t": [] if table is None else [input_number(t) for t in table.temperatures_K],
             "strain_v": [] if table is None else [input_number(v) for v in table.values],
-            "wall_radius": input_number(wall_radius(case)),
-            "y_mid": input_number(0.5 * (lo[1] + hi[1])),
-            "z_mid": input_number(0.5 * (lo[2] + hi[2])),
+            "wall_radius": input_number(case.wall_radius if native else 0.0),
+            "wall_axes": [{"y": input_number(y), "z": input_number(z)} for y, z in wall_axes(case)],
             "atoms": atoms,
         }
 
