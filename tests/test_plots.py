@@ -295,8 +295,14 @@ def test_dem_results_are_drawn_on_their_panels(setup, model_tables, tmp_path: Pa
     ]
     fig = plots.fig_dem_validation(validation)
     markers = [ln for ln in _marker_lines(fig.axes[0]) if len(ln.get_xdata())]
-    assert sum(len(ln.get_xdata()) for ln in markers) == 2
+    pma = [ln for ln in markers if "vs network" not in str(ln.get_label())]
+    network = [ln for ln in markers if "vs network" in str(ln.get_label())]
+    assert sum(len(ln.get_xdata()) for ln in pma) == 2
+    assert sum(len(ln.get_xdata()) for ln in network) == 2  # hollow: DEM vs network solver
+    assert all(ln.get_markerfacecolor() == "none" for ln in network)
     assert pd.Series(validation["err_force"]).max() < 1e-4
+    assert pd.Series(validation["err_force_network"]).max() < 1e-4
+    assert pd.Series(validation["network_vs_pma_force"]).max() < 1e-9
 
 
 def test_a_diverging_colour_bar_has_ticks_on_both_sides_of_one_inside_its_range():

@@ -642,7 +642,7 @@ def _leaves(value: object, path: tuple) -> Iterator[tuple]:
         yield path
 
 
-#: The numeric fields of a simple-cubic record (result, reference, lattice view).
+#: The numeric fields of a simple-cubic record (result, reference, network, lattice view).
 RECORD_LEAVES: list[tuple] = [
     ("result", k) for k in ("force_N", "heat_W", "force_cold_N", "force_hot_N", "heat_cold_W",
                             "heat_hot_W", "steps", "wall_time_s", "heat_capacity_scale",
@@ -658,6 +658,10 @@ RECORD_LEAVES: list[tuple] = [
     ("reference", k) for k in ("force_N", "heat_W")
 ] + [
     ("reference", k, 0) for k in ("temperatures_K", "x_m")
+] + [
+    ("network", k) for k in ("force_N", "heat_W")
+] + [
+    ("network", k, 0) for k in ("temperatures_K", "x_m")
 ] + [
     ("lattice", k) for k in ("n_columns", "force_per_column_N", "heat_per_column_W")
 ] + [
@@ -687,7 +691,9 @@ def _key(path: tuple) -> str:
 @pytest.mark.engine
 def test_the_record_leaves_are_every_number_of_a_record(record):
     found = {
-        p for part in ("result", "reference", "lattice") for p in _leaves(record[part], (part,))
+        p
+        for part in ("result", "reference", "network", "lattice")
+        for p in _leaves(record[part], (part,))
     }
     assert found == set(RECORD_LEAVES)
 
@@ -712,6 +718,9 @@ RECORD_FAULTS: list[tuple[str, tuple, object, str]] = [
     ("reference of another law", ("reference", "law"), "liggghts", "solved under law 'liggghts', the case ran 'batchelor-obrien'"),
     ("reference without its law", ("reference",), {"force_N": 1.0}, "not a complete DEM record"),
     ("reference law model not a text", ("reference", "law_model"), 1.0, "reference law_model is not a text"),
+    ("no network state", ("network",), None, "no network state beside the PMA reference"),
+    ("network without its force", ("network",), {"heat_W": 1.0}, "not a complete DEM record"),
+    ("network of 3 particles", ("network", "x_m"), [0.0] * 3, "network x_m must be 4 finite values"),
 ]  # fmt: skip
 
 
@@ -762,8 +771,8 @@ def _scale(column: str, factor: float) -> Callable[[pd.DataFrame, pd.DataFrame],
 VALIDATION_FAULTS: list[tuple[str, str, float, str]] = [
     ("force x 1.5", "force_N", 1.5, r"lammps case eps0.01_dT500: force: DEM \S+ N vs PMA \(batchelor-obrien law\) \S+ N, relative error 0.5 > tolerance 0.0001"),
     ("heat x 1.001", "heat_W", 1.001, r"eps0.01_dT500: heat: DEM \S+ W vs PMA \(batchelor-obrien law\) \S+ W, relative error 0.001 > tolerance"),
-    ("temperatures x 1.01", "temperature_K", 1.01, r"eps0.01_dT500: temperature: relative error \S+ > tolerance"),
-    ("displacements x 1.01", "displacement_m", 1.01, r"eps0.01_dT500: position: relative error \S+ > tolerance"),
+    ("temperatures x 1.01", "temperature_K", 1.01, r"eps0.01_dT500: temperature: DEM vs PMA, relative error \S+ > tolerance"),
+    ("displacements x 1.01", "displacement_m", 1.01, r"eps0.01_dT500: position: DEM vs PMA, relative error \S+ > tolerance"),
 ]  # fmt: skip
 
 

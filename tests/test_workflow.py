@@ -289,7 +289,7 @@ def test_report_has_every_figure_and_table(full_run: Path):
     assert report.stat().st_size > 100_000
     for name in (*FIGURES, *TABLES):
         assert name in html, name
-    for caption in ("Fig 2", "Fig 8", "DEM vs PMA", "alternative reading"):
+    for caption in ("Fig 2", "Fig 8", "DEM vs the exact models", "alternative reading"):
         assert caption in html, caption
 
 

@@ -113,6 +113,36 @@ def reference(case: DEMCase) -> Reference:
     )
 
 
+def network_unsupported(case: DEMCase) -> str:
+    """Why the network solver has no model for ``case``'s laws, or '' if it has one: it
+    has the paper's law model only (linear R(T), current stiffness, flat walls) and a
+    constant expansion coefficient."""
+    material, model = case.laws.material, case.law_model
+    if not model.paper:
+        return (
+            f"conductance law {case.conductance!r} comes with {model.describe()}: the network "
+            "reference of a packing has the paper's model only (linear R(T), current "
+            "stiffness, flat walls); run a simple-cubic bed for an exact reference"
+        )
+    if material.thermal_strain_table is not None:
+        return (
+            f"material {material.name}: the network reference takes a constant expansion "
+            "coefficient, not a tabulated thermal strain"
+        )
+    return ""
+
+
+def network_beside_pma(case: DEMCase) -> Reference | None:
+    """A lattice case's packing solved by the contact-network solver, beside its PMA
+    reference: the pipeline's ``network`` model (general, so on a lattice it must equal
+    the PMA). None for other packings, whose reference is already the network's, and
+    where the network solver has no model for the case's laws (``network_unsupported``).
+    """
+    if case.lattice_geometry is None or network_unsupported(case):
+        return None
+    return network_reference(case)
+
+
 def network_reference(case: DEMCase) -> Reference:
     """The contact-network steady state of the case's packing (``solve_network``) on the
     case's heating path, lateral constraint, material, wall model and conductance law.
@@ -122,19 +152,10 @@ def network_reference(case: DEMCase) -> Reference:
     the paper's (the network solver has flat walls, the linear R(T) and the current
     stiffness only).
     """
-    material = case.laws.material
-    model = case.law_model
-    if not model.paper:
-        raise DEMError(
-            f"conductance law {case.conductance!r} comes with {model.describe()}: the network "
-            "reference of a packing has the paper's model only (linear R(T), current "
-            "stiffness, flat walls); run a simple-cubic bed for an exact reference"
-        )
-    if material.thermal_strain_table is not None:
-        raise DEMError(
-            f"material {material.name}: the network reference takes a constant expansion "
-            "coefficient, not a tabulated thermal strain"
-        )
+    reason = network_unsupported(case)
+    if reason:
+        raise DEMError(reason)
+    material, model = case.laws.material, case.law_model
     res = solve_network(
         case.packing,
         material,
@@ -161,14 +182,18 @@ def network_reference(case: DEMCase) -> Reference:
 
 
 def case_record(workdir: Path, case_id: str, result: DEMResult) -> dict[str, Any]:
-    """The record of a parsed case: engine, case, result, reference and lattice view."""
+    """The record of a parsed case: engine, case, result, reference, the network solver's
+    state beside a lattice's PMA reference (``network_beside_pma``; None where there is
+    none) and the lattice view."""
     engine, case, _ = load_case(workdir)
     lattice = case.lattice_geometry
+    network = network_beside_pma(case)
     return {
         "case_id": case_id,
         "engine": engine,
         "case": case.to_dict(),
         "result": result.to_dict(),
         "reference": reference(case).to_dict(),
+        "network": None if network is None else network.to_dict(),
         "lattice": None if lattice is None else lattice_view(lattice, result),
     }

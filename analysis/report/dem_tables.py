@@ -16,8 +16,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from analysis.dem.case import DEMCase
+from analysis.dem.reference import network_unsupported
 from analysis.materials import get_material
 from analysis.models.solve import Setup
 from analysis.readings import Readings
@@ -89,6 +91,7 @@ def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
         _finite("reference heat_W", ref["heat_W"], where)
         _finite_list("reference temperatures_K", ref["temperatures_K"], n, where)
         _finite_list("reference x_m", ref["x_m"], n, where)
+        _check_network(rec["network"], case, n, where)
         if lat is None:
             raise RecordError(f"{where}: not a simple-cubic case (no lattice view)")
         layers = case.lattice_geometry.n  # type: ignore[union-attr]
@@ -101,6 +104,26 @@ def check_record(rec: Mapping[str, Any], where: str = "record") -> DEMCase:
             raise
         raise RecordError(f"{where}: not a complete DEM record ({exc!r})") from None
     return case
+
+
+def _check_network(net: Any, case: DEMCase, n: int, where: str) -> None:
+    """The record's ``network`` state: present exactly where ``network_beside_pma`` gives
+    one, and then complete and finite."""
+    expected = case.lattice_geometry is not None and not network_unsupported(case)
+    if net is None:
+        if expected:
+            raise RecordError(
+                f"{where}: no network state beside the PMA reference (a record from before "
+                "the network model); delete the record and the pipeline re-runs that case"
+            )
+        return
+    if not expected:
+        raise RecordError(f"{where}: a network state where the case has none")
+    _all_finite(net, "network", where)
+    _finite("network force_N", net["force_N"], where)
+    _finite("network heat_W", net["heat_W"], where)
+    _finite_list("network temperatures_K", net["temperatures_K"], n, where)
+    _finite_list("network x_m", net["x_m"], n, where)
 
 
 def read_records(paths: Iterable[str | Path]) -> list[tuple[str, dict[str, Any]]]:
@@ -140,13 +163,16 @@ def dem_tables(
     chain's), with the PMA reference beside them (``force_pma_N``, ``heat_pma_W`` and, per
     layer, ``temperature_pma_K`` and ``position_pma_m``), solved under the case's law
     (``reference_law``) and the R(T), stiffness and walls it comes with
-    (``reference_model``). Run-time measurements (wall time) are left out so that the
+    (``reference_model``), and the contact-network solver's state of the same packing
+    (``force_network_N``, ``heat_network_W``, ``temperature_network_K``,
+    ``position_network_m``; NaN where the network solver has no model for the case's laws).
+    Run-time measurements (wall time) are left out so that the
     tables depend on the physics only; u is measured from X_m = (2m − 1) R_ref.
     """
     cases, particles = [], []
     for where, rec in records:
         case = check_record(rec, where)
-        res, ref, lat = rec["result"], rec["reference"], rec["lattice"]
+        res, ref, lat, net = rec["result"], rec["reference"], rec["lattice"], rec["network"]
         lattice = case.lattice_geometry
         assert lattice is not None  # check_record refuses other beds
         cols, n, radius = lattice.n_columns, lattice.n, lattice.radius
@@ -181,6 +207,8 @@ def dem_tables(
                 "heat_hot_W": float(res["heat_hot_W"]) / cols,
                 "force_pma_N": float(ref["force_N"]) / cols,
                 "heat_pma_W": float(ref["heat_W"]) / cols,
+                "force_network_N": np.nan if net is None else float(net["force_N"]) / cols,
+                "heat_network_W": np.nan if net is None else float(net["heat_W"]) / cols,
                 "reference_law": str(ref["law"]),
                 "reference_model": str(ref["law_model"]),
                 "steps": int(res["steps"]),
@@ -195,6 +223,9 @@ def dem_tables(
         r = np.asarray(lat["layer_radii_m"], dtype=float)
         t_ref = lattice.layer_mean(ref["temperatures_K"])
         x_ref = lattice.layer_mean(ref["x_m"])
+        nan = np.full(n, np.nan)
+        t_net = nan if net is None else lattice.layer_mean(net["temperatures_K"])
+        x_net = nan if net is None else lattice.layer_mean(net["x_m"])
         for m in range(n):
             particles.append(
                 {
@@ -207,6 +238,8 @@ def dem_tables(
                     "radius_m": float(r[m]),
                     "temperature_pma_K": float(t_ref[m]),
                     "position_pma_m": float(x_ref[m]),
+                    "temperature_network_K": float(t_net[m]),
+                    "position_network_m": float(x_net[m]),
                 }
             )
     case_cols = ["engine", "case", "strain", "delta_T_K"]
@@ -223,12 +256,17 @@ class ValidationError(ValueError):
     """A DEM result misses its PMA reference beyond the validation tolerance."""
 
 
-#: What a DEM run must reproduce: (quantity, error column, DEM column, PMA column, unit).
-CHECKED_QUANTITIES: tuple[tuple[str, str, str | None, str | None, str], ...] = (
-    ("force", "err_force", "force_dem_N", "force_pma_N", "N"),
-    ("heat", "err_heat", "heat_dem_W", "heat_pma_W", "W"),
-    ("temperature", "err_temperature", None, None, ""),
-    ("position", "err_position", None, None, ""),
+#: What a DEM run must reproduce, against each exact model: (quantity, error column, DEM
+#: column, model column, unit, model). A NaN error (no such model for the case) is not judged.
+CHECKED_QUANTITIES: tuple[tuple[str, str, str | None, str | None, str, str], ...] = (
+    ("force", "err_force", "force_dem_N", "force_pma_N", "N", "PMA"),
+    ("heat", "err_heat", "heat_dem_W", "heat_pma_W", "W", "PMA"),
+    ("temperature", "err_temperature", None, None, "", "PMA"),
+    ("position", "err_position", None, None, "", "PMA"),
+    ("force", "err_force_network", "force_dem_N", "force_network_N", "N", "network"),
+    ("heat", "err_heat_network", "heat_dem_W", "heat_network_W", "W", "network"),
+    ("temperature", "err_temperature_network", None, None, "", "network"),
+    ("position", "err_position_network", None, None, "", "network"),
 )
 #: What ``judge_validation`` does with a miss: ``fail`` the run, or ``flag`` the row.
 ON_FAILURE: tuple[str, ...] = ("fail", "flag")
@@ -251,15 +289,15 @@ def judge_validation(
     flags = []
     for row in table.itertuples():
         misses = []
-        for name, err, dem, pma, unit in CHECKED_QUANTITIES:
+        for name, err, dem, exact, unit, model in CHECKED_QUANTITIES:
             value = float(getattr(row, err))
             if math.isnan(value) or value <= tolerance:
                 continue
             both = (
-                f"DEM {getattr(row, dem):.6g} {unit} vs PMA ({row.reference_law} law) "
-                f"{getattr(row, pma):.6g} {unit}, "
-                if dem is not None and pma is not None
-                else ""
+                f"DEM {getattr(row, dem):.6g} {unit} vs {model} ({row.reference_law} law) "
+                f"{getattr(row, exact):.6g} {unit}, "
+                if dem is not None and exact is not None
+                else f"DEM vs {model}, "
             )
             misses.append(f"{name}: {both}relative error {value:.3g} > tolerance {tolerance:g}")
         flags.append("; ".join(misses))
@@ -275,7 +313,7 @@ def judge_validation(
     ]
     if failed and on_failure == "fail":
         raise ValidationError(
-            f"{len(failed)} DEM case(s) miss their PMA reference: "
+            f"{len(failed)} DEM case(s) miss their exact reference: "
             + " | ".join(failed)
             + " (set dem.validation.on_failure: flag to report them as flagged rows instead)"
         )
@@ -286,22 +324,62 @@ VALIDATION_COLUMNS: tuple[str, ...] = (
     "engine", "case", "strain", "delta_T_K", "conductance", "wall", "tolerance",
     "reference_law", "reference_model", "force_dem_N", "force_pma_N", "heat_dem_W", "heat_pma_W",
     "err_force", "err_heat", "err_temperature", "err_position",
+    "force_network_N", "heat_network_W", "err_force_network", "err_heat_network",
+    "err_temperature_network", "err_position_network",
+    "network_vs_pma_force", "network_vs_pma_heat",
     "force_cma_N", "heat_cma_W", "force_icma_N", "heat_icma_W",
     "force_ratio_cma_dem", "heat_ratio_cma_dem",
 )  # fmt: skip
 
 
+FloatArray = NDArray[np.float64]
+#: (F, Q, T per layer, u per layer) of one solution of a DEM case.
+Solution = tuple[float, float, FloatArray, FloatArray]
+
+
+def _exact(case: Any, parts: pd.DataFrame, model: str) -> Solution:
+    """(F, Q, T per layer, u per layer) of the exact ``model`` (``pma`` or ``network``)
+    in a DEM case's rows of the cases and particles tables."""
+    return (
+        float(getattr(case, f"force_{model}_N")),
+        float(getattr(case, f"heat_{model}_W")),
+        parts[f"temperature_{model}_K"].to_numpy(dtype=float),
+        (parts[f"position_{model}_m"] - parts["initial_position_m"]).to_numpy(dtype=float),
+    )
+
+
+def relative_errors(dem: Solution, exact: Solution, delta_t: float) -> dict[str, float]:
+    """``err_force`` = |F_DEM/F − 1|, ``err_heat`` likewise (NaN at ΔT = 0),
+    ``err_temperature`` = max_m |T_DEM − T| / |ΔT| (/ T at ΔT = 0) and ``err_position`` =
+    max_m |u_DEM − u| / max_m |u| of a DEM solution against an exact one, each given as
+    (F, Q, T per layer, u per layer); NaN throughout where the exact one is NaN."""
+    f_dem, q_dem, t_dem, u_dem = dem
+    f, q, t, u = exact
+    heat_ok = delta_t != 0.0
+    t_err = np.max(np.abs(t_dem - t))
+    return {
+        "err_force": abs(f_dem / f - 1.0),
+        "err_heat": abs(q_dem / q - 1.0) if heat_ok else np.nan,
+        "err_temperature": float(t_err / abs(delta_t) if heat_ok else np.max(t_err / t)),
+        "err_position": float(np.max(np.abs(u_dem - u)) / np.max(np.abs(u))),
+    }
+
+
 def dem_validation(
     dem_cases: pd.DataFrame, dem_particles: pd.DataFrame, readings: Readings
 ) -> pd.DataFrame:
-    """DEM against the PMA solved (once, at parse time) under the laws the case ran
+    """DEM against the PMA and the network solver, solved (once, at parse time) under the
+    laws the case ran
     (``reference_law`` and ``reference_model``: its conductance law with the R(T), stiffness
     and walls that law comes with) and its wall model.
 
-    Relative errors: ``err_force`` = |F_DEM/F_PMA − 1|, ``err_heat`` likewise (NaN at
-    ΔT = 0), ``err_temperature`` = max_m |T_DEM − T_PMA| / |ΔT| (/ T_PMA at ΔT = 0),
-    ``err_position`` = max_m |u_DEM − u_PMA| / max_m |u_PMA|. The CMA and Improved-CMA at
-    the same loads (under ``readings``) are added for the Fig 2/3 overlays.
+    Relative errors (``relative_errors``): ``err_force`` = |F_DEM/F_PMA − 1|, ``err_heat``
+    likewise (NaN at ΔT = 0), ``err_temperature`` = max_m |T_DEM − T_PMA| / |ΔT| (/ T_PMA
+    at ΔT = 0), ``err_position`` = max_m |u_DEM − u_PMA| / max_m |u_PMA|; the same against
+    the contact-network solver's state (``err_*_network``, NaN where it has no model for
+    the case's laws), and how far the network solver is from the PMA
+    (``network_vs_pma_force``, ``network_vs_pma_heat``). The CMA and Improved-CMA at the
+    same loads (under ``readings``) are added for the Fig 2/3 overlays.
     """
     rows = []
     for case in dem_cases.itertuples():
@@ -316,12 +394,13 @@ def dem_validation(
         parts = dem_particles[
             (dem_particles["engine"] == case.engine) & (dem_particles["case"] == case.case)
         ].sort_values("particle")
-        t_dem = parts["temperature_K"].to_numpy(dtype=float)
-        t_pma = parts["temperature_pma_K"].to_numpy(dtype=float)
-        u_dem = parts["displacement_m"].to_numpy(dtype=float)
-        u_pma = (parts["position_pma_m"] - parts["initial_position_m"]).to_numpy(dtype=float)
+        dem = (
+            case.force_N,
+            case.heat_W,
+            parts["temperature_K"].to_numpy(dtype=float),
+            parts["displacement_m"].to_numpy(dtype=float),
+        )
         dt = case.delta_T_K
-        t_err = np.max(np.abs(t_dem - t_pma))
         cma = setup.solve("cma", case.strain, dt)
         icma = setup.solve("icma", case.strain, dt)
         heat_ok = dt != 0.0
@@ -340,10 +419,17 @@ def dem_validation(
                 "force_pma_N": case.force_pma_N,
                 "heat_dem_W": case.heat_W,
                 "heat_pma_W": case.heat_pma_W,
-                "err_force": abs(case.force_N / case.force_pma_N - 1.0),
-                "err_heat": abs(case.heat_W / case.heat_pma_W - 1.0) if heat_ok else np.nan,
-                "err_temperature": float(t_err / abs(dt) if heat_ok else np.max(t_err / t_pma)),
-                "err_position": float(np.max(np.abs(u_dem - u_pma)) / np.max(np.abs(u_pma))),
+                **relative_errors(dem, _exact(case, parts, "pma"), dt),
+                "force_network_N": case.force_network_N,
+                "heat_network_W": case.heat_network_W,
+                **{
+                    f"{k}_network": v
+                    for k, v in relative_errors(dem, _exact(case, parts, "network"), dt).items()
+                },
+                "network_vs_pma_force": abs(case.force_network_N / case.force_pma_N - 1.0),
+                "network_vs_pma_heat": abs(case.heat_network_W / case.heat_pma_W - 1.0)
+                if heat_ok
+                else np.nan,
                 "force_cma_N": cma.force_N,
                 "heat_cma_W": cma.heat_W,
                 "force_icma_N": icma.force_N,

@@ -701,8 +701,28 @@ ERRORS: dict[str, str] = {
 ERROR_FLOOR = 1e-12
 
 
+def _error_points(ax: plt.Axes, x: FloatArray, y: FloatArray, style: dict[str, object]) -> None:
+    """Relative errors ``y`` at ``x`` in ``style``; those below ``ERROR_FLOOR`` drawn on it
+    as ▽, NaN (not judged) left out."""
+    above = np.isfinite(y) & (y >= ERROR_FLOOR)
+    below = np.isfinite(y) & (y < ERROR_FLOOR)
+    ax.plot(x[above], y[above], linestyle="none", **{"markersize": 7, **style})
+    if below.any():
+        ax.plot(
+            x[below],
+            np.full(int(below.sum()), ERROR_FLOOR),
+            linestyle="none",
+            marker="v",
+            markersize=float(style.get("markersize", 7)),  # type: ignore[arg-type]
+            color=style.get("color"),
+            markerfacecolor="none",
+            label=f"{style['label']}: < {ERROR_FLOOR:g}",
+        )
+
+
 def fig_dem_validation(validation: pd.DataFrame) -> Figure:
-    """Relative DEM-vs-PMA error of F, Q, T and x for every case and engine (log scale)."""
+    """Relative error of F, Q, T and x for every case and engine (log scale) against the
+    PMA (filled markers) and the contact-network solver (hollow, where it has a model)."""
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), sharex=True)
     if validation.empty:
         for ax in axes.flat:
@@ -725,23 +745,17 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
             rows = validation[validation["engine"] == engine]
             x = np.array([index[(r.strain, r.delta_T_K)] for r in rows.itertuples()], dtype=float)
             x += (j - 0.5 * (len(engines) - 1)) * shift
-            y = rows[column].to_numpy(dtype=float)
             style = ENGINE_STYLE.get(str(engine), {"label": str(engine), "marker": "^"})
-            above = np.isfinite(y) & (y >= ERROR_FLOOR)
-            below = np.isfinite(y) & (y < ERROR_FLOOR)
-            ax.plot(x[above], y[above], linestyle="none", markersize=7, **style)
-            if not below.any():
-                continue
-            ax.plot(
-                x[below],
-                np.full(int(below.sum()), ERROR_FLOOR),
-                linestyle="none",
-                marker="v",
-                markersize=7,
-                color=style.get("color"),
-                markerfacecolor="none",
-                label=f"{style['label']}: < {ERROR_FLOOR:g}",
-            )
+            _error_points(ax, x, rows[column].to_numpy(dtype=float), style)
+            network = rows.get(f"{column}_network")
+            if network is not None:
+                hollow = {
+                    **style,
+                    "label": f"{style['label']} vs network",
+                    "markerfacecolor": "none",
+                    "markersize": 11,
+                }
+                _error_points(ax, x, network.to_numpy(dtype=float), hollow)
         ax.axhline(tol, color="k", linestyle=":", linewidth=1, label=f"DEM tolerance {tol:g}")
         ax.set_yscale("log")
         ax.set_ylim(ERROR_FLOOR / 3.0, max(10.0 * tol, 1e-3))
@@ -751,7 +765,8 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
         ax.set_xticklabels(labels, fontsize=7, rotation=90)
     _legend(fig, axes[0][0])
     fig.suptitle(
-        "DEM vs PMA (each engine against the PMA with its own conductance law and wall model)"
+        "DEM vs the exact models (each engine against the PMA, filled, and the network "
+        "solver, hollow, with its own conductance law and wall model)"
     )
     fig.tight_layout()
     return fig
