@@ -22,7 +22,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from analysis.contact import CONDUCTANCE_LAWS
+from analysis.contact import CONDUCTANCE_LAWS, NORMAL_LAWS
 from analysis.dem.case import HEATING_PATHS, LATERAL_CONSTRAINTS
 from analysis.dem.engines import ENGINES
 from analysis.dem.errors import DEMError
@@ -265,6 +265,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="the packing of --model network: a LAMMPS data file (atom_style sphere; walls "
         "at its x bounds, y and z periodic, diameters 2 R_ref at T_ref) (default: none)",
     )
+    solve.add_argument(
+        "--normal-law",
+        choices=NORMAL_LAWS,
+        default="hertz",
+        help="normal contact force law of pma and network: hertz (Eq 3) or thornton "
+        "(elastic-perfectly-plastic on monotonic loading, Thornton 1997: Hertz up to a peak "
+        "pressure p_y = 1.6 sigma_y at the contact's temperature, then "
+        "F = F_y + pi p_y R* (gamma - gamma_y)) (default: %(default)s)",
+    )
     _path(solve, "network")
     solve.add_argument(
         "--lateral",
@@ -401,7 +410,12 @@ def _warn_validity(validity: dict[str, object]) -> None:
     if validity["elastic"] and validity["small_contact"] and validity["low_biot"]:
         return
     out = []
-    if not validity["elastic"]:
+    if validity.get("plastic_contacts"):
+        out.append(
+            f"{validity['plastic_contacts']} contacts yielded under the "
+            f"{validity['normal_law']} law (elastic-perfectly-plastic, monotonic loading only)"
+        )
+    elif not validity["elastic"]:
         out.append(
             f"not elastic (Hertz peak pressure {validity['max_contact_pressure_Pa']:.3g} Pa, "
             f"{validity['max_pressure_to_yield_ratio']:.3g} x the onset of yield)"
@@ -443,8 +457,9 @@ def _solve_network(args: argparse.Namespace) -> dict[str, object]:
         conductance_law=args.conductance,
         path=args.path or "quasi-static",
         lateral=args.lateral,
+        normal_law=args.normal_law,
     )
-    return result.to_dict()
+    return {**result.to_dict(), "normal_law": args.normal_law}
 
 
 def _solve(args: argparse.Namespace) -> dict[str, object]:
@@ -472,6 +487,7 @@ def _solve(args: argparse.Namespace) -> dict[str, object]:
         t_ref=args.t_ref,
         readings=readings,
         validity=args.model == "pma",
+        normal_law=args.normal_law,
     )
     if result.validity is not None:
         _warn_validity(result.validity)

@@ -40,6 +40,97 @@ def hertz_overlap(force: ArrayLike, e_red: ArrayLike, r_red: ArrayLike) -> Float
     return (3.0 * f / (4.0 * np.asarray(e_red, dtype=float) * np.sqrt(r_red))) ** (2.0 / 3.0)
 
 
+#: Normal force laws: ``hertz`` (Eq 3, the paper's, default) and ``thornton``, the
+#: elastic–perfectly-plastic loading curve of Thornton (1997) (``thornton_force``).
+NORMAL_LAWS: tuple[str, ...] = ("hertz", "thornton")
+#: p_y/σ_y: the Hertz peak pressure at first yield, 1.60 σ_y for ν = 0.3, von Mises (Johnson,
+#: *Contact Mechanics*, 1985, Sec 6.2); the default limiting pressure of ``thornton``.
+YIELD_ONSET_FACTOR = 1.6
+
+
+def yield_overlap(e_red: ArrayLike, r_red: ArrayLike, p_y: ArrayLike) -> FloatArray:
+    """δ_y = (π p_y/(2 E^{mn}))² R^{mn}: the overlap at which the Hertz peak pressure
+    p0 = 2 E^{mn} a/(π R^{mn}), a = √(R^{mn} δ), reaches p_y (Thornton 1997); inf for p_y = inf."""
+    ratio = np.pi * np.asarray(p_y, dtype=float) / (2.0 * np.asarray(e_red, dtype=float))
+    return ratio**2 * np.asarray(r_red, dtype=float)
+
+
+def thornton_force(
+    e_red: ArrayLike, r_red: ArrayLike, overlap: ArrayLike, p_y: ArrayLike
+) -> FloatArray:
+    """Elastic–perfectly-plastic normal force on monotonic loading (Thornton 1997).
+
+    F = (4/3) E^{mn} (R^{mn})^{1/2} γ^{3/2} (Eq 3) for γ ≤ δ_y (``yield_overlap``); beyond,
+    F = F_y + π p_y R^{mn} (γ − δ_y), F_y = (4/3) E^{mn} (R^{mn})^{1/2} δ_y^{3/2}. The plastic
+    slope π p_y R^{mn} equals the Hertz slope 2 E^{mn} (R^{mn} δ_y)^{1/2} at δ_y, so F and
+    dF/dγ are continuous (d²F/dγ² jumps from E^{mn}(R^{mn}/δ_y)^{1/2} to 0). Evaluated as
+    F = F_H(γ_e) + k_H(γ_e)(γ − γ_e), γ_e = min(γ, δ_y), so p_y = inf is Hertz exactly.
+    Zero for γ ≤ 0. Unloading (elastic, with a larger radius of curvature) is not modelled.
+    """
+    e = np.asarray(e_red, dtype=float)
+    r = np.asarray(r_red, dtype=float)
+    gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
+    elastic = np.minimum(gamma, yield_overlap(e, r, p_y))
+    return 4.0 / 3.0 * e * np.sqrt(r) * elastic**1.5 + 2.0 * e * np.sqrt(r * elastic) * (
+        gamma - elastic
+    )
+
+
+def thornton_overlap(
+    force: ArrayLike, e_red: ArrayLike, r_red: ArrayLike, p_y: ArrayLike
+) -> FloatArray:
+    """Inverse of ``thornton_force``: γ = [3F/(4 E^{mn} (R^{mn})^{1/2})]^{2/3} for F ≤ F_y,
+    else δ_y + (F − F_y)/(π p_y R^{mn}); zero for F ≤ 0."""
+    e = np.asarray(e_red, dtype=float)
+    r = np.asarray(r_red, dtype=float)
+    f = np.maximum(np.asarray(force, dtype=float), 0.0)
+    d_y = yield_overlap(e, r, p_y)
+    f_y = 4.0 / 3.0 * e * np.sqrt(r) * d_y**1.5
+    elastic = np.minimum(f, f_y)
+    gamma_e = (3.0 * elastic / (4.0 * e * np.sqrt(r))) ** (2.0 / 3.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        plastic = np.where(f > elastic, (f - elastic) / (2.0 * e * np.sqrt(r * d_y)), 0.0)
+    return gamma_e + plastic
+
+
+def thornton_stiffness(
+    e_red: ArrayLike, r_red: ArrayLike, overlap: ArrayLike, p_y: ArrayLike
+) -> FloatArray:
+    """dF/dγ of ``thornton_force``: 2 E^{mn} (R^{mn} γ)^{1/2} up to δ_y, then π p_y R^{mn}
+    (= its value at δ_y); zero for γ ≤ 0."""
+    e = np.asarray(e_red, dtype=float)
+    r = np.asarray(r_red, dtype=float)
+    gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
+    return 2.0 * e * np.sqrt(r * np.minimum(gamma, yield_overlap(e, r, p_y)))
+
+
+def thornton_energy(
+    e_red: ArrayLike, r_red: ArrayLike, overlap: ArrayLike, p_y: ArrayLike
+) -> FloatArray:
+    """U = ∫₀^γ F: (8/15) E^{mn} (R^{mn})^{1/2} γ^{5/2} up to δ_y, then
+    U_y + F_y (γ − δ_y) + ½ π p_y R^{mn} (γ − δ_y)² (the work of monotonic loading)."""
+    e = np.asarray(e_red, dtype=float)
+    r = np.asarray(r_red, dtype=float)
+    gamma = np.maximum(np.asarray(overlap, dtype=float), 0.0)
+    elastic = np.minimum(gamma, yield_overlap(e, r, p_y))
+    excess = gamma - elastic
+    return (
+        8.0 / 15.0 * e * np.sqrt(r) * elastic**2.5
+        + 4.0 / 3.0 * e * np.sqrt(r) * elastic**1.5 * excess
+        + e * np.sqrt(r * elastic) * excess**2
+    )
+
+
+def normal_force(
+    law: str, e_red: ArrayLike, r_red: ArrayLike, overlap: ArrayLike, p_y: ArrayLike
+) -> FloatArray:
+    """F under a named normal force law (``NORMAL_LAWS``): ``hertz`` (Eq 3, ``p_y`` unused)
+    or ``thornton`` (limiting pressure ``p_y`` [Pa] per contact)."""
+    if choice("normal_law", law, NORMAL_LAWS) == "hertz":
+        return hertz_force(e_red, r_red, overlap)
+    return thornton_force(e_red, r_red, overlap, p_y)
+
+
 def contact_radius(overlap: ArrayLike, r_red: ArrayLike) -> FloatArray:
     """Hertz contact radius a^{mn} = (γ^{mn} R^{mn})^{1/2} (Eq 9), zero for γ ≤ 0."""
     return np.sqrt(np.maximum(np.asarray(overlap, dtype=float), 0.0) * np.asarray(r_red))

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analysis.contact import YIELD_ONSET_FACTOR
 from analysis.geometry.packing import Packing
 from analysis.materials import Material, thermal_radius
 from analysis.models.effective_medium import thermal_modulus
@@ -135,6 +136,8 @@ def state_at_stress(
     rtol: float = 1e-10,
     solver_rtol: float = 1e-10,
     max_iter: int = 30,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
 ) -> tuple[Packing, NetworkResult]:
     """The gap at which the bed at uniform T carries wall stress σ, by secant iteration.
 
@@ -143,6 +146,10 @@ def state_at_stress(
     (linear in L for Hertz contacts at a fixed contact set); stops when |σ(L) − σ| ≤ rtol σ.
     ``solver_rtol`` is the network solver's residual tolerance (keep rtol ≥ it).
     ``area`` is the A of σ = F/A (default the box cross-section; 4R² for a chain, Eq 17).
+    ``normal_law``, ``yield_pressure_factor``: the contacts' law (``solve_network``): each state is then the monotonic
+    loading of the bed at T to σ (for ``thornton`` the loading curve at that T; a bed
+    loaded at T_ref and then heated at constant σ would unload its plastic contacts, which
+    the law does not model).
     Returns the rescaled packing (its gap is L, its radii R(T)) and the steady state.
     """
     area = packing.cross_section if area is None else area
@@ -162,6 +169,8 @@ def state_at_stress(
             t_ref=temperature,
             lateral=lateral,
             rtol=solver_rtol,
+            normal_law=normal_law,
+            yield_pressure_factor=yield_pressure_factor,
         )
         return p, r, wall_stress(r, area) ** (2 / 3) - stress ** (2 / 3)
 
@@ -221,6 +230,7 @@ def measure(
     dt_tangent: float = 1.0,
     strain_tangent: float = 1e-6,
     solver_rtol: float = 1e-10,
+    normal_law: str = "hertz",
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
@@ -229,6 +239,9 @@ def measure(
     heating by ``dt_tangent``, a fixed-T squeeze by ``strain_tangent`` and a wall difference
     ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff. ``solver_rtol``: the network
     solver's tolerance (the wall stress is matched to max(10⁻¹⁰, 10 × solver_rtol)).
+    ``normal_law``: the contacts' law throughout (``state_at_stress``; α̃ keeps the Eq 14
+    Hertz moduli of the construction, so under ``thornton`` it measures the paper's α̃
+    with the bed's own contact strains).
     """
     a = packing.cross_section if area is None else area
     kw = {
@@ -236,6 +249,7 @@ def measure(
         "lateral": lateral,
         "solver_rtol": solver_rtol,
         "rtol": max(1e-10, 10.0 * solver_rtol),
+        "normal_law": normal_law,
     }
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
     p_t, r_t = state_at_stress(packing, material, stress, temperature, t_ref, **kw)
@@ -244,7 +258,13 @@ def measure(
     alpha_t = alpha_tilde_matched(
         stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination
     )
-    solve = {"t_ref": t_ref, "path": "sudden", "lateral": lateral, "rtol": solver_rtol}
+    solve = {
+        "t_ref": t_ref,
+        "path": "sudden",
+        "lateral": lateral,
+        "rtol": solver_rtol,
+        "normal_law": normal_law,
+    }
     heated = solve_network(p_ref, material, t_ref + dt_tangent, t_ref + dt_tangent, **solve)
     squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
     squeezed = solve_network(squeezed_p, material, t_ref, t_ref, **solve)

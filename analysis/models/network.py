@@ -45,10 +45,15 @@ from scipy.sparse.linalg import eigsh, lobpcg, splu
 
 from analysis.contact import (
     CONDUCTANCE_LAWS,
+    NORMAL_LAWS,
+    YIELD_ONSET_FACTOR,
     conductance,
     hertz_force,
     reduced_modulus,
     reduced_radius,
+    thornton_energy,
+    thornton_force,
+    thornton_stiffness,
 )
 from analysis.geometry.io import read_data
 from analysis.geometry.network import ContactNetwork
@@ -240,6 +245,7 @@ class _Bed:
     law: str
     t_ref: float
     t_base: float  # temperatures are carried as offsets θ = T − t_base (T1)
+    yield_pressure: FloatArray | None = None  # p_y per particle under ``thornton``, else None
 
     def radii(self, theta: FloatArray) -> FloatArray:
         """R = R_ref [1 + α (T − T_ref)] at T = t_base + θ (the one R(T) law)."""
@@ -268,8 +274,14 @@ def _bed(
     lateral: str,
     t_ref: float,
     t_base: float,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
 ) -> _Bed:
     by_type = _materials(packing, materials)
+    yield_pressure = None
+    if normal_law == "thornton":  # the scalar σ_y, like every other property here
+        sigma = np.array([m.yield_strength for m in by_type])[packing.types]
+        yield_pressure = yield_pressure_factor * sigma
     prop = {
         name: np.array([getattr(m, name) for m in by_type])[packing.types]
         for name in ("youngs_modulus", "poisson_ratio", "conductivity", "expansion")
@@ -299,6 +311,7 @@ def _bed(
         law,
         t_ref,
         t_base,
+        yield_pressure,
     )
 
 
@@ -318,6 +331,17 @@ class _Contacts:
     w_kn: FloatArray
     w_e_red: FloatArray
     w_r: FloatArray
+    p_y: FloatArray | None = None  # limiting pressures under ``thornton``
+    w_p_y: FloatArray | None = None
+
+
+def _normal(
+    e_red: FloatArray, r_red: FloatArray, gamma: FloatArray, p_y: FloatArray | None
+) -> tuple[FloatArray, FloatArray]:
+    """(F, dF/dγ): Hertz (Eq 3) without limiting pressures, else ``thornton``."""
+    if p_y is None:
+        return hertz_force(e_red, r_red, gamma), hertz_stiffness(e_red, r_red, gamma)
+    return thornton_force(e_red, r_red, gamma, p_y), thornton_stiffness(e_red, r_red, gamma, p_y)
 
 
 def _contacts(bed: _Bed, net: ContactNetwork, x: FloatArray, r: FloatArray) -> _Contacts:
@@ -331,19 +355,28 @@ def _contacts(bed: _Bed, net: ContactNetwork, x: FloatArray, r: FloatArray) -> _
     wp, ws = net.wall_particles, net.wall_sides
     w_gamma = r[wp] - net.wall_distances(x)
     w_e_red = reduced_modulus(bed.e[wp], bed.nu[wp], bed.wall_e[ws, wp], bed.wall_nu[ws, wp])
+    # a pair yields with the weaker body, a wall contact with its particle (as the PMA)
+    p_y = w_p_y = None
+    if bed.yield_pressure is not None:
+        p_y = np.minimum(bed.yield_pressure[i], bed.yield_pressure[j])
+        w_p_y = bed.yield_pressure[wp]
+    force, kn = _normal(e_red, r_red, gamma, p_y)
+    w_force, w_kn = _normal(w_e_red, r[wp], w_gamma, w_p_y)
     return _Contacts(
         gamma,
-        hertz_force(e_red, r_red, gamma),
-        hertz_stiffness(e_red, r_red, gamma),
+        force,
+        kn,
         b / dist[:, None],
         dist,
         e_red,
         r_red,
         w_gamma,
-        hertz_force(w_e_red, r[wp], w_gamma),
-        hertz_stiffness(w_e_red, r[wp], w_gamma),
+        w_force,
+        w_kn,
         w_e_red,
         r[wp],
+        p_y,
+        w_p_y,
     )
 
 
@@ -687,10 +720,16 @@ def _relax(
 
 
 def _energy(c: _Contacts) -> float:
-    """Hertz energy of every contact (pairs and walls) [J]."""
+    """Contact energy of every contact (pairs and walls) [J]: Hertz, or the work of the
+    ``thornton`` loading curve under limiting pressures."""
+    if c.p_y is None or c.w_p_y is None:
+        return float(
+            np.sum(hertz_energy(c.e_red, c.r_red, c.gamma))
+            + np.sum(hertz_energy(c.w_e_red, c.w_r, c.w_gamma))
+        )
     return float(
-        np.sum(hertz_energy(c.e_red, c.r_red, c.gamma))
-        + np.sum(hertz_energy(c.w_e_red, c.w_r, c.w_gamma))
+        np.sum(thornton_energy(c.e_red, c.r_red, c.gamma, c.p_y))
+        + np.sum(thornton_energy(c.w_e_red, c.w_r, c.w_gamma, c.w_p_y))
     )
 
 
@@ -867,6 +906,8 @@ def solve_network(
     max_step: float = MAX_STEP_K,
     rtol: float = 1e-10,
     max_iter: int = 100,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
 ) -> NetworkResult:
     """Steady state of ``packing`` with its cold wall at ``t_cold`` and its hot wall at ``t_hot``.
 
@@ -884,6 +925,12 @@ def solve_network(
         max_step: largest wall-temperature increment of the quasi-static path [K].
         rtol: required force and heat residual (relative).
         max_iter: Newton and alternation iteration limit.
+        normal_law: ``hertz`` (Eq 3, default) or ``thornton`` (elastic–perfectly-plastic
+            loading curve, ``analysis.contact.thornton_force``; monotonic loading only, the
+            energy minimised is the work of that curve) with p_y = ``yield_pressure_factor``
+            × σ_y, σ_y the material's scalar (this solver's properties are constant): the
+            weaker body's for a pair, the particle's for a wall contact.
+        yield_pressure_factor: p_y/σ_y under ``thornton`` (default 1.6).
 
     Raises:
         ParameterError: invalid input (``WallOverlapError`` for a centre on or past a wall).
@@ -895,12 +942,24 @@ def solve_network(
     t_hot = temperature("t_hot", t_hot)
     t_ref = t_cold if t_ref is None else temperature("t_ref", t_ref)
     choice("conductance", conductance_law, CONDUCTANCE_LAWS)
+    choice("normal_law", normal_law, NORMAL_LAWS)
+    yield_pressure_factor = positive("yield_pressure_factor", yield_pressure_factor)
     choice("path", path, PATHS)
     choice("lateral", lateral, LATERAL)
     max_step = positive("max_step", max_step, "K")
     rtol = positive("rtol", rtol)
     max_iter = integer_at_least("max_iter", max_iter, 1)
-    bed = _bed(packing, materials, wall, conductance_law, lateral, t_ref, t_cold)
+    bed = _bed(
+        packing,
+        materials,
+        wall,
+        conductance_law,
+        lateral,
+        t_ref,
+        t_cold,
+        normal_law,
+        yield_pressure_factor,
+    )
     for name, t in (("t_cold", t_cold), ("t_hot", t_hot)):
         for a in np.unique(bed.alpha):
             expansion_factor(float(a), t, t_ref, name=name)

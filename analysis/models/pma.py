@@ -29,13 +29,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
 
 from analysis.contact import (
     CONDUCTANCE_LAWS,
+    NORMAL_LAWS,
+    YIELD_ONSET_FACTOR,
     conductance,
-    hertz_force,
+    normal_force,
     reduced_modulus,
     reduced_radius,
+    thornton_overlap,
+    yield_overlap,
 )
 from analysis.materials import Material
 from analysis.validation import (
@@ -236,6 +241,15 @@ class PMAResult:
     gap_m: float
     iterations: int
     residuals: dict[str, float] = field(default_factory=dict)
+    normal_law: str = "hertz"
+    yield_overlaps_m: FloatArray | None = None
+
+    @property
+    def plastic_contacts(self) -> int:
+        """Contacts loaded past their yield overlap δ_y (0 under ``hertz``)."""
+        if self.yield_overlaps_m is None:
+            return 0
+        return int(np.count_nonzero(self.overlaps_m > self.yield_overlaps_m))
 
 
 def resolve_walls(
@@ -355,11 +369,53 @@ class Contacts:
         force = (fill / float(np.sum(g))) ** 1.5
         return force, g * force ** (2.0 / 3.0)
 
+    def equal_force_plastic(
+        self, r_a: FloatArray, r_b: FloatArray, fill: float, p_y: FloatArray
+    ) -> tuple[float, FloatArray]:
+        """``equal_force`` under ``thornton`` with limiting pressures p_y [Pa] per contact.
+
+        While the Hertz solution leaves every contact at or below its yield force F_y it is
+        the answer (bit for bit); otherwise F solves Σ_c γ_c(F) = fill, γ_c the inverse of
+        the Thornton law (``thornton_overlap``), by Brent's method on [0, F_Hertz] (the
+        plastic law is softer, so F ≤ F_Hertz) to the last bits of F.
+        """
+        force, gamma = self.equal_force(r_a, r_b, fill)
+        r_red = reduced_radius(r_a, r_b)
+        d_y = yield_overlap(self.e_red, r_red, p_y)
+        if np.all(gamma <= d_y):
+            return force, gamma
+
+        def excess(f: float) -> float:
+            return float(np.sum(thornton_overlap(f, self.e_red, r_red, p_y))) - fill
+
+        if not excess(force) > 0.0:  # barely past yield: F_Hertz within round-off
+            return force, thornton_overlap(force, self.e_red, r_red, p_y)
+        force = brentq(excess, 0.0, force, xtol=1e-300, rtol=4.0 * np.finfo(float).eps)
+        return force, thornton_overlap(force, self.e_red, r_red, p_y)
+
     def conductances(
         self, law: str, r_a: FloatArray, r_b: FloatArray, gamma: FloatArray
     ) -> FloatArray:
         """H_c of every contact under the conductance ``law`` (Eqs 7–9)."""
         return conductance(law, self.k_a, self.k_b, r_a, r_b, gamma)
+
+
+def contact_yield_strength(
+    chain: Chain, temperatures: ArrayLike, t_cold: float, t_hot: float
+) -> FloatArray:
+    """σ_y [Pa] of the N + 1 contacts at their temperatures T^{mn} = (T^m + T^n)/2 (Eq 20).
+
+    The walls enter at T1 and T2; a contact between two materials takes the weaker, and a
+    wall contact the particle's σ_y (for every wall model: the sphere is what yields against
+    a rigid wall, and a ``same`` wall is of its material). inf: never yields.
+    """
+    t = np.asarray(temperatures, dtype=float)
+    bodies = np.concatenate(([t_cold], t, [t_hot]))
+    t_contact = 0.5 * (bodies[:-1] + bodies[1:])
+    # particle m is the hot-side body of contact m − 1 and the cold-side body of contact m
+    on_cold = chain.prop_at("yield_strength", t_contact[:-1])
+    on_hot = chain.prop_at("yield_strength", t_contact[1:])
+    return np.concatenate(([on_cold[0]], np.minimum(on_hot[:-1], on_cold[1:]), [on_hot[-1]]))
 
 
 def validate_loads(
@@ -406,6 +462,8 @@ def solve_pma(
     stiffness: str = "current",
     wall_radius: float = math.inf,
     frozen_radii: ArrayLike | None = None,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
 ) -> PMAResult:
     """Steady state of a compressed, heated chain (Eqs 1–10).
 
@@ -430,6 +488,11 @@ def solve_pma(
             formed with, shape (N,) (default R_ref); the walls keep ``wall_radius``.
         wall_radius: radius of the walls [m] (inf: flat, the paper's); a finite radius
             makes them spheres tangent to the wall planes, on the chain's axis.
+        normal_law: ``hertz`` (Eq 3, default) or ``thornton``, the elastic–perfectly-plastic
+            loading curve (``analysis.contact.thornton_force``; monotonic loading only) with
+            the limiting pressure p_y = ``yield_pressure_factor`` × σ_y at each contact's
+            temperature (``contact_yield_strength``), re-evaluated every iteration.
+        yield_pressure_factor: p_y/σ_y of ``thornton`` (default 1.6, the onset of yield).
 
     Returns:
         The converged ``PMAResult``; Q > 0 when heat flows from the wall at x = L to x = 0.
@@ -446,6 +509,8 @@ def solve_pma(
     choice("property_temperature", property_temperature, PROPERTY_TEMPERATURES)
     choice("radius_law", radius_law, RADIUS_LAWS)
     choice("stiffness", stiffness, STIFFNESS_MODELS)
+    choice("normal_law", normal_law, NORMAL_LAWS)
+    yield_pressure_factor = positive("yield_pressure_factor", yield_pressure_factor)
     if not (isinstance(wall_radius, int | float) and wall_radius > 0.0):
         raise ParameterError(f"wall_radius must be > 0 m (inf: flat walls), got {wall_radius!r}")
     if radius_law == "exponential" and any(m.thermal_strain_table for m in chain.materials):
@@ -486,6 +551,13 @@ def solve_pma(
             return fixed
         return Contacts.of(chain, *walls, t_cold + theta, (t_cold, t_hot), property_temperature)
 
+    def limiting_pressure(theta: FloatArray) -> FloatArray | None:
+        """p_y of every contact at the temperatures T1 + θ (None under ``hertz``)."""
+        if normal_law == "hertz":
+            return None
+        sigma = contact_yield_strength(chain, t_cold + theta, t_cold, t_hot)
+        return yield_pressure_factor * sigma
+
     def state(theta: FloatArray) -> tuple[float, float, FloatArray, FloatArray]:
         """F, Q, overlaps γ_c and temperature drops δ_c implied by the radii at θ."""
         contacts = contacts_at(theta)
@@ -496,7 +568,11 @@ def solve_pma(
                 f"the particles no longer fill the gap (2ΣR − L = {fill:.3e} m): their radii "
                 "fall below R_ref (1 − ε); raise the strain or lower T_ref"
             )
-        force, gamma = contacts.equal_force(*(frozen or (r_a, r_b)), fill)
+        p_y = limiting_pressure(theta)
+        if p_y is None:
+            force, gamma = contacts.equal_force(*(frozen or (r_a, r_b)), fill)
+        else:
+            force, gamma = contacts.equal_force_plastic(*(frozen or (r_a, r_b)), fill, p_y)
         _check_overlaps(gamma, r_a, r_b)
         resist = 1.0 / contacts.conductances(conductance_law, r_a, r_b, gamma)
         total = float(np.sum(resist))
@@ -524,6 +600,8 @@ def solve_pma(
             conductance_law,
             wall_radius,
             frozen,
+            normal_law,
+            limiting_pressure(theta),
         )
         worst = max(residuals.values())
         # stop when converged, at the iteration limit, or when round-off stalls progress
@@ -545,6 +623,11 @@ def solve_pma(
     x = np.cumsum(spacing[:-1])
     t = t_cold + theta
     area = chain.cross_section
+    p_y = limiting_pressure(theta)
+    yield_overlaps = None
+    if p_y is not None:
+        r_a, r_b = frozen or Contacts.bodies(r, wall_radius)
+        yield_overlaps = yield_overlap(contacts_at(theta).e_red, reduced_radius(r_a, r_b), p_y)
     return PMAResult(
         force_N=float(force),
         heat_W=float(heat),
@@ -560,6 +643,8 @@ def solve_pma(
         gap_m=gap,
         iterations=iteration,
         residuals=residuals,
+        normal_law=normal_law,
+        yield_overlaps_m=yield_overlaps,
     )
 
 
@@ -586,16 +671,20 @@ def _residuals(
     law: str,
     wall_radius: float = math.inf,
     stiffness_radii: tuple[FloatArray, FloatArray] | None = None,
+    normal_law: str = "hertz",
+    p_y: FloatArray | None = None,
 ) -> tuple[dict[str, float], FloatArray]:
     """Relative residuals of Eqs 1, 2 and 6 at radii r, overlaps γ_c and temperature drops δ_c.
 
-    force: max_c |F(γ_c, R_c) − F|/F (Eq 3 per contact, Eq 1 balance); heat:
+    force: max_c |F(γ_c, R_c) − F|/F (Eq 3, or the ``normal_law`` with limiting pressures
+    p_y, per contact; Eq 1 balance); heat:
     max_c |H_c δ_c − Q|/|Q| (Eq 7 per contact, Eq 2 balance; a perfectly conducting contact
     must have δ_c = 0); closure: |Σγ_c − (2ΣR − L)|/(2ΣR − L) (Eq 6 summed). Also returns
     the conductances H_c at that state.
     """
     r_a, r_b = Contacts.bodies(r, wall_radius)
-    f = hertz_force(contacts.e_red, reduced_radius(*(stiffness_radii or (r_a, r_b))), gamma)
+    r_red = reduced_radius(*(stiffness_radii or (r_a, r_b)))
+    f = normal_force(normal_law, contacts.e_red, r_red, gamma, p_y)
     h = contacts.conductances(law, r_a, r_b, gamma)
     ideal = ~np.isfinite(h)
     q = np.where(ideal, heat, np.where(ideal, 0.0, h) * drops)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from analysis.contact import NORMAL_LAWS
 from analysis.materials import STAINLESS_304, Material, get_material
 from analysis.models.alpha_tilde import ALPHA_TILDE
 from analysis.models.cma import cma_column
@@ -175,6 +176,7 @@ def solve_model(
     readings: Readings = DEFAULT_READINGS,
     rtol: float = 1e-10,
     validity: bool = False,
+    normal_law: str = "hertz",
 ) -> ModelResult:
     """Solve ``model`` ∈ {pma, cma, icma} for a column of N spheres of radius R_ref.
 
@@ -185,8 +187,17 @@ def solve_model(
     ``rtol`` is the PMA's required relative residual of Eqs 1, 2 and 6 (``solve_pma``);
     the closed-form continuum models ignore it. With ``validity`` the PMA's result carries
     ``analysis.models.validity.pma_validity`` (elastic limit, contact size, Biot number).
+    ``normal_law``: ``hertz`` (Eq 3) or, for the PMA only, ``thornton`` (elastic–perfectly-
+    plastic on monotonic loading, p_y = 1.6 σ_y at each contact's temperature; the
+    continuum models are built on Hertz contacts, Eqs 11–16, and refuse it).
     """
     choice("model", model, MODELS)
+    choice("normal_law", normal_law, NORMAL_LAWS)
+    if normal_law != "hertz" and model != "pma":
+        raise ParameterError(
+            f"normal_law {normal_law!r} is carried by the pma (and network) models only: "
+            f"{model} is built on Hertz contacts (Eqs 11-16); use normal_law 'hertz'"
+        )
     if not isinstance(readings, Readings):
         raise ParameterError(f"readings must be a Readings instance, got {readings!r}")
     strain, t_cold, t_hot, t_ref = check_loads(
@@ -212,6 +223,7 @@ def solve_model(
             wall=readings.wall,
             conductance_law=readings.conductance,
             rtol=rtol,
+            normal_law=normal_law,
         )
         return ModelResult(
             model,

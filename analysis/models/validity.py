@@ -23,14 +23,24 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from analysis.contact import contact_radius, harmonic_conductivity, reduced_radius
-from analysis.models.pma import Chain, Contacts, PMAResult, Wall, resolve_walls
+from analysis.contact import (
+    YIELD_ONSET_FACTOR,
+    contact_radius,
+    harmonic_conductivity,
+    reduced_radius,
+)
+from analysis.models.pma import (
+    Chain,
+    Contacts,
+    PMAResult,
+    Wall,
+    contact_yield_strength,
+    resolve_walls,
+)
 from analysis.validation import ParameterError, choice, positive
 
 FloatArray = NDArray[np.float64]
 
-#: Johnson (1985) Sec 6.2: p0 at first yield over the uniaxial yield stress (ν = 0.3).
-YIELD_ONSET_FACTOR = 1.6
 #: Readings of Eq 10's conductivities (see the module docstring).
 BIOT_READINGS: tuple[str, ...] = ("printed", "conductivities")
 #: a/R above which a contact is reported outside the small-contact range of Hertz.
@@ -157,25 +167,24 @@ def pma_validity(
     σ_y is each contact's at its temperature T^{mn} = (T^m + T^n)/2 (Eq 20), the walls at
     T1 and T2; a contact between two materials takes the weaker. A wall yields with the
     adjacent particle's material (``same``) or never (``rigid`` / explicit ``Wall``).
-    Conductivities are each body's at its own temperature.
+    Conductivities are each body's at its own temperature. Also ``normal_law`` (the
+    result's) and ``plastic_contacts``: contacts the ``thornton`` law let yield (always 0
+    under ``hertz``, which never yields whatever p0/p_y is; ``elastic`` says whether it
+    should have). Under ``thornton`` p0 is the Hertz formula at the plastic state's F and γ,
+    1.5× its mean pressure F/(πa²), which tends to p_y.
     """
     if not isinstance(result, PMAResult):
         raise ParameterError(f"result must be a PMAResult, got {type(result).__name__}")
     if result.temperatures_K.shape != (chain.n,):
         raise ParameterError(f"result has {result.temperatures_K.size} particles, chain {chain.n}")
     t = result.temperatures_K
-    bodies = np.concatenate(([t_cold], t, [t_hot]))
-    t_contact = 0.5 * (bodies[:-1] + bodies[1:])
-    # particle m is the hot-side body of contact m − 1 and the cold-side body of contact m
-    on_cold = chain.prop_at("yield_strength", t_contact[:-1])
-    on_hot = chain.prop_at("yield_strength", t_contact[1:])
-    sigma = np.concatenate(([on_cold[0]], np.minimum(on_hot[:-1], on_cold[1:]), [on_hot[-1]]))
+    sigma = contact_yield_strength(chain, t, t_cold, t_hot)
     r_a, r_b = Contacts.bodies(result.radii_m)
     w_cold, w_hot = resolve_walls(wall, chain, t_cold, t_hot)
     k = chain.prop_at("conductivity", t)
     k_a = np.concatenate(([w_cold.conductivity], k))
     k_b = np.concatenate((k, [w_hot.conductivity]))
-    return contact_validity(
+    block = contact_validity(
         np.full(chain.n + 1, result.force_N),
         result.overlaps_m,
         r_a,
@@ -185,3 +194,4 @@ def pma_validity(
         k_b=k_b,
         biot_reading=biot_reading,
     )
+    return {**block, "normal_law": result.normal_law, "plastic_contacts": result.plastic_contacts}

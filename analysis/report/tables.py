@@ -19,16 +19,23 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from analysis.contact import NORMAL_LAWS, YIELD_ONSET_FACTOR
+from analysis.geometry.lattice import simple_cubic
 from analysis.materials import Material
 from analysis.models.alpha_tilde import ALPHA_TILDE
 from analysis.models.cma import cma_column
 from analysis.models.effective_medium import packing_fraction
+from analysis.models.effective_properties import (
+    alpha_tilde_matched,
+    contact_strain,
+    state_at_stress,
+)
 from analysis.models.icma import icma_column
 from analysis.models.pma import PMAResult, solve_pma
 from analysis.models.solve import MODELS, ModelResult, Setup
 from analysis.models.validity import pma_validity
 from analysis.readings import ALTERNATIVES, Readings
-from analysis.validation import integer_at_least
+from analysis.validation import ParameterError, choice, integer_at_least, positive
 
 FloatArray = NDArray[np.float64]
 
@@ -61,10 +68,17 @@ def _load_row(setup: Setup, strain: float, delta_t: float) -> dict[str, float]:
     }
 
 
-def pma_state(setup: Setup, strain: float, delta_t: float) -> PMAResult:
+def pma_state(
+    setup: Setup,
+    strain: float,
+    delta_t: float,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+) -> PMAResult:
     """The PMA steady state of ``setup`` at (ε, ΔT): ``solve_pma`` with the setup's readings.
 
-    Its F and Q are exactly ``setup.solve("pma", ε, ΔT)``'s (the same call).
+    Its F and Q are exactly ``setup.solve("pma", ε, ΔT)``'s (the same call) under the
+    default ``hertz`` law; ``normal_law``/``yield_pressure_factor`` as in ``solve_pma``.
     """
     return solve_pma(
         setup.chain,
@@ -74,6 +88,8 @@ def pma_state(setup: Setup, strain: float, delta_t: float) -> PMAResult:
         t_ref=setup.t_ref,
         wall=setup.readings.wall,
         conductance_law=setup.readings.conductance,
+        normal_law=normal_law,
+        yield_pressure_factor=yield_pressure_factor,
     )
 
 
@@ -387,4 +403,134 @@ def readings_sensitivity(setup: Setup, loads: Sequence[tuple[float, float]]) -> 
                     **valid[(eps, dt)],
                 }
             )
+    return pd.DataFrame(rows)
+
+
+def chain_alpha_tilde(
+    setup: Setup,
+    strain: float,
+    stress: float,
+    temperature: float,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+) -> float:
+    """α̃(σ, T) of the setup's chain by the paper's Eqs 17–22 construction with its own law.
+
+    ``analysis.models.effective_properties``: the contact-network solver finds the chain
+    (x motion only, σ = F/(4R_ref²), Eq 17) carrying σ at uniform T_ref and at uniform T,
+    ε_c(T)/ε_c(T_ref) is the ratio of its mean Eq 21 contact strains, and
+    α̃ = (3/5)α + σ[1 − ε_c(T)/ε_c(T_ref)]/[(3λ̃ + 2μ̃)(T − T_ref)] with the Eq 14 moduli
+    (φ_s of ε under the setup's readings, Z of the readings). Under ``hertz`` this is Eq 22;
+    under ``thornton`` each state is the monotonic loading at its temperature. The network
+    solver holds constant properties, so a temperature-dependent material is refused.
+    """
+    mat, rd = setup.material, setup.readings
+    if mat.temperature_dependent:
+        raise ParameterError(
+            f"material {mat.name}: the α̃ construction runs the network solver, which holds "
+            "constant properties; use a constant-property material"
+        )
+    packing = simple_cubic(setup.n_particles, radius=setup.radius, strain=float(strain))
+    kw = {
+        "area": setup.cross_section,
+        "lateral": "locked",
+        "normal_law": normal_law,
+        "yield_pressure_factor": yield_pressure_factor,
+    }
+    _, cold = state_at_stress(packing, mat, stress, setup.t_ref, setup.t_ref, **kw)
+    _, hot = state_at_stress(packing, mat, stress, temperature, setup.t_ref, **kw)
+    ratio = contact_strain(hot, packing.radii_ref) / contact_strain(cold, packing.radii_ref)
+    return alpha_tilde_matched(
+        stress,
+        temperature,
+        setup.t_ref,
+        mat.expansion,
+        ratio,
+        mat.normal_stiffness,
+        float(packing_fraction(float(strain), rd.packing_fraction)),
+        rd.coordination,
+    )
+
+
+def loading_is_monotonic(
+    setup: Setup,
+    strain: float,
+    delta_t: float,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+    steps: int = 40,
+) -> bool:
+    """Whether every contact's overlap grows along the heating path to (ε, ΔT).
+
+    The path is the PMA at T2 = T1 + s ΔT/``steps``, s = 0 … ``steps``, after the
+    isothermal compression to ε (whose overlaps grow with ε). ``thornton`` is a loading
+    curve: it describes the state only where this holds.
+    """
+    steps = integer_at_least("steps", steps, 1)
+    previous = None
+    for s in range(steps + 1):
+        r = pma_state(setup, strain, float(delta_t) * s / steps, normal_law, yield_pressure_factor)
+        if previous is not None and np.any(r.overlaps_m < previous):
+            return False
+        previous = r.overlaps_m
+    return True
+
+
+def normal_law_effect(
+    setup: Setup,
+    loads: Iterable[tuple[float, float]],
+    normal_law: str = "thornton",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+) -> pd.DataFrame:
+    """Change of the PMA's F, Q and of α̃ when the contacts follow ``normal_law``, not Hertz.
+
+    One row per load (ε, ΔT): F and Q of the PMA (``pma_state``) under ``hertz`` (``_base``)
+    and under ``normal_law`` with p_y = ``yield_pressure_factor`` × σ_y(T^{mn});
+    ``plastic_contacts`` of the N + 1; ``monotonic`` (``loading_is_monotonic``: the law
+    applies); α̃ by the construction with each law's contact strains at its own PMA stress
+    σ = F/(4R²) and the mean wall temperature (``chain_alpha_tilde``; NaN for a
+    temperature-dependent material) and, for comparison, Eq 22 at the new law's stress
+    (``alpha_tilde_eq22_per_K``). ``*_change`` = new/base − 1 (heat: NaN at ΔT = 0).
+    """
+    choice("normal_law", normal_law, NORMAL_LAWS)
+    yield_pressure_factor = positive("yield_pressure_factor", yield_pressure_factor)
+    rows = []
+    for eps, dt in loads:
+        eps, dt = float(eps), float(dt)
+        t_mean = setup.t_cold + 0.5 * dt
+        row: dict[str, object] = {
+            **_load_row(setup, eps, dt),
+            "n_particles": setup.n_particles,
+            "material": setup.material.name,
+            "wall": setup.readings.wall,
+            "normal_law": normal_law,
+            "yield_pressure_factor": yield_pressure_factor,
+        }
+        values = {}
+        for tag, law in (("base", "hertz"), ("new", normal_law)):
+            r = pma_state(setup, eps, dt, law, yield_pressure_factor)
+            alpha = np.nan
+            if not setup.material.temperature_dependent and dt != 0.0:
+                alpha = chain_alpha_tilde(
+                    setup, eps, r.stress_Pa, t_mean, law, yield_pressure_factor
+                )
+            values[tag] = (r.force_N, r.heat_W, alpha)
+            if tag == "new":
+                row["plastic_contacts"] = r.plastic_contacts
+                row["n_contacts"] = int(r.overlaps_m.size)
+                row["alpha_tilde_eq22_per_K"] = alpha_tilde_at(
+                    setup.material, setup, eps, t_mean, r.stress_Pa
+                )
+            else:
+                row["max_pressure_to_yield_ratio_base"] = validity_row(setup, eps, dt, r)[
+                    "max_pressure_to_yield_ratio"
+                ]
+        row["monotonic"] = loading_is_monotonic(setup, eps, dt, normal_law, yield_pressure_factor)
+        for i, name in enumerate(("force_N", "heat_W", "alpha_tilde_per_K")):
+            base, new = values["base"][i], values["new"][i]
+            row[f"{name}_base"] = base
+            row[name] = new
+            quantity = name.rsplit("_", 1)[0] if name != "alpha_tilde_per_K" else "alpha_tilde"
+            row[f"{quantity}_change"] = new / base - 1.0 if base != 0.0 else np.nan
+        rows.append(row)
     return pd.DataFrame(rows)
