@@ -43,6 +43,7 @@ def installed(tmp_path_factory) -> Path:
     (wheel,) = (tmp / "dist").glob("alphatilde-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "analysis/lammps_inputs/lammps/steady_state.in.j2" in names
+    assert "analysis/lammps_inputs/lammps/mdr_chain.in.j2" in names
     assert "analysis/lammps_inputs/liggghts/steady_state.in.j2" in names
     venv = tmp / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)

@@ -69,3 +69,61 @@ def test_a_law_lammps_cannot_represent_is_refused_before_writing(tmp_path):
     with pytest.raises(ParameterError, match="cannot represent it"):
         write_case(case, tmp_path / "case", "lammps")
     assert not (tmp_path / "case").exists()
+
+
+def test_mdr_chain_input_is_typed_and_bad_chains_are_refused(tmp_path):
+    from analysis.dem.engines.lammps import MDRChain, write_mdr_chain
+    from analysis.materials import Material, get_material
+
+    path = write_mdr_chain(MDRChain(0.005, 300.0, 340.0, n_particles=3), tmp_path)
+    text = path.read_text()
+    assert "{{" not in text
+    assert "{%" not in text
+    assert "newton          off" in text
+    assert " mdr 193000000000.0 0.29 215000000.0 0.0 0.0 1.0 " in text  # E, ν, Y = σ_y
+    assert text.count("wall/gran/region granular mdr") == 2
+    assert "d_Ro v_r_thermal" in text  # the additive rule moves mdr's Ro with R_th(T)
+    assert (
+        "d_Ro"
+        not in write_mdr_chain(MDRChain(0.005, 300.0, 340.0, expansion="none"), tmp_path / "none")
+        .read_text()
+        .split("write_dump")[0]
+    )
+    elastic = Material("elastic", 193e9, 0.29, 15.0, 17.3e-6)  # σ_y = inf: never yields
+    for kwargs, match in (
+        ({"material": elastic}, "finite yield_strength"),
+        ({"material": get_material("304ss-t")}, "constant-property"),
+        ({"expansion": "thermal"}, "allowed: additive, reset, none"),
+        ({"load_times": 0.0}, "load_times"),
+    ):
+        with pytest.raises(ParameterError, match=match):
+            MDRChain(0.005, 300.0, 340.0, **kwargs)
+    with pytest.raises(ParameterError, match="strain"):
+        MDRChain(1.5, 300.0, 340.0)
+
+
+@pytest.mark.engine
+def test_mdr_chain_runs_between_the_pma_thornton_and_hertz_forces(tmp_path):
+    """A 3-sphere chain at ε = 0.005, ΔT = 40 K in LAMMPS's mdr model: it completes, its
+    force is finite and lies where measured (3.33× the PMA's thornton force with rigid
+    walls, 0.17× Hertz's; N = 10 gives 3.35×), heating loads it further, and its heat flow
+    is the PMA's under thornton (same a = √(R* γ); +0.08 % measured)."""
+    from analysis.dem.engines.lammps import MDRChain, simulate_mdr_chain
+    from analysis.materials import STAINLESS_304
+    from analysis.models.pma import Chain, solve_pma
+
+    res = simulate_mdr_chain(MDRChain(0.005, 300.0, 340.0, n_particles=3), tmp_path)
+    chain = Chain.uniform(3, 1e-3, STAINLESS_304)
+    kw = {"wall": "rigid"}
+    thornton = solve_pma(chain, 0.005, 300.0, 340.0, normal_law="thornton", **kw)
+    hertz = solve_pma(chain, 0.005, 300.0, 340.0, **kw)
+    assert np.isfinite(res.force_N)
+    assert res.force_N > 0.0
+    assert 3.0 < res.force_N / thornton.force_N < 3.7
+    assert res.force_N < 0.2 * hertz.force_N
+    assert abs(res.force_cold_N / res.force_hot_N - 1.0) < 1e-5
+    assert 1.03 < res.force_N / res.loaded_force_N < 1.08
+    assert abs(res.heat_W / thornton.heat_W - 1.0) < 5e-3
+    # mdr grows the apparent radius of plastic spheres beyond their reference radius Ro
+    assert np.all(res.radii_m > res.reference_radii_m)
+    assert np.all(res.reference_radii_m > 1e-3)  # Ro follows R_th(T) > R_ref when heated

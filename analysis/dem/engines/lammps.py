@@ -18,16 +18,29 @@ Mapping of the case onto LAMMPS (checked against the LAMMPS sources and manual):
   diameters from the temperatures every ``expansion_every`` steps with the one R(T) law
   (``analysis.materials.thermal_radius_expression``; ``atom_style sphere 1`` communicates
   the changed radii to ghost atoms; ``set`` leaves masses unchanged).
+
+Beside the engine, ``MDRChain`` runs the paper's chain with LAMMPS's elasto-plastic ``mdr``
+normal model (Zunker and Kamrin 2024) from ``lammps_inputs/lammps/mdr_chain.in.j2``: an
+independent engine result beside the PMA's ``thornton`` law (docs/assumptions.md P2). What
+mdr needs and the input does: ``newton off``; rigid flat walls as ``fix wall/gran/region``
+with the pair's mdr coefficients (``fix wall/gran`` is refused), so the wall model is
+``rigid``; a monotonic loading path (the hot wall approaches touching spheres, mdr builds
+its plastic state incrementally); the wall heat in column 10 of the wall fix (column 9
+holds mdr's contact area). mdr keeps its own apparent radius (plastic growth) and
+reference radius Ro, so thermal expansion is combined with it by a named rule
+(``MDR_EXPANSIONS``).
 """
 
 from __future__ import annotations
 
 import importlib.metadata
+import json
 import math
 import os
 import shutil
 import sys
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,17 +51,27 @@ from analysis.contact import CONDUCTANCE_LAWS, conductance, contact_radius
 from analysis.dem.case import DEMCase
 from analysis.dem.cluster import mpi_launcher, serial_environment
 from analysis.dem.engines.base import (
+    CASE_FILE,
+    RUN_FILE,
     CaseFiles,
     TemplateEngine,
+    error_lines,
     find_executable,
+    initial_numerics,
     input_count,
     input_number,
+    launch,
+    ramp_windows,
+    render,
 )
-from analysis.dem.errors import EngineNotFoundError
+from analysis.dem.errors import EngineFailedError, EngineNotFoundError, UnconvergedError
 from analysis.dem.numerics import Numerics
-from analysis.dem.output import read_atoms_yaml
-from analysis.materials import thermal_radius_expression
-from analysis.validation import ParameterError
+from analysis.dem.output import read_atoms_yaml, read_result
+from analysis.geometry.io import write_data
+from analysis.geometry.packing import Packing
+from analysis.materials import STAINLESS_304, Material, thermal_radius_expression
+from analysis.models.solve import check_loads
+from analysis.validation import ParameterError, choice, positive
 
 #: Environment variable naming an ``lmp`` executable to use instead of the wheel's.
 LMP_ENV = "ALPHATILDE_LMP"
@@ -233,3 +256,289 @@ class LammpsEngine(TemplateEngine):
 
 
 ENGINE = LammpsEngine()
+
+
+#: How thermal expansion is combined with mdr's own per-atom radius state (mdr has no
+#: thermal expansion; it grows the apparent radius R by plastic volume conservation and
+#: keeps a reference radius Ro): ``additive`` (default): every ``expansion_every`` steps R
+#: grows by the change of R_th(T) = R_ref[1 + α(T − T_ref)] since the last update and Ro is
+#: set to R_th(T), so mdr's plastic growth R − Ro is kept and its volume bookkeeping starts
+#: from the thermally expanded sphere; ``reset``: R = R_th(T) (mdr's plastic growth is
+#: discarded every update, Ro stays R_ref); ``none``: no thermal expansion (conduction only).
+MDR_EXPANSIONS: tuple[str, ...] = ("additive", "reset", "none")
+#: Drag during the mdr chain's loading, as a fraction of the drag critical for the lowest
+#: mode: the drag's force on the moving particles over-loads the contacts near the moving
+#: wall, which mdr remembers as plastic history (measured at ε = 0.005, N = 10: over 1000
+#: mechanical relaxation times the wall force after a constant-speed load with the full
+#: drag is 2.0 % below the converged 18.217 N, after the smooth load with 0.1 × the drag
+#: 7e-5 below; over 3000, 2e-6 below).
+MDR_LOAD_DRAG = 0.1
+#: Steps of the mdr chain per step of the Hertz chain's time step (its windows, load and
+#: ramp keep their physical durations): with the Hertz step the loaded chain at ε = 0.05
+#: grows a mode exponentially ~400 steps after its relaxation and settles off balance
+#: (wall forces 157.71 and 157.74 N); with half of it the chain stays at 161.708 N.
+MDR_SUBSTEPS = 2
+#: Case files of an mdr chain run (``in.mdr``, ``data.mdr``, ``log.mdr``, …).
+MDR_FILES = CaseFiles("mdr", atoms="particles.yaml")
+
+
+@dataclass(frozen=True)
+class MDRChain:
+    """The paper's chain with LAMMPS's ``mdr`` elasto-plastic normal model (SI units).
+
+    N touching spheres at T_ref between rigid walls at x = 0 and x = 2 N R_ref; the hot wall
+    moves to L = 2 N R_ref (1 − ε) along a smooth step over ``load_times`` slowest
+    mechanical relaxation times with ``MDR_LOAD_DRAG`` × the drag;
+    once the chain is in balance both walls ramp from T_ref to T1, T2 over the
+    quasi-static ramp of the equivalent Hertz case (``hertz_case``) and the run holds to
+    the steady-state criterion (``tolerance``) of the other DEM runs. The mdr yield stress
+    is the material's σ_y; E and ν its moduli; the walls are rigid flats (mdr's walls).
+
+    Attributes:
+        strain: ε ∈ (0, 1); t_cold, t_hot: T1, T2 [K]; t_ref: T_ref [K] (default T1).
+        n_particles: N; radius: R_ref [m]; material: constant E, ν, k, α and finite σ_y.
+        expansion: a name of ``MDR_EXPANSIONS``.
+        tolerance: steady-state tolerance; load_times: length of the loading in slowest
+            mechanical relaxation times 1/ω_min (of the Hertz chain).
+    """
+
+    strain: float
+    t_cold: float
+    t_hot: float
+    t_ref: float | None = None
+    n_particles: int = 10
+    radius: float = 1e-3
+    material: Material = STAINLESS_304
+    expansion: str = "additive"
+    tolerance: float = 1e-6
+    load_times: float = 3000.0
+
+    def __post_init__(self) -> None:
+        strain, t_cold, t_hot, t_ref = check_loads(
+            self.strain,
+            self.t_cold,
+            self.t_hot,
+            self.t_ref,
+            n_particles=self.n_particles,
+            radius=self.radius,
+            material=self.material,
+            wall="rigid",
+        )
+        for name, value in (("strain", strain), ("t_cold", t_cold), ("t_hot", t_hot)):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "t_ref", t_ref)
+        mat = self.material
+        if mat.temperature_dependent:
+            raise ParameterError(
+                f"material {mat.name}: the mdr chain holds E, nu, k, alpha and sigma_y per "
+                "atom type; use a constant-property material"
+            )
+        if not math.isfinite(mat.yield_strength):
+            raise ParameterError(
+                f"material {mat.name}: mdr needs a finite yield_strength (sigma_y), got inf"
+            )
+        if mat.poisson_ratio < 0.0:
+            raise ParameterError(
+                f"material {mat.name}: mdr needs a Poisson ratio in [0, 0.5], got "
+                f"{mat.poisson_ratio!r}"
+            )
+        choice("expansion", self.expansion, MDR_EXPANSIONS)
+        positive("load_times", self.load_times)
+
+    def hertz_case(self) -> DEMCase:
+        """The Hertz chain with rigid walls and the quasi-static path: its numerics (time
+        step, heat capacity, drag, windows, floors, the heating ramp) are the mdr run's.
+        mdr's elastic branch is Hertz and its plastic branch softer, so the Hertz time step
+        bounds it."""
+        return DEMCase.lattice(
+            strain=self.strain,
+            t_cold=self.t_cold,
+            t_hot=self.t_hot,
+            t_ref=self.t_ref,
+            n_particles=self.n_particles,
+            radius=self.radius,
+            material=self.material,
+            wall="rigid",
+            conductance=ENGINE.law,
+            path="quasi-static",
+            tolerance=self.tolerance,
+        )
+
+    def packing(self) -> Packing:
+        """Touching spheres at T_ref: x_m = (2m − 1) R_ref, walls at 0 and 2 N R_ref."""
+        n, r = self.n_particles, self.radius
+        x = (2.0 * np.arange(n) + 1.0) * r
+        return Packing(
+            np.column_stack((x, np.full(n, r), np.full(n, r))),
+            np.full(n, r),
+            np.ones(n, dtype=np.int64),
+            (0.0, 0.0, 0.0),
+            (2.0 * n * r, 2.0 * r, 2.0 * r),
+            (False, False, False),
+        )
+
+
+@dataclass(frozen=True)
+class MDRResult:
+    """Steady state of an ``MDRChain`` run (SI units, particles in chain order).
+
+    ``loaded_force_N``: the wall force of the loaded chain at T_ref before the heating;
+    ``reference_radii_m``: mdr's Ro at the end (R_th(T) under ``additive``).
+    """
+
+    force_cold_N: float
+    force_hot_N: float
+    heat_cold_W: float
+    heat_hot_W: float
+    loaded_force_N: float
+    temperatures_K: np.ndarray
+    radii_m: np.ndarray
+    reference_radii_m: np.ndarray
+    positions_m: np.ndarray
+    steps: int
+    wall_time_s: float
+
+    @property
+    def force_N(self) -> float:
+        """Mean of the two wall forces [N]."""
+        return 0.5 * (self.force_cold_N + self.force_hot_N)
+
+    @property
+    def heat_W(self) -> float:
+        """Mean of the two wall heats [W] (positive from the hot to the cold wall)."""
+        return 0.5 * (self.heat_cold_W + self.heat_hot_W)
+
+
+def write_mdr_chain(chain: MDRChain, workdir: Path) -> Path:
+    """Write ``data.mdr``, ``in.mdr`` (from ``mdr_chain.in.j2``) and ``case.json`` (the
+    chain, its numerics, the load and ramp steps) into ``workdir``."""
+    if not isinstance(chain, MDRChain):
+        raise ParameterError(f"chain must be an MDRChain, got {chain!r}")
+    case = chain.hertz_case()
+    numerics = initial_numerics(case)
+    mat = chain.material
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    packing = chain.packing()
+    n = packing.n
+    write_data(
+        packing,
+        workdir / MDR_FILES.data,
+        densities={1: mat.density},
+        sections={
+            "Reference": np.column_stack((packing.radii_ref, np.full(n, mat.expansion))),
+            "Thermal": np.column_stack((np.full(n, chain.t_ref), np.zeros(n))),
+        },
+        title="alphatilde lammps mdr chain",
+    )
+    timestep = numerics.timestep_s / MDR_SUBSTEPS
+    window = numerics.window_steps * MDR_SUBSTEPS
+    load = max(1, math.ceil(chain.load_times * numerics.tau_mechanical_s / timestep))
+    load = window * math.ceil(load / window)
+    ramp = ramp_windows(case, numerics) * window
+    k = mat.conductivity
+    values = {
+        "n_atoms": input_count(n),
+        "x_lo": input_number(0.0),
+        "x_hi": input_number(packing.box_hi[0]),
+        "gap": input_number(packing.box_hi[0] * (1.0 - chain.strain)),
+        "travel": input_number(packing.box_hi[0] * chain.strain),
+        "t_cold": input_number(chain.t_cold),
+        "t_hot": input_number(chain.t_hot),
+        "t_ref": input_number(chain.t_ref),
+        "input_name": MDR_FILES.input,
+        "data_file": MDR_FILES.data,
+        "history_file": MDR_FILES.history,
+        "result_file": MDR_FILES.result,
+        "atoms_file": MDR_FILES.atoms,
+        "skin": input_number(0.1 * chain.radius),
+        "emod": input_number(mat.youngs_modulus),
+        "nu": input_number(mat.poisson_ratio),
+        "yield_stress": input_number(mat.yield_strength),
+        "k_pair": input_number(effective_conductivity(ENGINE.law, k, k)),
+        "k_wall": input_number(effective_conductivity(ENGINE.law, k, math.inf)),
+        "expansion": chain.expansion,
+        "expansion_every": input_count(case.control.expansion_every),
+        "radius_law": thermal_radius_expression(
+            "d_rref", "d_alpha", "c_temp", input_number(chain.t_ref)
+        ),
+        "load_steps": input_count(load),
+        "ramp_steps": int(input_count(ramp)),
+        "ramp_steps_or_one": input_count(max(ramp, 1)),
+        "heat_capacity": input_number(numerics.heat_capacity_J_kgK),
+        "damping": input_number(numerics.damping_kg_s),
+        "load_damping": input_number(MDR_LOAD_DRAG * numerics.damping_kg_s),
+        "timestep": input_number(timestep),
+        "window_steps": input_count(window),
+        "max_windows": input_count(numerics.max_steps // numerics.window_steps),
+        "force_floor": input_number(numerics.force_floor_N),
+        "heat_floor": input_number(numerics.heat_floor_W),
+        "tolerance": input_number(chain.tolerance),
+    }
+    path = workdir / MDR_FILES.input
+    path.write_text(render(ENGINE.dialect, "mdr_chain.in.j2", **values))
+    meta = {
+        "engine": ENGINE.name,
+        "mdr_chain": {
+            "strain": chain.strain,
+            "t_cold": chain.t_cold,
+            "t_hot": chain.t_hot,
+            "t_ref": chain.t_ref,
+            "n_particles": chain.n_particles,
+            "radius": chain.radius,
+            "material": mat.name,
+            "expansion": chain.expansion,
+            "tolerance": chain.tolerance,
+            "load_times": chain.load_times,
+        },
+        "numerics": numerics.to_dict(),
+        "load_steps": load,
+        "ramp_steps": ramp,
+    }
+    (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))
+    return path
+
+
+def run_mdr_chain(workdir: Path) -> MDRResult:
+    """Run ``in.mdr`` in ``workdir`` on one process and read its steady state.
+
+    ``EngineNotFoundError`` without ``lmp``; ``UnconvergedError`` when a stage reaches its
+    window limit; ``EngineFailedError`` on an engine error or a non-finite output.
+    """
+    workdir = Path(workdir)
+    exe = str(ENGINE.find_executable())
+    cmd = [exe, "-in", MDR_FILES.input, "-log", MDR_FILES.log, *ENGINE.options]
+    _, env = ENGINE.launcher(1)
+    status = launch(cmd, workdir, MDR_FILES, 1, env)
+    result = workdir / MDR_FILES.result
+    info = read_result(result) if result.exists() else None
+    if info is None or status not in (0, ENGINE.unconverged_status):
+        errors = error_lines(workdir, MDR_FILES)
+        detail = "; ".join(errors) if errors else f"exit status {status}, no ERROR line"
+        raise EngineFailedError(f"lammps mdr chain failed in {workdir}: {detail}")
+    if info.get("converged") is not True:
+        raise UnconvergedError(
+            f"lammps mdr chain in {workdir} did not reach the steady state ({info['status']} "
+            f"after {info['steps']} steps, worst {info['worst']:.3e} > tolerance "
+            f"{info['tolerance']:g})"
+        )
+    atoms = read_atoms_yaml(workdir / MDR_FILES.atoms).sort_values("id")
+    scalars = {key: float(info[key]) for key in (
+        "force_cold_N", "force_hot_N", "heat_cold_W", "heat_hot_W", "loaded_force_N")}  # fmt: skip
+    arrays = {
+        "temperatures_K": atoms["c_temp"].to_numpy(dtype=float),
+        "radii_m": atoms["radius"].to_numpy(dtype=float),
+        "reference_radii_m": atoms["d_Ro"].to_numpy(dtype=float),
+        "positions_m": atoms["x"].to_numpy(dtype=float),
+    }
+    values = [*scalars.values(), *(v for a in arrays.values() for v in a)]
+    if not all(math.isfinite(v) for v in values):
+        raise EngineFailedError(f"lammps mdr chain in {workdir}: non-finite values in the output")
+    wall = json.loads((workdir / RUN_FILE).read_text())["wall_time_s"]
+    return MDRResult(**scalars, **arrays, steps=int(info["steps"]), wall_time_s=float(wall))
+
+
+def simulate_mdr_chain(chain: MDRChain, workdir: Path) -> MDRResult:
+    """``write_mdr_chain`` then ``run_mdr_chain``."""
+    write_mdr_chain(chain, workdir)
+    return run_mdr_chain(workdir)
