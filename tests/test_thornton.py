@@ -217,3 +217,27 @@ def test_cli_normal_law(capsys):
     cma = ["solve", "--model", "cma", "--strain", "0.005", "--t-cold", "300", "--t-hot", "340"]
     assert main([*cma, "--normal-law", "thornton"]) == 2
     assert "carried by the pma" in capsys.readouterr().err
+
+
+def test_cli_network_normal_law_equals_the_pma(tmp_path, capsys):
+    from analysis.geometry.io import write_data
+
+    # one column, its periodic images 2.5 R away (a data file is periodic in y and z)
+    column = simple_cubic(N, radius=R, strain=0.005, pitch=2.5 * R)
+    path = write_data(column, tmp_path / "c.data", densities={1: 8000.0})
+    argv = ["solve", "--model", "network", "--packing", str(path), "--t-cold", "300"]
+    argv += ["--t-hot", "340", "--lateral", "locked", "--normal-law", "thornton", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    pma = solve_pma(Chain.uniform(N, R, STAINLESS_304), 0.005, T1, 340.0, normal_law="thornton")
+    assert out["normal_law"] == "thornton"
+    assert out["force_N"] == pytest.approx(pma.force_N, rel=1e-9)
+    assert out["heat_W"] == pytest.approx(pma.heat_W, rel=1e-9)
+
+
+def test_falling_yield_strength_makes_the_heating_path_non_monotonic():
+    # with σ_y(T) the hot contacts flow and the others unload: thornton does not apply,
+    # and the table says so
+    table = normal_law_effect(Setup(get_material("304ss-t"), N, R, T1, T1), [(0.05, 1000.0)])
+    assert not table["monotonic"].iloc[0]
+    assert np.isnan(table["alpha_tilde_per_K"].iloc[0])
