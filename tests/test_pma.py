@@ -193,9 +193,9 @@ def test_invalid_loads_rejected(chain10, kwargs, message):
 
 
 def test_expansion_factor_must_stay_positive():
-    m = Material("weird", 1e9, 0.3, 1.0, 0.01)
+    m = Material("weird", 1e9, 0.3, 1.0, 1e-3)
     with pytest.raises(ParameterError, match=r"alpha\*\(T - T_ref\) must be > -1"):
-        solve_pma(Chain.uniform(3, 1e-3, m), 0.1, 10.0, 400.0, t_ref=200.0)
+        solve_pma(Chain.uniform(3, 1e-3, m), 0.1, 10.0, 400.0, t_ref=1200.0)
 
 
 @pytest.mark.parametrize(
@@ -335,9 +335,9 @@ def test_more_invalid_loads(chain10, kwargs, message):
 
 
 def test_expansion_limit_checked_on_hot_side_and_per_material():
-    shrinking = Material("shrinking", 1e9, 0.3, 1.0, -0.002)
+    shrinking = Material("shrinking", 1e9, 0.3, 1.0, -1e-3)
     with pytest.raises(ParameterError, match=r"t_hot for material shrinking: alpha\*\(T - T_ref\)"):
-        solve_pma(Chain.of([1e-3, 1e-3], [STAINLESS_304, shrinking]), 0.1, 300.0, 900.0)
+        solve_pma(Chain.of([1e-3, 1e-3], [STAINLESS_304, shrinking]), 0.1, 300.0, 1400.0)
 
 
 def test_invalid_walls_and_chains():
