@@ -17,7 +17,7 @@ from analysis.dem.api import simulate, write_case
 from analysis.dem.case import DEMCase, LatticeBed, Laws, Loads, PackingBed, RunControl
 from analysis.dem.reference import reference
 from analysis.dem.result import RAMP_PAIRS_OPENED, hold_windows, ramp_events
-from analysis.materials import STAINLESS_304
+from analysis.materials import STAINLESS_304, get_material
 from analysis.models.network import UnjammedError
 from analysis.validation import ParameterError
 
@@ -102,6 +102,19 @@ def test_unjammed_packing_case_is_refused_before_any_engine(tmp_path):
     pos[:, 0] *= 0.9  # every sphere off the hot wall: nothing carries load across the gap
     case = DEMCase(PackingBed(p.with_positions(pos)), Loads(T1, T1 + 500.0))
     with pytest.raises(UnjammedError, match="no load path between the walls"):
+        write_case(case, tmp_path, "lammps")
+    assert not (tmp_path / "in.lammps").exists()
+
+
+def test_a_packing_without_an_exact_reference_is_refused_before_any_engine(tmp_path):
+    # The network solver takes a constant expansion coefficient: a tabulated thermal strain
+    # on a packing would run unchecked, so it is refused before the engine's files exist.
+    case = DEMCase(
+        PackingBed(jammed_bed(1)),
+        Loads(T1, T1 + 500.0),
+        Laws(get_material("304ss-alpha-t"), "same", "batchelor-obrien"),
+    )
+    with pytest.raises(ParameterError, match=r"needs an exact reference.*tabulated thermal strain"):
         write_case(case, tmp_path, "lammps")
     assert not (tmp_path / "in.lammps").exists()
 

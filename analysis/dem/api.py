@@ -23,9 +23,10 @@ from analysis.dem.case import DEMCase
 from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.dem.engines.base import CASE_FILE, PACKING_FILE, Engine, Progress, load_case
 from analysis.dem.errors import DEMError
+from analysis.dem.reference import network_unsupported
 from analysis.dem.result import DEMResult
 from analysis.materials import get_material
-from analysis.validation import choice
+from analysis.validation import ParameterError, choice
 
 #: Lock file of a case directory, held by ``simulate`` from writing to parsing.
 LOCK_FILE = ".alphatilde.lock"
@@ -53,13 +54,21 @@ def check_engine(name: str) -> None:
 
 
 def check_case(case: DEMCase, name: str) -> DEMCase:
-    """The case as engine ``name`` runs it (its law as default), else ``ParameterError``."""
-    return engine(name).check_case(case)
+    """The case as engine ``name`` runs it (its law as default), else ``ParameterError``:
+    also for a packing the network solver has no model for (``network_unsupported``), whose
+    run could not be checked against an exact reference."""
+    checked = engine(name).check_case(case)
+    if checked.lattice_geometry is None:
+        reason = network_unsupported(checked)
+        if reason:
+            raise ParameterError(f"a packing needs an exact reference to check the run: {reason}")
+    return checked
 
 
 def write_case(case: DEMCase, workdir: Path, name: str = ENGINES[0]) -> Path:
-    """Write the case directory for engine ``name``; returns the input path."""
-    return engine(name).write_case(case, Path(workdir))
+    """Write the case directory for engine ``name`` (``check_case`` first); returns the
+    input path."""
+    return engine(name).write_case(check_case(case, name), Path(workdir))
 
 
 def run_case(
