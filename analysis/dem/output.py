@@ -43,6 +43,11 @@ def read_history(path: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: PyYAML's safe loader, in C (libyaml) where the wheel has it: the per-atom dumps are
+#: parsed once per case, and the pure-Python scanner took most of a case's parse time.
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def read_atoms_yaml(path: Path) -> pd.DataFrame:
     """Per-atom table of a LAMMPS ``dump yaml``/``write_dump yaml`` file (last frame).
 
@@ -51,7 +56,7 @@ def read_atoms_yaml(path: Path) -> pd.DataFrame:
     """
     path = Path(path)
     try:
-        frames = [d for d in yaml.safe_load_all(path.read_text()) if d]
+        frames = [d for d in yaml.load_all(path.read_text(), Loader=_SAFE_LOADER) if d]
     except (OSError, yaml.YAMLError) as exc:
         raise OutputFormatError(f"{path}: not a YAML dump: {exc}") from None
     if not frames or "keywords" not in frames[-1] or "data" not in frames[-1]:
