@@ -763,12 +763,18 @@ def fig_dem_validation(validation: pd.DataFrame) -> Figure:
         ax.grid(alpha=0.3, axis="y", which="major")
         ax.set_xticks(range(len(labels)))
         ax.set_xticklabels(labels, fontsize=7, rotation=90)
-    _legend(fig, axes[0][0])
+    entries: dict[str, object] = {}
+    for ax in fig.axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    # Below the panels: inside one, the legend hides points (the errors fill every panel).
+    fig.legend(list(entries.values()), list(entries), loc="lower center", ncol=4, fontsize=9)
     fig.suptitle(
-        "DEM vs the exact models (each engine against the PMA, filled, and the network "
-        "solver, hollow, with its own conductance law and wall model)"
+        "DEM vs the exact models: each engine against the PMA (filled) and the network "
+        "solver (hollow),\nunder its own conductance law and wall model"
     )
-    fig.tight_layout()
+    rows = -(-len(entries) // 4)
+    fig.tight_layout(rect=(0.0, 0.01 + 0.03 * rows, 1.0, 1.0))
     return fig
 
 

@@ -52,6 +52,7 @@ TABLE_NAMES = (
     "claims_by_readings",
     "claims_tdep",
     "material_effect",
+    "normal_law_effect",
     "dem_cases",
     "dem_particles",
     "validation",

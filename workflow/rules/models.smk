@@ -1,5 +1,5 @@
-# Model tables: curves, ratio maps, profiles, α̃, readings sensitivity, claims and the
-# effect of temperature-dependent properties.
+# Model tables: curves, ratio maps, profiles, α̃, readings sensitivity, claims, the
+# effect of temperature-dependent properties and of plastic (Thornton) contacts.
 
 #: The temperature-dependent material of the claims_tdep and material_effect tables.
 TDEP_MATERIAL = "304ss-t"
@@ -163,3 +163,22 @@ rule material_effect:
         tdep_material=TDEP_MATERIAL,
     script:
         "../scripts/material_effect.py"
+
+
+rule normal_law_effect:
+    output:
+        report(
+            f"{TABLES}/normal_law_effect.csv",
+            caption="../report/table_normal_law_effect.rst",
+            category="Tables",
+        ),
+    log:
+        f"{LOGS}/normal_law_effect.log",
+    conda:
+        ENV
+    params:
+        setup=setup_params(),
+        strains=config["curves"]["figure_strains"],
+        thermal_loads=config["curves"]["figure_thermal_loads"],
+    script:
+        "../scripts/normal_law_effect.py"
