@@ -570,16 +570,22 @@ class _State:
     net: ContactNetwork
     net_x: FloatArray
     net_r: FloatArray
+    net_margin: float  # the network holds every contact with γ > −net_margin at net_x, net_r
+    peak_force: float = 0.0  # the largest mean contact force met so far [N]
 
 
 def _network(bed: _Bed, state: _State, r: FloatArray, skin: float) -> ContactNetwork:
     """The state's contact network, rebuilt when motion or growth may have used up the skin."""
     moved = np.max(np.linalg.norm(state.x - state.net_x, axis=1), initial=0.0)
     grown = np.max(np.abs(r - state.net_r), initial=0.0)
-    if 2.0 * moved + 2.0 * grown > skin:
-        state.net = ContactNetwork.build(bed.packing, state.x, r, margin=skin)
-        state.net_x, state.net_r = state.x.copy(), r.copy()
+    if 2.0 * moved + 2.0 * grown > state.net_margin:
+        _rebuild(bed, state, r, skin)
     return state.net
+
+
+def _rebuild(bed: _Bed, state: _State, r: FloatArray, margin: float) -> None:
+    state.net = ContactNetwork.build(bed.packing, state.x, r, margin=margin)
+    state.net_x, state.net_r, state.net_margin = state.x.copy(), r.copy(), margin
 
 
 def _mean_force(c: _Contacts) -> float:
@@ -588,53 +594,201 @@ def _mean_force(c: _Contacts) -> float:
 
 
 def _inertia(k: sp.csc_matrix) -> tuple[Any, int]:
-    """A symmetric LU of K and its number of negative eigenvalues (Sylvester's law)."""
+    """A symmetric LU of K and its number of negative eigenvalues (Sylvester's law).
+
+    The count is −1 when SuperLU chose off-diagonal pivots (the inertia is unknown); an
+    exactly singular K raises ``RuntimeError``.
+    """
     lu = splu(k, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
     if not np.array_equal(lu.perm_r, lu.perm_c):
         return lu, -1  # off-diagonal pivots: the inertia is unknown
     return lu, int(np.count_nonzero(lu.U.diagonal() < 0.0))
 
 
-def _dense_shifted_step(k: FloatArray, f: FloatArray) -> tuple[FloatArray, int]:
-    """``_shifted_step`` on a small dense K: the inertia from its eigenvalues, the step
-    from a Cholesky factor (K + μ I = C Cᵀ exists exactly when K + μ I is positive definite)."""
-    try:
-        return cho_solve(cho_factor(k), f), 0
-    except np.linalg.LinAlgError:
-        pass
-    lam = np.linalg.eigvalsh(k)
-    negative = int(np.count_nonzero(lam < 0.0))
-    shift = max(0.0, 1e-3 * float(np.abs(np.diag(k)).mean()))
-    while True:
-        shifted = k + shift * np.eye(k.shape[0])
-        try:
-            return cho_solve(cho_factor(shifted), f), negative
-        except np.linalg.LinAlgError:
-            shift *= 2.0
+class _DenseModel:
+    """The quadratic model f·s − ½ sᵀKs of the energy decrease on a small dense K.
 
-
-def _shifted_step(k: sp.csr_matrix, f: FloatArray) -> tuple[FloatArray, int]:
-    """Newton step (K + μ I)⁻¹ f with the smallest doubling Levenberg shift μ ≥ 0 that makes
-    K + μ I positive definite; returns it and the number of negative eigenvalues of K.
-
-    The sparse symmetric LU's pivots give the inertia (Sylvester's law).
+    ``newton`` is the Newton step K⁻¹f when K has a Cholesky factor (positive definite),
+    else None; then ``step(radius)`` is the trust-region step (the model's minimiser over
+    |s| ≤ radius, Moré–Sorensen: s = (K + μI)⁻¹f with μ > −λ_min on the boundary, plus
+    the lowest mode in the hard case), and ``negative`` the number of λ < 0.
     """
-    kk = k.tocsc()
-    lu, neg = _inertia(kk)
-    negative, shift = max(neg, 0), 0.0
-    while neg > 0:  # (−1: off-diagonal pivots, inertia unknown; the step is taken as is)
-        shift = max(2.0 * shift, 1e-3 * float(np.abs(kk.diagonal()).mean()))
-        lu, neg = _inertia((kk + shift * sp.identity(kk.shape[0], format="csc")).tocsc())
-    return lu.solve(f), negative
+
+    def __init__(self, k: FloatArray, f: FloatArray) -> None:
+        self.k, self.f = k, f
+        self.newton: FloatArray | None = None
+        self.negative = 0
+        try:
+            self.newton = cho_solve(cho_factor(k), f)
+            return
+        except np.linalg.LinAlgError:
+            pass
+        self.lam, self.vec = np.linalg.eigh(k)
+        self.negative = int(np.count_nonzero(self.lam < 0.0))
+        self.g = self.vec.T @ f
+
+    def predicted(self, s: FloatArray) -> float:
+        return _dot(self.f, s) - 0.5 * _dot(s, self.k @ s)
+
+    def step(self, radius: float) -> FloatArray:
+        lam, g = self.lam, self.g
+        floor = max(0.0, -float(lam[0]))
+        mu = floor + 1e-12 * max(float(np.abs(lam).max()), 1e-300)
+
+        def length(m: float) -> float:
+            return float(np.sqrt(np.sum((g / (lam + m)) ** 2)))
+
+        n = length(mu)
+        if n <= radius:  # the hard case: the boundary is reached along the lowest mode
+            s = self.vec @ (g / (lam + mu))
+            if lam[0] < 0.0:
+                v = self.vec[:, 0] * (1.0 if g[0] >= 0.0 else -1.0)
+                sv = _dot(s, v)
+                s = s + (-sv + math.sqrt(sv * sv + radius * radius - n * n)) * v
+            return s
+        for _ in range(60):  # Newton on 1/|s(μ)| − 1/radius: monotone from |s| > radius
+            dn = -float(np.sum(g**2 / (lam + mu) ** 3)) / n  # d|s|/dμ < 0
+            mu = max(mu + (1.0 / n - 1.0 / radius) * n * n / dn, 0.5 * (mu + floor))
+            n = length(mu)
+            if abs(n - radius) <= 1e-6 * radius:
+                break
+        return self.vec @ (g / (lam + mu))
+
+
+class _SparseModel:
+    """``_DenseModel`` for a large sparse K.
+
+    ``newton`` from Jacobi-preconditioned CG (above ``DIRECT_DOFS``) or the symmetric LU when
+    K is positive definite; otherwise a Levenberg step (K + μI)⁻¹f with the smallest
+    quadrupling shift μ (from ``shift``) that makes K + μI positive definite, shortened
+    to the trust radius by ``step``.
+    """
+
+    def __init__(self, k: sp.csr_matrix, f: FloatArray, eta: float, shift: float) -> None:
+        self.k, self.f = k, f
+        self.newton: FloatArray | None = None
+        self.negative, self.shift = 0, 0.0
+        if f.size > DIRECT_DOFS:
+            self.newton = _pcg(k, f, eta)
+            if self.newton is not None:
+                return
+        kk = k.tocsc()
+        try:
+            lu, neg = _inertia(kk)
+        except RuntimeError:  # exactly singular: a floppy mode
+            lu, neg = None, 0
+        if lu is not None and neg <= 0:
+            step = lu.solve(f)
+            if _dot(f, step) > 0.0:  # a descent direction (the inertia may be unknown)
+                self.newton = step
+                return
+        self.negative = max(neg, 0)
+        diag = float(np.abs(kk.diagonal()).mean())
+        eye = sp.identity(kk.shape[0], format="csc")
+        self.shift = max(shift, 1e-10 * diag)
+        while True:
+            try:
+                lu, neg = _inertia((kk + self.shift * eye).tocsc())
+                if neg == 0:
+                    break
+            except RuntimeError:
+                pass
+            self.shift *= 4.0
+        self.levenberg = lu.solve(f)
+
+    def predicted(self, s: FloatArray) -> float:
+        return _dot(self.f, s) - 0.5 * _dot(s, self.k @ s)
+
+    def step(self, radius: float) -> FloatArray:
+        n = float(np.linalg.norm(self.levenberg))
+        return self.levenberg * min(1.0, radius / n) if n > 0.0 else self.levenberg
+
+
+def hertz_energy_change(
+    e_red: FloatArray, r_red: FloatArray, overlap: FloatArray, change: FloatArray
+) -> FloatArray:
+    """U(γ + Δγ) − U(γ) of U = (8/15) E^{mn} (R^{mn})^{1/2} γ₊^{5/2} (Eq 3 integrated) without
+    cancellation: for a = γ + Δγ > 0 and b = γ > 0,
+    a^{5/2} − b^{5/2} = Δγ (a⁴ + a³b + a²b² + ab³ + b⁴)/(a^{5/2} + b^{5/2}),
+    so the change keeps its relative precision however small Δγ is against γ."""
+    a = np.maximum(overlap + change, 0.0)
+    b = np.maximum(overlap, 0.0)
+    both = (a > 0.0) & (b > 0.0)
+    a2, b2 = a * a, b * b
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = (a2 * a2 + a2 * a * b + a2 * b2 + a * b2 * b + b2 * b2) / (a**2.5 + b**2.5)
+    diff = np.where(both, change * ratio, a**2.5 - b**2.5)
+    return 8.0 / 15.0 * e_red * np.sqrt(r_red) * diff
+
+
+def _energy_change(net: ContactNetwork, c: _Contacts, x: FloatArray, s: FloatArray) -> float:
+    """Change of the Hertz energy (pairs and walls, fixed radii) when the centres x move by s.
+
+    Every overlap change is formed from s itself, Δγ = −Δb·(2b + Δb)/(|b| + |b + Δb|) with
+    Δb = s_j − s_i, and a wall's Δγ = ∓ s_x, so the energy change is exact to rounding in s
+    (not the difference of two large energies): it decides steps down to the residual floor.
+    """
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    b = net.branches(x)
+    db = s[j] - s[i]
+    new = np.sqrt(np.einsum("ij,ij->i", b + db, b + db))
+    dgamma = -np.einsum("ij,ij->i", db, 2.0 * b + db) / (c.dist + new)
+    w_dgamma = np.where(net.wall_sides == 0, -1.0, 1.0) * s[net.wall_particles, 0]
+    return float(
+        np.sum(hertz_energy_change(c.e_red, c.r_red, c.gamma, dgamma))
+        + np.sum(hertz_energy_change(c.w_e_red, c.w_r, c.w_gamma, w_dgamma))
+    )
+
+
+def _moving_dofs(bed: _Bed, net: ContactNetwork, c: _Contacts) -> IntArray:
+    """Degrees of freedom the relaxation moves: those with stiffness of the particles joined to
+    a wall by closed contacts. Floating clusters (rattlers) keep their positions; with 3D
+    motion, y and z of one particle per cluster of closed pair contacts are pinned (the
+    frictionless walls leave every cluster free to slide laterally: exact zero modes)."""
+    nd = bed.dims.size
+    active = _stiffness_diagonal(bed, net, c) != 0.0
+    joined, _ = _connected(net, c)
+    active &= np.repeat(joined, nd)
+    if nd == 3:
+        closed = c.gamma > 0.0
+        graph = sp.coo_matrix(
+            (np.ones(int(closed.sum())), (net.pairs[closed, 0], net.pairs[closed, 1])),
+            shape=(net.n, net.n),
+        )
+        _, label = connected_components(graph, directed=False)
+        moving = np.flatnonzero(active.reshape(-1, 3)[:, 0])
+        _, first = np.unique(label[moving], return_index=True)
+        for p in moving[first]:
+            active[p * 3 + 1 : p * 3 + 3] = False
+    return np.flatnonzero(active)
+
+
+#: Relaxation steps: Armijo constant, backtracking halvings, the trust radius at the start
+#: of a relaxation (a fraction of the skin) and the largest network margin a step may need
+#: (a multiple of the skin; a longer Newton step is cut to fit).
+ARMIJO, HALVINGS, TRUST_START, MARGIN_LIMIT = 1e-4, 50, 0.5, 5.0
+#: A relaxation whose mean contact force falls below this fraction of the largest it met
+#: has unloaded: the overlaps vanish geometrically (Newton on γ^{3/2}) and the bed is unjammed.
+UNLOADED = 1e-12
 
 
 def _relax(
     bed: _Bed, state: _State, r: FloatArray, skin: float, tol: float, max_iter: int
 ) -> tuple[int, int]:
-    """Newton minimisation of the Hertz energy at radii r (Eq 1); returns (iterations, λ<0 met)."""
+    """Minimise the Hertz energy at radii r (Eq 1); returns (iterations, most λ < 0 met).
+
+    Where the stiffness is positive definite, a Newton step with Armijo backtracking on the
+    energy; where it is not (past the end of a branch, or a particle losing its last
+    load-bearing contacts), a trust-region step on the same quadratic model, the radius
+    adapted to the ratio of actual to predicted energy decrease. Energy changes are formed
+    from the step itself (``_energy_change``), so the descent test holds to the residual
+    floor. Stops at residual ≤ tol, after max_iter steps, or when no step lowers the energy
+    (the rounding floor).
+    """
     nd = bed.dims.size
-    negative = 0
-    best, stalled = math.inf, 0
+    negative, shift = 0, 0.0
+    radius = TRUST_START * skin
+    limit = _margin_limit(bed, r, skin)
     for it in range(1, max_iter + 1):
         net = _network(bed, state, r, skin)
         c = _contacts(bed, net, state.x, r)
@@ -645,53 +799,88 @@ def _relax(
                 "no contact carries a force: the packing has no load path between the walls "
                 "(unjammed); compress it or enlarge the particles"
             )
-        # a dof moves when its particle has a closed contact; one particle's y, z are pinned
-        active = _stiffness_diagonal(bed, net, c) != 0.0
-        if nd == 3:
-            touching = np.flatnonzero(active.reshape(-1, 3)[:, 0])
-            active[touching[0] * 3 + 1 : touching[0] * 3 + 3] = False
-        dof = np.flatnonzero(active)
-        res = float(np.max(np.abs(f[dof]), initial=0.0)) / scale
-        stalled = stalled + 1 if res >= best else 0
-        best = min(best, res)
-        if res <= tol or stalled >= 12:
+        state.peak_force = max(state.peak_force, scale)
+        if scale <= UNLOADED * state.peak_force:
+            raise UnjammedError(
+                f"the bed unloaded as it relaxed: the mean contact force fell to {scale:.3g} N "
+                f"from {state.peak_force:.3g} N (the energy descends to open contacts: no load "
+                "path between the walls, unjammed)"
+            )
+        dof = _moving_dofs(bed, net, c)
+        fd = f[dof]
+        res = float(np.max(np.abs(fd), initial=0.0)) / scale
+        if res <= tol or dof.size == 0:
             return it, negative
-        step, neg = None, None
-        if dof.size <= DENSE_EIGEN:  # small: dense Cholesky, eigenvalues when indefinite
-            kd = _stiffness(bed, net, c, dense=True)[np.ix_(dof, dof)]
-            step, neg = _dense_shifted_step(kd, f[dof])
+        if dof.size <= DENSE_EIGEN:
+            model: _DenseModel | _SparseModel = _DenseModel(
+                _stiffness(bed, net, c, dense=True)[np.ix_(dof, dof)], fd
+            )
         else:
-            k = _stiffness(bed, net, c)
-            kk = k[dof][:, dof].tocsr()
-            if dof.size > DIRECT_DOFS:
-                step = _pcg(kk, f[dof], min(NEWTON_ETA, max(res, NEWTON_ETA_MIN)))
-            if step is None:  # not positive definite or CG stalled: LU with its inertia
-                step, neg = _shifted_step(kk, f[dof])
-        if neg is not None:
-            negative = max(negative, neg)
-            if neg > 0:
-                stalled = 0  # away from a minimum: damped steps may raise |F| on the way down
-        norm0 = float(np.linalg.norm(f[dof]))
-        energy0 = _energy(c)
-        lam = 1.0
-        for _ in range(40):
-            trial = state.x.copy()
-            trial[:, bed.dims] = trial[:, bed.dims] + _scatter(step * lam, dof, net.n, nd)
-            ct = _contacts(bed, net, trial, r)
-            norm = float(np.linalg.norm(_net_force(net, ct)[:, bed.dims].ravel()[dof]))
-            if norm < norm0 or _energy(ct) < energy0:
+            kk = _stiffness(bed, net, c)[dof][:, dof].tocsr()
+            eta = min(NEWTON_ETA, max(res, NEWTON_ETA_MIN))
+            model = _SparseModel(kk, fd, eta, shift / 16.0)
+            shift = model.shift or shift
+        negative = max(negative, model.negative)
+        accepted = False
+        for _ in range(HALVINGS):
+            s = model.step(radius) if model.newton is None else model.newton
+            move = _scatter(s, dof, net.n, nd)
+            reach = float(np.max(np.linalg.norm(move, axis=1)))
+            if 2.0 * reach + skin > limit:  # longer than any network margin allows
+                cut = 0.5 * (limit - skin) / reach
+                s, move = s * cut, move * cut
+                if model.newton is not None:
+                    model.newton = s
+                radius = min(radius, float(np.linalg.norm(s)))
+            du, c = _trial_energy(bed, state, r, move, limit)
+            net = state.net
+            if model.newton is not None:
+                accepted = du <= -ARMIJO * _dot(fd, s)
+                if not accepted:
+                    model.newton = 0.5 * s
+            else:
+                rho = -du / model.predicted(s)
+                length = float(np.linalg.norm(s))
+                if rho < 0.25:
+                    radius = 0.25 * length
+                elif rho > 0.75 and length >= 0.99 * radius:
+                    radius = min(2.0 * radius, 0.5 * (limit - skin))
+                accepted = rho > 0.1
+            if accepted:
+                x = state.x.copy()
+                x[:, bed.dims] += move
+                state.x = x
                 break
-            lam *= 0.5
-        state.x = trial
+        if not accepted:
+            return it, negative
     return max_iter, negative
 
 
-def _energy(c: _Contacts) -> float:
-    """Hertz energy of every contact (pairs and walls) [J]."""
-    return float(
-        np.sum(hertz_energy(c.e_red, c.r_red, c.gamma))
-        + np.sum(hertz_energy(c.w_e_red, c.w_r, c.w_gamma))
-    )
+def _margin_limit(bed: _Bed, r: FloatArray, skin: float) -> float:
+    """The largest network margin: ``MARGIN_LIMIT`` skins, below the narrowest periodic
+    length less 2 max R (``ContactNetwork`` refuses more)."""
+    p = bed.packing
+    lengths = [p.box_hi[a] - p.box_lo[a] for a in range(3) if p.periodic[a]]
+    room = 0.9 * (min(lengths) - 2.0 * float(r.max())) if lengths else math.inf
+    return max(skin, min(MARGIN_LIMIT * skin, room))
+
+
+def _trial_energy(
+    bed: _Bed, state: _State, r: FloatArray, move: FloatArray, limit: float
+) -> tuple[float, _Contacts]:
+    """Energy change of moving the centres by ``move`` (over ``bed.dims``) and the contacts at
+    the current state, on a network that holds every contact the move can close (rebuilt
+    with a larger margin when the move may reach past the present one)."""
+    s = np.zeros_like(state.x)
+    s[:, bed.dims] = move
+    s = (state.x + s) - state.x  # the move as the floating-point positions will take it
+    moved = np.max(np.linalg.norm(state.x - state.net_x, axis=1), initial=0.0)
+    grown = np.max(np.abs(r - state.net_r), initial=0.0)
+    reach = float(np.max(np.linalg.norm(s, axis=1), initial=0.0))
+    if 2.0 * (moved + reach) + 2.0 * grown > state.net_margin:
+        _rebuild(bed, state, r, min(limit, max(state.net_margin, 2.0 * reach + 0.1 * limit)))
+    c = _contacts(bed, state.net, state.x, r)
+    return _energy_change(state.net, c, state.x, s), c
 
 
 def _scatter(values: FloatArray, dof: IntArray, n: int, nd: int) -> FloatArray:
@@ -759,6 +948,50 @@ def _closed_set(net: ContactNetwork, c: _Contacts) -> set[tuple[int, ...]]:
     return set(map(tuple, keys.tolist())) | {(int(p), -1 - int(s)) for p, s in walls.tolist()}
 
 
+#: Passes without a lower residual after which the alternation stops (and raises when
+#: above rtol), and the number of earlier passes the temperature mixing uses.
+STALLED_PASSES, ANDERSON_DEPTH = 4, 5
+
+
+class _Anderson:
+    """Anderson mixing of the mechanics/heat alternation, a fixed point θ = G(θ).
+
+    A pass maps the temperatures θ_k it starts from to the heat solve's θ'_k = G(θ_k). Plain
+    alternation takes θ_{k+1} = θ'_k; that converges only where the coupling contracts, and
+    cycles where a contact touches at the edge of closing: its conductance grows as γ^{1/2}
+    (Eqs 7–9), so the particle's temperature, through its radius, opens the contact that
+    heats it and closes it again. Mixing takes θ_{k+1} = θ'_k − Σ_j c_j Δθ'_j with the c_j
+    minimising |g_k − Σ_j c_j Δg_j| (g = θ' − θ, Δ over the last ``ANDERSON_DEPTH`` passes):
+    a secant step on g(θ) = 0 that damps the cycle. Mixed temperatures are kept within
+    the range of the walls and of the pass's own temperatures (the maximum principle).
+    """
+
+    def __init__(self) -> None:
+        self.inputs: list[FloatArray] = []
+        self.outputs: list[FloatArray] = []
+
+    def clear(self) -> None:
+        self.inputs.clear()
+        self.outputs.clear()
+
+    def next(
+        self, theta: FloatArray, heated: FloatArray, t_walls: tuple[float, float]
+    ) -> FloatArray:
+        self.inputs.append(theta)
+        self.outputs.append(heated)
+        del self.inputs[: -ANDERSON_DEPTH - 1], self.outputs[: -ANDERSON_DEPTH - 1]
+        if len(self.inputs) < 2:
+            return heated
+        g = np.array(self.outputs) - np.array(self.inputs)
+        dg = np.diff(g, axis=0).T
+        dout = np.diff(np.array(self.outputs), axis=0).T
+        coef = np.linalg.lstsq(dg, g[-1], rcond=None)[0]
+        mixed = heated - dout @ coef
+        low = min(*t_walls, float(heated.min()))
+        high = max(*t_walls, float(heated.max()))
+        return np.clip(mixed, low, high)
+
+
 def _solve_state(
     bed: _Bed,
     state: _State,
@@ -771,11 +1004,13 @@ def _solve_state(
 
     ``t_walls`` are the wall temperatures as offsets from ``bed.t_base``. Each pass solves
     the mechanics to ``INNER_FACTOR`` × the previous pass's worst residual (at least to
-    0.1 rtol): no tighter than the heat half of the alternation can use.
+    0.1 rtol): no tighter than the heat half of the alternation can use. The temperatures
+    the next pass starts from are Anderson-mixed (``_Anderson``) from the passes so far.
     """
     shown = tuple(bed.t_base + t for t in t_walls)
     iterations, negative = 0, 0
     best, stalled = math.inf, 0
+    mixing = _Anderson()
     for _ in range(max_iter):
         r = bed.radii(state.theta)
         inner = max(0.1 * rtol, INNER_FACTOR * best) if math.isfinite(best) else 0.1 * rtol
@@ -792,14 +1027,18 @@ def _solve_state(
                 "path between the walls (unjammed)"
             )
         _check_overlaps(bed, net, c, r)
-        state.theta = _heat(bed, net, c, r, state.theta, t_walls, joined)
-        res = _residuals(bed, net, state.x, state.theta, t_walls, joined)
+        heated = _heat(bed, net, c, r, state.theta, t_walls, joined)
+        res = _residuals(bed, net, state.x, heated, t_walls, joined)
         worst = max(res.values())
+        if worst > 10.0 * best:  # the state jumped (a rearrangement): the history is stale
+            mixing.clear()
         # a pass through an indefinite stiffness (a rearrangement) may raise the residual
         stalled = stalled + 1 if worst >= best and not neg else 0
         best = min(best, worst)
-        if worst <= rtol or stalled >= 3:
+        if worst <= rtol or stalled >= STALLED_PASSES:
+            state.theta = heated
             break
+        state.theta = mixing.next(state.theta, heated, t_walls)
     if worst > rtol:
         raise NetworkConvergenceError(
             f"network solver did not converge to rtol={rtol:g} at wall temperatures "
@@ -910,7 +1149,12 @@ def solve_network(
     t0 = np.full(packing.n, t_ref - t_cold)  # offsets from T1
     r0 = bed.radii(t0)
     state = _State(
-        x0.copy(), t0, ContactNetwork.build(packing, x0, r0, margin=skin), x0.copy(), r0.copy()
+        x0.copy(),
+        t0,
+        ContactNetwork.build(packing, x0, r0, margin=skin),
+        x0.copy(),
+        r0.copy(),
+        skin,
     )
 
     # the isothermal state at T_ref
@@ -968,14 +1212,10 @@ def solve_network(
 DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 3_000, 40
 
 
-def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts, joined: BoolArray) -> float:
+def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts) -> float:
     """Smallest eigenvalue of the stiffness on the moving degrees of freedom [N/m]."""
-    k = _stiffness(bed, net, c)
-    active = (k.diagonal() != 0.0) & np.repeat(joined, bed.dims.size)
-    if bed.dims.size == 3:
-        first = np.flatnonzero(active)[0] // 3
-        active[first * 3 + 1 : first * 3 + 3] = False
-    kk = k[np.flatnonzero(active)][:, np.flatnonzero(active)].tocsr()
+    dof = _moving_dofs(bed, net, c)
+    kk = _stiffness(bed, net, c)[dof][:, dof].tocsr()
     if kk.shape[0] <= DENSE_EIGEN:
         return float(np.linalg.eigvalsh(kk.toarray()).min())
     if kk.shape[0] <= SHIFT_INVERT_EIGEN:
@@ -1047,7 +1287,7 @@ def _result(
         contact_changes=tuple(changes),
         relaxed_at_t_ref=relaxed,
         relaxation_m=relaxation,
-        min_eigenvalue_N_m=_min_eigenvalue(bed, net, c, joined),
+        min_eigenvalue_N_m=_min_eigenvalue(bed, net, c),
         path=path,
         lateral=lateral,
         t_cold_K=t_walls[0],
