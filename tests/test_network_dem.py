@@ -7,6 +7,7 @@ packing: seconds each.
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -41,12 +42,48 @@ def test_default_heating_paths_and_record(tmp_path):
     assert meta["case"]["loads"]["path"] == "quasi-static"
     assert meta["heating"]["ramp_steps"] > 0
     assert meta["heating"]["ramp_steps"] % meta["numerics"]["window_steps"] == 0
+    assert meta["heating"]["hold"]["t_K"] == T1
     assert set(meta["numerics"]["initial_temperature_K"]) == {T1}  # the ramp starts at T_ref
     assert DEMCase.from_dict(meta["case"], case.packing).path == "quasi-static"
     with pytest.raises(ParameterError, match="path"):
         Loads(T1, 800.0, path="slow")
     with pytest.raises(ParameterError, match="ramp_times"):
         RunControl(ramp_times=0.5)
+
+
+@pytest.mark.parametrize(("engine", "ramp", "law"), [("lammps", "linear", "batchelor-obrien"),
+                                                     ("liggghts", "staircase", "liggghts")])  # fmt: skip
+def test_case_json_records_the_hold_and_the_ramp(engine, ramp, law, tmp_path):
+    """The hold at T_ref and the ramp of the quasi-static path are in ``case.json`` with the
+    values the engine input uses; a sudden start records neither."""
+    case = DEMCase(PackingBed(jammed_bed(1, law)), Loads(T1, T1 + 500.0, t_ref=T1),
+                   Laws(STAINLESS_304, "same", law), RunControl(1e-9, ramp_times=20.0))  # fmt: skip
+    text = write_case(case, tmp_path / "qs", engine).read_text()
+    meta = json.loads((tmp_path / "qs" / "case.json").read_text())
+    heating, window = meta["heating"], meta["numerics"]["window_steps"]
+    assert heating["path"] == "quasi-static"
+    assert heating["ramp"] == ramp
+    assert heating["ramp_times"] == 20.0
+    assert heating["from_K"] == [T1, T1]
+    assert heating["to_K"] == [T1, T1 + 500.0]
+    assert heating["ramp_steps"] == heating["ramp_windows"] * window > 0
+    hold = heating["hold"]
+    assert hold["t_K"] == T1
+    assert hold["criterion"] == ["force_change", "force_imbalance"]
+    assert hold["tolerance"] == 1e-9
+    assert hold["window_steps"] == window
+    assert hold["max_windows"] == meta["numerics"]["max_steps"] // window
+    # the values the input runs with
+    assert f"variable        hold_window loop {hold['max_windows']}" in text
+    assert re.search(rf"hold_window}}? >= {hold['min_windows']}\b", text)
+    assert f"ramp_window loop {heating['ramp_windows']}" in text
+    sudden = DEMCase(case.bed, Loads(T1, T1 + 500.0, path="sudden"), case.laws, case.control)
+    write_case(sudden, tmp_path / "sudden", engine)
+    meta = json.loads((tmp_path / "sudden" / "case.json").read_text())
+    assert meta["heating"]["path"] == "sudden"
+    assert meta["heating"]["ramp"] == "none"
+    assert meta["heating"]["ramp_steps"] == 0
+    assert meta["heating"]["hold"] is None
 
 
 @pytest.mark.parametrize(("engine", "law", "tol"), [("lammps", "batchelor-obrien", 1e-6),

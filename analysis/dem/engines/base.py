@@ -251,7 +251,48 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
         # the hold at T_ref before the ramp (quasi-static path) ends when the packing is in
         # mechanical balance, within the step limit's windows
         "hold_windows": input_count(numerics.max_steps // window),
+        "hold_min_windows": input_count(HOLD_MIN_WINDOWS),
     }
+
+
+#: Fewest windows of the hold at T_ref before the quasi-static ramp (the force change is a
+#: difference between windows, so the first window cannot end it).
+HOLD_MIN_WINDOWS = 2
+
+
+def heating_record(case: DEMCase, numerics: Numerics, ramp: str, holds: bool) -> dict[str, object]:
+    """The heating path's control values as ``case.json`` records them.
+
+    ``ramp`` is how the engine moves the walls (``linear``: a continuous ramp of the wall
+    temperature; ``staircase``: one increment per window; ``none``: walls at T1, T2 from
+    the first step); ``holds`` whether it holds the walls at T_ref before the ramp. The
+    hold ends at the first window from ``min_windows`` on in which the wall-force change
+    over the window and the wall-force imbalance are both below ``tolerance``; the run
+    stops ``unrelaxed`` after ``max_windows``.
+    """
+    windows = ramp_windows(case, numerics)
+    window = numerics.window_steps
+    loads = case.loads
+    record: dict[str, object] = {
+        "path": case.path,
+        "ramp": ramp if windows else "none",
+        "ramp_times": case.control.ramp_times,
+        "ramp_windows": windows,
+        "ramp_steps": windows * window,
+        "from_K": [case.t_ref, case.t_ref],
+        "to_K": [loads.t_cold, loads.t_hot],
+        "hold": None,
+    }
+    if windows and holds:
+        record["hold"] = {
+            "t_K": case.t_ref,
+            "criterion": ["force_change", "force_imbalance"],
+            "tolerance": case.control.tolerance,
+            "min_windows": HOLD_MIN_WINDOWS,
+            "max_windows": numerics.max_steps // window,
+            "window_steps": window,
+        }
+    return record
 
 
 #: The convergence measures of every history window (``convergence_metrics``'s keys).
@@ -388,6 +429,10 @@ class TemplateEngine:
     unconverged_status: ClassVar[int | None] = None
     #: Whether the engine runs on several MPI ranks (``run_case(np > 1)``).
     mpi: ClassVar[bool] = True
+    #: How the input moves the walls on the quasi-static path (``heating_record``) and
+    #: whether it holds them at T_ref first.
+    ramp: ClassVar[str] = "none"
+    holds_at_t_ref: ClassVar[bool] = False
     in_default_pipeline: ClassVar[bool] = True
 
     # -- hooks --------------------------------------------------------------------------
@@ -486,10 +531,7 @@ class TemplateEngine:
             "engine": self.name,
             "case": case.to_dict(),
             "numerics": numerics.to_dict(),
-            "heating": {
-                "path": case.path,
-                "ramp_steps": ramp_windows(case, numerics) * numerics.window_steps,
-            },
+            "heating": heating_record(case, numerics, self.ramp, self.holds_at_t_ref),
             "files": {"input": files.input, "data": files.data},
         }
         (workdir / CASE_FILE).write_text(json.dumps(meta, indent=1))

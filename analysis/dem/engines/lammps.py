@@ -96,6 +96,9 @@ class LammpsEngine(TemplateEngine):
     install_hint = "install the LAMMPS wheel with MPI support: pip install 'lammps[mpi]'"
     options = ("-nocite",)
     unconverged_status = 3  # the input's `quit 3` at the step limit
+    #: Quasi-static path: a continuous ramp of the wall temperature (an equal-style variable of the step), after a hold at T_ref.
+    ramp = "linear"
+    holds_at_t_ref = True
 
     def find_executable(self) -> Path:
         """``lmp``: $ALPHATILDE_LMP, else next to this Python, else on PATH."""

@@ -101,6 +101,9 @@ class LiggghtsEngine(TemplateEngine):
     files = CaseFiles("liggghts", atoms="particles.jsonl")
     install_hint = "install it with: apt-get update && apt-get install -y liggghts"
     options = ("-echo", "none")
+    #: Quasi-static path: one wall-temperature increment per window (fix wall/gran takes a constant), after a hold at T_ref.
+    ramp = "staircase"
+    holds_at_t_ref = True
 
     def find_executable(self) -> Path:
         """``liggghts``: $ALPHATILDE_LIGGGHTS, else the one on PATH."""
