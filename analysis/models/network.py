@@ -109,16 +109,21 @@ def hertz_energy(e_red: FloatArray, r_red: FloatArray, overlap: FloatArray) -> F
 
 @dataclass(frozen=True)
 class Rearrangement:
-    """An event on the heating path: the stiffness turned indefinite (the branch ended).
+    """An event on the heating path: the branch ended (``rearrangements``' rule).
 
     ``t_cold_K``/``t_hot_K`` are the wall temperatures of the increment in which it
-    happened; ``negative_modes`` is the number of negative stiffness eigenvalues met;
-    the path continues from the relaxed state.
+    happened; ``negative_modes`` is the number of negative stiffness eigenvalues met on
+    the way from the natural start; ``displacement_m`` the largest displacement of a
+    load-bearing particle over the increment and ``typical_m`` the median of that over
+    the neighbouring increments (the smooth branch's motion). The path continues from the
+    relaxed state.
     """
 
     t_cold_K: float
     t_hot_K: float
     negative_modes: int
+    displacement_m: float
+    typical_m: float
 
 
 @dataclass(frozen=True)
@@ -200,7 +205,13 @@ class NetworkResult:
             "n_wall_contacts": int(self.wall_particles.size),
             "rattlers": self.rattlers.tolist(),
             "rearrangements": [
-                {"t_cold_K": e.t_cold_K, "t_hot_K": e.t_hot_K, "negative_modes": e.negative_modes}
+                {
+                    "t_cold_K": e.t_cold_K,
+                    "t_hot_K": e.t_hot_K,
+                    "negative_modes": e.negative_modes,
+                    "displacement_m": e.displacement_m,
+                    "typical_m": e.typical_m,
+                }
                 for e in self.rearrangements
             ],
             "contact_changes": [
@@ -425,6 +436,45 @@ def _connected(net: ContactNetwork, c: _Contacts) -> tuple[BoolArray, bool]:
     return _wall_clusters(net, c.gamma > 0.0, c.w_gamma > 0.0)
 
 
+def _load_bearing(
+    net: ContactNetwork, c: _Contacts, joined: BoolArray, least: int
+) -> tuple[BoolArray, bool]:
+    """(the load-bearing particles, whether they join both walls).
+
+    A frictionless sphere in equilibrium carries load only through at least d + 1 closed
+    contacts (walls included; d the dimensions it moves in): with fewer, balance needs every
+    one of its contact forces to vanish, so in the exact state its overlaps are zero and so
+    are its conductances (Eqs 7–9). The load-bearing set is what remains of the particles
+    joined to a wall after those with fewer than ``least`` closed contacts among the
+    remaining ones are removed, repeatedly, and of those the clusters still joined to a wall.
+    """
+    closed, wall_closed = c.gamma > 0.0, c.w_gamma > 0.0
+    i, j = net.pairs[:, 0], net.pairs[:, 1]
+    alive = joined.copy()
+    while True:
+        on = closed & alive[i] & alive[j]
+        count = np.bincount(i[on], minlength=net.n) + np.bincount(j[on], minlength=net.n)
+        count += np.bincount(net.wall_particles[wall_closed], minlength=net.n)
+        drop = alive & (count < least)
+        if not drop.any():
+            break
+        alive &= ~drop
+    core, spans = _wall_clusters(
+        net, closed & alive[i] & alive[j], wall_closed & alive[net.wall_particles]
+    )
+    return core & alive, spans
+
+
+def _core_conductances(
+    bed: _Bed, net: ContactNetwork, c: _Contacts, r: FloatArray, core: BoolArray
+) -> tuple[FloatArray, FloatArray]:
+    """``_conductances`` with every contact of a particle outside ``core`` (a rattler) open
+    to heat: its exact overlaps are zero (``_load_bearing``)."""
+    h, hw = _conductances(bed, net, c, r)
+    pair_on = core[net.pairs[:, 0]] & core[net.pairs[:, 1]]
+    return np.where(pair_on, h, 0.0), np.where(core[net.wall_particles], hw, 0.0)
+
+
 def _wall_clusters(
     net: ContactNetwork, closed: BoolArray, wall_closed: BoolArray
 ) -> tuple[BoolArray, bool]:
@@ -481,14 +531,15 @@ def _heat(
     theta_walls: tuple[float, float],
     joined: BoolArray,
 ) -> FloatArray:
-    """Offsets θ = T − t_base from Eq 2 on the particles joined to a wall; others keep θ.
+    """Offsets θ = T − t_base from Eq 2 on the load-bearing particles ``joined``; others
+    (rattlers) keep θ and conduct nothing.
 
     Eq 2 is linear, L θ = b, so it is solved as a correction: L δ = q, q the net heat into
     each free particle at the current θ (Jacobi-preconditioned conjugate gradients on the
     symmetric positive-definite graph Laplacian of the free particles, whose every cluster
     touches a Dirichlet wall node).
     """
-    h, hw = _conductances(bed, net, c, r)
+    h, hw = _core_conductances(bed, net, c, r, joined)
     n = net.n
     i, j = net.pairs[:, 0], net.pairs[:, 1]
     out = theta.copy()
@@ -746,20 +797,20 @@ def _moving_dofs(bed: _Bed, net: ContactNetwork, c: _Contacts) -> IntArray:
     motion, y and z of one particle per cluster of closed pair contacts are pinned (the
     frictionless walls leave every cluster free to slide laterally: exact zero modes)."""
     nd = bed.dims.size
-    active = _stiffness_diagonal(bed, net, c) != 0.0
-    joined, _ = _connected(net, c)
-    active &= np.repeat(joined, nd)
+    closed = c.gamma > 0.0
+    graph = sp.csr_matrix(
+        (np.ones(int(closed.sum())), (net.pairs[closed, 0], net.pairs[closed, 1])),
+        shape=(net.n, net.n),
+    )
+    _, label = connected_components(graph, directed=False)
+    joined = np.isin(label, label[net.wall_particles[c.w_gamma > 0.0]])
+    active = (_stiffness_diagonal(bed, net, c) != 0.0) & np.repeat(joined, nd)
     if nd == 3:
-        closed = c.gamma > 0.0
-        graph = sp.coo_matrix(
-            (np.ones(int(closed.sum())), (net.pairs[closed, 0], net.pairs[closed, 1])),
-            shape=(net.n, net.n),
-        )
-        _, label = connected_components(graph, directed=False)
         moving = np.flatnonzero(active.reshape(-1, 3)[:, 0])
         _, first = np.unique(label[moving], return_index=True)
-        for p in moving[first]:
-            active[p * 3 + 1 : p * 3 + 3] = False
+        pinned = moving[first] * 3
+        active[pinned + 1] = False
+        active[pinned + 2] = False
     return np.flatnonzero(active)
 
 
@@ -921,12 +972,14 @@ def _residuals(
     t: FloatArray,
     t_walls: tuple[float, float],
     joined: BoolArray,
+    core: BoolArray,
 ) -> dict[str, float]:
-    """Force (Eq 1, relative to the mean contact force) and heat (Eq 2, relative to Q)."""
+    """Force (Eq 1 on the particles ``joined`` to a wall, relative to the mean contact force)
+    and heat (Eq 2 on the load-bearing ``core``, relative to Q)."""
     r = bed.radii(t)
     c = _contacts(bed, net, x, r)
     f = _net_force(net, c)[:, bed.dims]
-    h, hw = _conductances(bed, net, c, r)
+    h, hw = _core_conductances(bed, net, c, r, core)
     q, q_wall = _heat_flows(net, h, hw, t, t_walls)
     heat = 0.5 * (np.sum(q_wall[net.wall_sides == 1]) - np.sum(q_wall[net.wall_sides == 0]))
     # relative to Q; with equal wall temperatures (Q = 0) to the mean conductance × 1 K
@@ -937,7 +990,7 @@ def _residuals(
     mean_f = _mean_force(c)
     return {
         "force": float(np.max(np.abs(f[joined]), initial=0.0)) / mean_f if mean_f else math.inf,
-        "heat": float(np.max(np.abs(q[joined]), initial=0.0) / scale),
+        "heat": float(np.max(np.abs(q[core]), initial=0.0) / scale),
     }
 
 
@@ -950,7 +1003,7 @@ def _closed_set(net: ContactNetwork, c: _Contacts) -> set[tuple[int, ...]]:
 
 #: Passes without a lower residual after which the alternation stops (and raises when
 #: above rtol), and the number of earlier passes the temperature mixing uses.
-STALLED_PASSES, ANDERSON_DEPTH = 4, 5
+STALLED_PASSES, ANDERSON_DEPTH, ANDERSON_DAMPING = 20, 5, 0.5
 
 
 class _Anderson:
@@ -986,7 +1039,10 @@ class _Anderson:
         dg = np.diff(g, axis=0).T
         dout = np.diff(np.array(self.outputs), axis=0).T
         coef = np.linalg.lstsq(dg, g[-1], rcond=None)[0]
-        mixed = heated - dout @ coef
+        din = np.diff(np.array(self.inputs), axis=0).T
+        mixed = (1.0 - ANDERSON_DAMPING) * (theta - din @ coef) + ANDERSON_DAMPING * (
+            heated - dout @ coef
+        )
         low = min(*t_walls, float(heated.min()))
         high = max(*t_walls, float(heated.max()))
         return np.clip(mixed, low, high)
@@ -1019,16 +1075,18 @@ def _solve_state(
         negative = max(negative, neg)
         net = _network(bed, state, r, skin)
         c = _contacts(bed, net, state.x, r)
-        joined, spans = _connected(net, c)
+        joined, _ = _connected(net, c)
+        core, spans = _load_bearing(net, c, joined, bed.dims.size + 1)
         if not spans:
             raise UnjammedError(
-                f"no cluster of closed contacts joins the cold and the hot wall at wall "
+                f"no cluster of load-bearing particles (each with at least "
+                f"{bed.dims.size + 1} closed contacts) joins the cold and the hot wall at wall "
                 f"temperatures {shown[0]:.6g} K, {shown[1]:.6g} K: the packing has no load "
                 "path between the walls (unjammed)"
             )
         _check_overlaps(bed, net, c, r)
-        heated = _heat(bed, net, c, r, state.theta, t_walls, joined)
-        res = _residuals(bed, net, state.x, heated, t_walls, joined)
+        heated = _heat(bed, net, c, r, state.theta, t_walls, core)
+        res = _residuals(bed, net, state.x, heated, t_walls, joined, core)
         worst = max(res.values())
         if worst > 10.0 * best:  # the state jumped (a rearrangement): the history is stale
             mixing.clear()
@@ -1045,7 +1103,7 @@ def _solve_state(
             f"{shown[0]:.6g} K, {shown[1]:.6g} K after {iterations} Newton iterations: "
             f"force residual {res['force']:.2e}, heat residual {res['heat']:.2e}"
         )
-    return res, iterations, negative, joined
+    return res, iterations, negative, core
 
 
 def _increment(
@@ -1079,6 +1137,36 @@ def _increment(
         state.x, state.theta = solved[0].copy(), solved[1].copy()
     res, more, neg, joined = _solve_state(bed, state, t_walls, skin, rtol, max_iter)
     return res, its + more, neg, joined
+
+
+#: An increment of the path is a rearrangement when its relaxation from the natural start met
+#: a negative stiffness mode and its largest particle displacement exceeds ``JUMP_FACTOR``
+#: times the median over up to ``JUMP_NEIGHBOURS`` increments on each side.
+JUMP_FACTOR, JUMP_NEIGHBOURS = 3.0, 2
+
+
+def _rearrangements(record: list[tuple[tuple[float, float], int, float]]) -> list[Rearrangement]:
+    """The increments in which the branch ended, from (walls, negative modes, largest move).
+
+    On a stable branch the state moves smoothly with the wall temperatures: equal
+    increments move the particles by nearly equal amounts, and contacts open or close at
+    zero force. A negative stiffness mode met on the way from the natural start alone is no
+    branch end: a particle losing its last load-bearing contacts, or a start just past a
+    contact opening, shows one and relaxes back onto the same branch. The branch has
+    ended when, in addition, the state jumped: the increment's largest displacement of a
+    load-bearing particle exceeds ``JUMP_FACTOR`` × the median of its neighbours'
+    (``JUMP_NEIGHBOURS`` on each side). A path of one increment (``sudden``) has none.
+    """
+    moves = [m for _, _, m in record]
+    events = []
+    for k, (walls, negative, move) in enumerate(record):
+        around = moves[max(0, k - JUMP_NEIGHBOURS) : k] + moves[k + 1 : k + 1 + JUMP_NEIGHBOURS]
+        if not negative or not around:
+            continue
+        typical = float(np.median(around))
+        if move > JUMP_FACTOR * typical:
+            events.append(Rearrangement(walls[0], walls[1], negative, move, typical))
+    return events
 
 
 def _check_overlaps(bed: _Bed, net: ContactNetwork, c: _Contacts, r: FloatArray) -> None:
@@ -1159,18 +1247,20 @@ def solve_network(
 
     # the isothermal state at T_ref
     isothermal = (t_ref - t_cold, t_ref - t_cold)
-    res0 = _residuals(bed, state.net, x0, t0, isothermal, np.ones(packing.n, bool))
+    everyone = np.ones(packing.n, bool)
+    res0 = _residuals(bed, state.net, x0, t0, isothermal, everyone, everyone)
     relaxed = not res0["force"] <= rtol
     res, iterations, _, joined = _solve_state(bed, state, isothermal, skin, rtol, max_iter)
+    carried = joined
     relaxation = float(np.max(np.linalg.norm(state.x - x0, axis=1)))
 
     span = max(abs(t_cold - t_ref), abs(t_hot - t_ref))
     steps = 1 if path == "sudden" else max(1, math.ceil(span / max_step))
-    events: list[Rearrangement] = []
     changes: list[ContactChange] = []
     c = _contacts(bed, state.net, state.x, bed.radii(state.theta))
     closed = _closed_set(state.net, c)
     previous: tuple[FloatArray, FloatArray] | None = None
+    record: list[tuple[tuple[float, float], int, float]] = []  # walls, λ < 0 met, largest move
     for s in range(1, steps + 1):
         walls = (t_ref + (t_cold - t_ref) * s / steps, t_ref + (t_hot - t_ref) * s / steps)
         offsets = ((t_ref - t_cold) * (1 - s / steps), t_ref - t_cold + (t_hot - t_ref) * s / steps)
@@ -1182,13 +1272,16 @@ def solve_network(
         )
         previous = solved
         iterations += its
-        if neg:
-            events.append(Rearrangement(walls[0], walls[1], neg))
+        both = joined & carried  # load-bearing before and after
+        move = np.linalg.norm((state.x - solved[0])[both], axis=1)
+        record.append((walls, neg, float(np.max(move, initial=0.0))))
+        carried = joined
         c = _contacts(bed, state.net, state.x, bed.radii(state.theta))
         now = _closed_set(state.net, c)
         if now != closed:
             changes.append(ContactChange(walls[0], walls[1], len(closed - now), len(now - closed)))
         closed = now
+    events = _rearrangements(record)
     return _result(
         bed,
         state,
@@ -1249,7 +1342,7 @@ def _result(
     r = bed.radii(state.theta)
     net = state.net
     c = _contacts(bed, net, state.x, r)
-    h, hw = _conductances(bed, net, c, r)
+    h, hw = _core_conductances(bed, net, c, r, joined)
     pair_on = c.gamma > 0.0
     wall_on = c.w_gamma > 0.0
     wp, ws = net.wall_particles[wall_on], net.wall_sides[wall_on]
