@@ -11,7 +11,8 @@ prints, from that one run:
 * figures: the same for the figures job (drawing and writing PNG and SVG);
 * ratio = wall / (engine + models + figures): how much of the job is outside the work
   itself (job start-up, imports, scheduling); also without the figures, as ``ratio_phys``;
-* per-case overhead: wall time of a DEM case outside its engine (batched runs log it).
+* per-case overhead: wall time of a DEM case outside its engine (batched runs log it), and
+  of it the time spent solving its exact references (the PMA and the network solver).
 
 Run from the project root: ``python benchmarks/bench_pipeline.py [--repo DIR] [--config F]``;
 ``--repo`` runs another checkout's pipeline for a before/after comparison (its jobs must
@@ -50,11 +51,16 @@ def engine_seconds(workdir: Path) -> tuple[float, int]:
     return sum(json.loads(p.read_text())["wall_time_s"] for p in runs), len(runs)
 
 
-def case_overheads(workdir: Path) -> list[float]:
-    """Per-case wall time outside the engine, from the batch logs (empty if unbatched)."""
-    pattern = re.compile(r"outside the engine ([0-9.]+) s")
+def case_overheads(workdir: Path) -> list[tuple[float, float]]:
+    """Per case: wall time outside the engine, and of it the exact references' solves (the
+    PMA and the network solver, model compute done in the batch), from the batch logs."""
+    pattern = re.compile(r"outside the engine ([0-9.]+) s \(exact references ([0-9.]+) s\)")
     logs = (workdir / "results" / "logs" / "dem").glob("*/batch*.log")
-    return [float(m.group(1)) for p in logs for m in pattern.finditer(p.read_text())]
+    return [
+        (float(m.group(1)), float(m.group(2)))
+        for p in logs
+        for m in pattern.finditer(p.read_text())
+    ]
 
 
 def job_compute(workdir: Path) -> dict[str, float]:
@@ -96,9 +102,15 @@ def main() -> None:
         f"{wall / compute:10.2f} {wall / (engine + models):10.2f} {n_cases:6d}",
     )
     if overheads:
+        outside = [o for o, _ in overheads]
+        rest = [o - r for o, r in overheads]
+        refs = [r for _, r in overheads]
         print(
-            f"per-case overhead outside the engine: mean {statistics.mean(overheads):.3f} s, "
-            f"max {max(overheads):.3f} s over {len(overheads)} cases"
+            f"per-case time outside the engine: mean {statistics.mean(outside):.3f} s, "
+            f"max {max(outside):.3f} s over {len(outside)} cases; of it the exact "
+            f"references (PMA, network solver) mean {statistics.mean(refs):.3f} s; "
+            f"the rest (input, parsing, record) mean {statistics.mean(rest):.3f} s, "
+            f"max {max(rest):.3f} s"
         )
 
 

@@ -78,7 +78,10 @@ def run_batch(
             write_case(case, workdir, engine)
             run_case(workdir, np=np)
             result = parse_case(workdir)
-            write_record(path, case_record(workdir, case_id, result))
+            solving = time.perf_counter()
+            record = case_record(workdir, case_id, result)
+            solving = time.perf_counter() - solving
+            write_record(path, record)
         except (DEMError, ParameterError) as exc:
             failures.append(f"{case_id}: {exc}")
             log(f"{case_id}: FAILED: {exc}")
@@ -86,7 +89,8 @@ def run_batch(
         total = time.perf_counter() - start
         log(
             f"{case_id}: {result.steps} steps, engine {result.wall_time_s:.3f} s, "
-            f"outside the engine {total - result.wall_time_s:.3f} s"
+            f"outside the engine {total - result.wall_time_s:.3f} s "
+            f"(exact references {solving:.3f} s)"
         )
         records[case_id] = path
     if failures:
