@@ -354,14 +354,22 @@ def material_effect(
             suffix = "_base" if tag == "base" else ""
             for key in ("max_pressure_to_yield_ratio", "max_contact_radius_ratio", "biot_number"):
                 row[f"{key}{suffix}"] = v[key]
-        for i, name in enumerate(("force_N", "heat_W", "alpha_tilde_per_K")):
-            base, new = values["base"][i], values["alt"][i]
-            row[f"{name}_base"] = base
-            row[name] = new
-            quantity = name.rsplit("_", 1)[0] if name != "alpha_tilde_per_K" else "alpha_tilde"
-            row[f"{quantity}_change"] = new / base - 1.0 if base != 0.0 else np.nan
-        rows.append(row)
+        rows.append({**row, **_change_columns(values["base"], values["alt"])})
     return pd.DataFrame(rows)
+
+
+def _change_columns(
+    base: tuple[float, float, float], new: tuple[float, float, float]
+) -> dict[str, float]:
+    """``<q>_base``, ``<q>`` and ``<q>_change`` = new/base − 1 (NaN where base is 0) for
+    (F, Q, α̃) of a base and an alternative PMA state."""
+    out: dict[str, float] = {}
+    for name, b, n in zip(("force_N", "heat_W", "alpha_tilde_per_K"), base, new, strict=True):
+        quantity = name.rsplit("_", 1)[0] if name != "alpha_tilde_per_K" else "alpha_tilde"
+        out[f"{name}_base"] = b
+        out[name] = n
+        out[f"{quantity}_change"] = n / b - 1.0 if b != 0.0 else np.nan
+    return out
 
 
 def reading_label(field: str, value: object) -> str:
@@ -527,11 +535,5 @@ def normal_law_effect(
                     "max_pressure_to_yield_ratio"
                 ]
         row["monotonic"] = loading_is_monotonic(setup, eps, dt, normal_law, yield_pressure_factor)
-        for i, name in enumerate(("force_N", "heat_W", "alpha_tilde_per_K")):
-            base, new = values["base"][i], values["new"][i]
-            row[f"{name}_base"] = base
-            row[name] = new
-            quantity = name.rsplit("_", 1)[0] if name != "alpha_tilde_per_K" else "alpha_tilde"
-            row[f"{quantity}_change"] = new / base - 1.0 if base != 0.0 else np.nan
-        rows.append(row)
+        rows.append({**row, **_change_columns(values["base"], values["new"])})
     return pd.DataFrame(rows)
