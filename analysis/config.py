@@ -27,6 +27,8 @@ def config_schema(source: Path) -> dict[str, Any]:
     dem["engines"]["items"]["enum"] = list(ENGINES)
     dem["engines"]["maxItems"] = len(ENGINES)
     dem["engines"]["default"] = [n for n, e in REGISTRY.items() if e.in_default_pipeline]
+    random_dem = schema["properties"]["random"]["properties"]["dem"]["properties"]
+    random_dem["engines"]["items"]["enum"] = list(ENGINES)
     dem["conductance"]["properties"] = {
         name: {
             "description": f"Conductance law of the {engine.label} cases.",

@@ -53,3 +53,13 @@ random:
   size_ratio: null
   stresses: [1.0e+6, 1.0e+7, 1.0e+8]
   thermal_loads: [40.0]
+  heating_step: 50.0
+  dem:
+    engines: ["lammps", "liggghts"]
+    sizes: [30]
+    seeds: [1]
+    stresses: [1.0e+6]
+    tolerance: 1.0e-9
+    stress_rtol: 1.0e-5
+    rtol: 1.0e-4
+    max_steps: 3000000

@@ -7,8 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from analysis.geometry.generate import PackingSpec, generate_packing, packing_statistics
 from analysis.geometry.lattice import lone_column
 from analysis.materials import STAINLESS_304
+from analysis.models import effective_properties
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import (
     alpha_tilde_matched,
@@ -114,3 +116,30 @@ def test_constant_stress_contact_changes_count_pairs_by_identity():
     swapped = dataclasses.replace(state, pairs=np.array([[1, 0], *state.pairs[1:-1], [0, 5]]))
     assert swapped.pairs.shape == state.pairs.shape
     assert pair_changes(state, swapped) == 2  # (4, 5) gone, (0, 5) new; (1, 0) is (0, 1)
+
+
+def test_chain_heating_path_does_not_depend_on_its_steps():
+    """The chain never rearranges: its constant-σ state at ΔT = 1000 K is the same reached in
+    one step or in 20 steps of 50 K (and Eq 22's calibration holds on both)."""
+    base = lone_column(N, R, (6 * 3e6 / C_N) ** (2 / 3))
+    kw = {"area": 4 * R**2, "lateral": "locked"}
+    one, _ = state_at_stress(
+        base, STAINLESS_304, 3e6, T_REF + 1000, T_REF, heating_step=1000.0, **kw
+    )
+    steps, _ = state_at_stress(base, STAINLESS_304, 3e6, T_REF + 1000, T_REF, **kw)
+    assert steps.gap == pytest.approx(one.gap, rel=1e-12)
+
+
+def test_heated_random_bed_snaps_through_a_branch_end(monkeypatch):
+    """Generated bed n = 30, seed 4 at 10 MPa heated to 800 K: on the way σ(L) jumps across
+    σ (contacts open) and the bed held at σ snaps to the state past the jump; without snaps
+    there is no constant-σ state, and the error says so."""
+    bed = generate_packing(PackingSpec(n=30, seed=4, stress=1e7)).packing
+    stats = packing_statistics(bed, STAINLESS_304)
+    kw = {"packing_fraction": stats.packing_fraction, "coordination": stats.coordination}
+    props = measure(bed, STAINLESS_304, 1e7, T_REF + 500.0, T_REF, **kw)
+    assert props.beta > ALPHA
+    assert props.constant_stress_changes > 0.1 * props.pair_contacts  # a rearranged state
+    monkeypatch.setattr(effective_properties, "MAX_SNAPS", 0)
+    with pytest.raises(RuntimeError, match="passed 0 branch ends in one heating step"):
+        measure(bed, STAINLESS_304, 1e7, T_REF + 500.0, T_REF, **kw)

@@ -146,6 +146,13 @@ def test_schema_documents_every_key():
         ({"random": {"seeds": []}}, "['random']['seeds']"),
         ({"random": {"stresses": [1e6, 5e9]}}, "random.stresses[1]: stress must lie in ["),
         ({"material": "304ss-t"}, "random: material 304ss-t is temperature-dependent"),
+        ({"random": {"dem": {"seeds": [9]}}}, "random.dem.seeds: 9 is not one of random.seeds"),
+        (
+            {"random": {"dem": {"stress_rtol": 1e-9}}},
+            "random.dem.stress_rtol: 1e-09 must be >= 10 x",
+        ),
+        ({"random": {"dem": {"engines": ["lammps", "fake"]}}}, "['random']['dem']['engines'][1]"),
+        ({"random": {"heating_step": 0.0}}, "['random']['heating_step']"),
     ],
 )
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, config, key):
@@ -313,7 +320,8 @@ def test_effective_properties_table(full_run: Path):
     """The random beds and the chain through the network solver: every state measured,
     finite and physical, the chain's α̃ equal to Eq 22 (the calibration)."""
     config = yaml.safe_load(TEST_CONFIG.read_text())["random"]
-    t = tables(full_run)["effective_properties"]
+    everything = tables(full_run)["effective_properties"]
+    t = everything[everything["method"] == "network"]
     columns = (
         "packing", "seed", "n", "stress_Pa", "temperature_K", "beta_per_K",
         "alpha_tilde_per_K", "alpha_tilde_eq22_per_K", "thermal_stress_coefficient_Pa_per_K",
@@ -322,8 +330,8 @@ def test_effective_properties_table(full_run: Path):
     )  # fmt: skip
     for column in columns:
         assert column in t.columns, column
-    assert set(t["method"]) == {"network"}
-    assert t["error"].isna().all(), t["error"].dropna().tolist()
+    assert set(everything["method"]) == {"network", "lammps", "liggghts"}
+    assert everything["error"].isna().all(), everything["error"].dropna().tolist()
     states = len(config["stresses"]) * len(config.get("thermal_loads", [40.0]))
     sc, rnd = t[t["packing"] == "sc"], t[t["packing"] == "random"]
     assert len(sc) == states
@@ -392,6 +400,46 @@ def test_effective_properties_table(full_run: Path):
                 ).exists()
 
 
+def test_dem_rows_equal_the_network_rows(full_run: Path):
+    """random.dem (defaults: n = 30, seed 1, 1 MPa) in LAMMPS and LIGGGHTS: every steady
+    state of the measurement run in the engine, each row within 1e-4 of the network
+    solver's (LAMMPS's row beside the network row itself, both Batchelor–O'Brien), every
+    case directory kept with its input."""
+    t = tables(full_run)["effective_properties"]
+    dem = t[t["method"] != "network"]
+    assert sorted(dem["method"]) == ["lammps", "liggghts"]
+    assert (dem["seed"] == 1).all()
+    assert (dem["stress_Pa"] == 1e6).all()
+    assert (dem["network_deviation"] > 0).all()
+    assert (dem["network_deviation"] <= 1e-4).all(), dem["network_deviation"].tolist()
+    assert dict(zip(dem["method"], dem["conductance_law"], strict=True)) == {
+        "lammps": "batchelor-obrien",
+        "liggghts": "liggghts",
+    }
+    lammps = dem[dem["method"] == "lammps"].iloc[0]
+    net = t[(t["method"] == "network") & (t["seed"] == 1) & (t["stress_Pa"] == 1e6)].iloc[0]
+    for column in ("beta_per_K", "stiffness_Pa", "conductivity_W_per_mK", "coordination"):
+        assert lammps[column] == pytest.approx(net[column], rel=1e-4), column
+    for engine in ("lammps", "liggghts"):
+        record = json.loads((full_run / "results/random/n30_seed1" / f"{engine}.json").read_text())
+        (state,) = record["cases"]
+        cases = record["cases"][state]
+        assert len(cases) >= 6  # T_ref, three tangents, at least two at T
+        for case in cases:
+            assert (
+                full_run
+                / "results/random/n30_seed1"
+                / engine
+                / state
+                / case["workdir"]
+                / f"in.{engine}"
+            ).exists()
+    claims = tables(full_run)["claims_random"].set_index("claim")
+    for engine in ("lammps", "liggghts"):
+        assert claims.loc[f"{engine}_equals_network", "holds"]
+        assert claims.loc[f"{engine}_equals_network", "found"] <= 1e-4
+
+
 def test_claims_random(full_run: Path):
     claims = tables(full_run)["claims_random"].set_index("claim")
     assert claims["holds"].dtype == bool
@@ -407,7 +455,7 @@ def test_same_seed_same_packing_and_rows(full_run: Path, tmp_path: Path):
     """A fresh run of one seed gives byte-identical data files and the same table rows."""
     seed = yaml.safe_load(TEST_CONFIG.read_text())["random"]["seeds"][-1]
     one = tmp_path / "one.yaml"
-    one.write_text(yaml.safe_dump({"random": {"seeds": [seed]}}))
+    one.write_text(yaml.safe_dump({"random": {"seeds": [seed], "dem": {"engines": []}}}))
     target = "results/tables/effective_properties.csv"
     run_ok(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG), str(one), "--", target)
     files = sorted((full_run / "results" / "random").glob(f"n*_seed{seed}/sigma*.data"))
@@ -417,7 +465,8 @@ def test_same_seed_same_packing_and_rows(full_run: Path, tmp_path: Path):
         assert again.read_bytes() == path.read_bytes(), path.name
     a = pd.read_csv(full_run / target)
     b = pd.read_csv(tmp_path / target)
-    a = a[(a["packing"] == "sc") | (a["seed"] == seed)].reset_index(drop=True)
+    a = a[((a["packing"] == "sc") | (a["seed"] == seed)) & (a["method"] == "network")]
+    a = a.reset_index(drop=True)
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 

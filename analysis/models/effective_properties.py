@@ -19,14 +19,20 @@ Definitions (docs/random-packings.md, docs/assumptions.md "Effective properties"
 - (∂σ/∂T)_L, the thermal stress coefficient of the confined bed: Δσ/ΔT at a fixed gap.
 - (∂σ/∂ε)_T, the oedometric stiffness: −Δσ/(ΔL/L̄) at fixed temperature, L̄ the mean gap.
 - k_eff = q L/ΔT, q = Q/A the mean wall heat per cross-section.
+
+Every state comes from a ``StateSolver`` (packing, T1, T2, T_ref) → ``SteadyState``: the
+network solver by default (``network_solver``), or a DEM engine run to its steady state
+(``analysis.dem.effective.EngineSolver``), so one measurement serves both and their rows
+are the same procedure on the same packings.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -39,14 +45,78 @@ from analysis.validation import ParameterError, positive
 
 #: (λ̃ + 2μ̃)/(3λ̃ + 2μ̃) of Eqs 13–14, the 3/5 of Eq 22.
 STRAIN_RATIO = 0.6
+#: Largest temperature step [K] of the constant-σ heating path (``state_at_stress``).
+HEATING_STEP = 50.0
 
 
-def wall_stress(result: NetworkResult, area: float) -> float:
+class SteadyState(Protocol):
+    """What the effective properties read from a steady state (``NetworkResult`` is one):
+    the mean wall force [N] and heat [W], the wall temperatures [K], the final positions
+    (n, 3) [m] and the closed pair contacts (m, 2) with their overlaps γ [m]."""
+
+    @property
+    def force_N(self) -> float: ...
+
+    @property
+    def heat_W(self) -> float: ...
+
+    @property
+    def t_cold_K(self) -> float: ...
+
+    @property
+    def t_hot_K(self) -> float: ...
+
+    @property
+    def positions_m(self) -> np.ndarray: ...
+
+    @property
+    def pairs(self) -> np.ndarray: ...
+
+    @property
+    def overlaps_m(self) -> np.ndarray: ...
+
+
+#: (packing, T1, T2, T_ref) → the packing's steady state between walls at T1 and T2, radii
+#: R_ref(1 + α(T − T_ref)); the packing's positions are the start.
+StateSolver = Callable[[Packing, float, float, float], SteadyState]
+
+
+def network_solver(
+    materials: Material | Mapping[int, Material],
+    *,
+    lateral: str = "free",
+    rtol: float = 1e-10,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+    conductance_law: str = "batchelor-obrien",
+) -> StateSolver:
+    """The network solver (``solve_network``, ``sudden`` path: each state from the given
+    positions) as a ``StateSolver``."""
+
+    def solve(packing: Packing, t_cold: float, t_hot: float, t_ref: float) -> NetworkResult:
+        return solve_network(
+            packing,
+            materials,
+            t_cold,
+            t_hot,
+            t_ref=t_ref,
+            path="sudden",
+            lateral=lateral,
+            rtol=rtol,
+            normal_law=normal_law,
+            yield_pressure_factor=yield_pressure_factor,
+            conductance_law=conductance_law,
+        )
+
+    return solve
+
+
+def wall_stress(result: SteadyState, area: float) -> float:
     """σ = (F_cold + F_hot)/(2A) [Pa]."""
     return result.force_N / positive("area", area, "m^2")
 
 
-def contact_strain(result: NetworkResult, radii_ref: np.ndarray) -> float:
+def contact_strain(result: SteadyState, radii_ref: np.ndarray) -> float:
     """Mean Eq 21 contact strain ε_c = γ/(R_ref,m + R_ref,n) over the closed pair contacts."""
     pairs = np.asarray(result.pairs)
     if pairs.shape[0] == 0:
@@ -77,7 +147,7 @@ def oedometric_stiffness(stress_a: float, stress_b: float, gap_a: float, gap_b: 
     return -(stress_b - stress_a) * 0.5 * (gap_a + gap_b) / (gap_b - gap_a)
 
 
-def conductivity(result: NetworkResult, area: float, gap: float) -> float:
+def conductivity(result: SteadyState, area: float, gap: float) -> float:
     """k_eff = (Q/A) L/(T2 − T1) [W/(m K)], Q the mean wall heat."""
     dt = result.t_hot_K - result.t_cold_K
     if dt == 0.0:
@@ -124,6 +194,100 @@ def with_gap(packing: Packing, gap: float) -> Packing:
     return dataclasses.replace(packing, positions=pos, box_hi=hi)
 
 
+def at_temperature(
+    packing: Packing, materials: Material | Mapping[int, Material], temperature: float, t_ref: float
+) -> Packing:
+    """The packing with radii R(T) = R_ref[1 + α(T − T_ref)] as its reference radii (to be
+    solved with T_ref = T: the isothermal state at T, no heating path)."""
+    alpha = _expansion(packing, materials)
+    return dataclasses.replace(
+        packing, radii_ref=thermal_radius(packing.radii_ref, alpha, temperature, t_ref)
+    )
+
+
+def relaxed(packing: Packing, state: SteadyState) -> Packing:
+    """``packing`` at the state's final positions, the periodic coordinates wrapped into
+    the box (the start of the next state on a path)."""
+    pos = np.array(state.positions_m, dtype=float)
+    lo, lengths = np.asarray(packing.box_lo), packing.lengths
+    axes = np.array(packing.periodic)
+    pos[:, axes] = lo[axes] + np.mod(pos[:, axes] - lo[axes], lengths[axes])
+    return dataclasses.replace(packing, positions=pos)
+
+
+#: Snaps (branch ends) one heating step may pass through (``state_at_stress``).
+MAX_SNAPS = 5
+#: Largest relative gap change of one secant iterate before the root is bracketed.
+MAX_GAP_STEP = 0.01
+#: Bracket width, relative to the gap, at which σ(L) is taken to jump (a branch end).
+BRANCH_END_WIDTH = 1e-10
+
+
+class _BranchEndError(Exception):
+    """σ(L) jumps across σ inside a collapsed bracket: the state past the jump (the
+    low-stress side) is where a bed held at σ goes."""
+
+    def __init__(self, packing: Packing) -> None:
+        super().__init__("branch end")
+        self.packing = packing
+
+
+def _gap_search(
+    base: Packing,
+    solver: StateSolver,
+    stress: float,
+    temperature: float,
+    area: float,
+    rtol: float,
+    max_iter: int,
+    gap: float,
+    stiffness: float | None,
+) -> tuple[Packing, SteadyState]:
+    """Secant search on f(L) = σ(L)^{2/3} − σ^{2/3} from ``gap``, every iterate started from
+    ``base`` rescaled affinely in x (so each iterate's state depends on its gap only, not on
+    the solver's earlier iterates). The second iterate is a Newton step with the slope
+    (∂σ/∂L) = −M/L of ``stiffness`` M when given, else a 10⁻⁶ probe. Once gaps on both
+    sides of the root are known, a secant step outside that bracket is replaced by
+    bisection (σ(L) is not smooth where contacts open or close)."""
+
+    def solve(g: float) -> tuple[Packing, SteadyState, float, float]:
+        p = with_gap(base, g)
+        r = solver(p, temperature, temperature, temperature)
+        sigma = wall_stress(r, area)
+        return relaxed(p, r), r, sigma ** (2 / 3) - stress ** (2 / 3), sigma
+
+    p1, r1, f1, s1 = solve(gap)
+    if abs(s1 - stress) <= rtol * stress:
+        return p1, r1
+    if stiffness is None or s1 <= 0.0:
+        gap0, gap1 = gap, gap * (1.0 + 1e-6 * math.copysign(1.0, f1))
+    else:
+        slope = -(2.0 / 3.0) * s1 ** (-1.0 / 3.0) * stiffness / gap
+        gap0, gap1 = gap, gap - f1 / slope
+    f0 = f1
+    # the bracket [L with f > 0, L with f < 0] once both signs are seen: σ(L) falls with L
+    low, high = (gap0, None) if f0 > 0.0 else (None, gap0)
+    past = None if f0 > 0.0 else p1  # the relaxed state at ``high``
+    p1, r1, f1, s1 = solve(gap1)
+    for _ in range(max_iter):
+        if abs(s1 - stress) <= rtol * stress:
+            return p1, r1
+        if f1 > 0.0:
+            low = gap1 if low is None else max(low, gap1)
+        elif high is None or gap1 < high:
+            high, past = gap1, p1
+        if low is not None and high is not None and high - low <= BRANCH_END_WIDTH * gap:
+            raise _BranchEndError(past)
+        step = gap1 - f1 * (gap1 - gap0) / (f1 - f0) if f1 != f0 else math.nan
+        if low is not None and high is not None and not low < step < high:
+            step = 0.5 * (low + high)  # the secant left the bracket: bisect
+        elif not abs(step - gap1) <= MAX_GAP_STEP * gap1:  # no bracket yet (or NaN)
+            step = gap1 * (1.0 + MAX_GAP_STEP * math.copysign(1.0, f1))
+        gap0, f0, gap1 = gap1, f1, step
+        p1, r1, f1, s1 = solve(gap1)
+    raise RuntimeError(f"no gap carrying {stress:.6g} Pa at {temperature} K")
+
+
 def state_at_stress(
     packing: Packing,
     materials: Material | Mapping[int, Material],
@@ -135,57 +299,85 @@ def state_at_stress(
     lateral: str = "free",
     rtol: float = 1e-10,
     solver_rtol: float = 1e-10,
-    max_iter: int = 30,
+    max_iter: int = 60,
     normal_law: str = "hertz",
     yield_pressure_factor: float = YIELD_ONSET_FACTOR,
-) -> tuple[Packing, NetworkResult]:
-    """The gap at which the bed at uniform T carries wall stress σ, by secant iteration.
+    solver: StateSolver | None = None,
+    heating_step: float = HEATING_STEP,
+    start: tuple[Packing, SteadyState] | None = None,
+    expansion: float | None = None,
+    stiffness: float | None = None,
+) -> tuple[Packing, SteadyState]:
+    """The bed at uniform T carrying wall stress σ, on the constant-σ heating path.
 
-    Each iterate is ``solve_network`` of the packing with radii R(T) = R_ref[1 + α(T − T_ref)]
-    (uniform T: the isothermal state at T, no heating path), rescaled affinely in x, on f(L) = σ(L)^{2/3} − σ^{2/3}
-    (linear in L for Hertz contacts at a fixed contact set); stops when |σ(L) − σ| ≤ rtol σ.
-    ``solver_rtol`` is the network solver's residual tolerance (keep rtol ≥ it).
+    The path (docs/assumptions.md RB8): the state at T_ref first, by a secant search on the
+    gap from the packing as given; then T rises from T_ref at constant σ in equal steps of
+    at most ``heating_step`` K, each step's search starting from the previous state (its
+    relaxed positions with the radii of the new T; the first gap guessed from the last
+    step's secant expansion, ``expansion`` or α on the first step). Every state has radii
+    R(T) = R_ref[1 + α(T − T_ref)] (``at_temperature``) and is solved isothermally at T.
+    The secant search is on f(L) = σ(L)^{2/3} − σ^{2/3} (linear in L for Hertz contacts at
+    a fixed contact set), every iterate from the step's start rescaled affinely in x, its
+    second iterate a Newton step with the oedometric ``stiffness`` when given; it stops
+    when |σ(L) − σ| ≤ rtol σ. Where σ(L) jumps across σ (a branch end: the bracket
+    shrinks below ``BRANCH_END_WIDTH`` L with contacts opening), the bed held at σ snaps:
+    the search goes on from the relaxed state past the jump (at most ``MAX_SNAPS`` per
+    step; none allowed at T_ref).
+    ``solver`` computes each state (default the network solver,
+    ``network_solver(materials, lateral=…, rtol=solver_rtol, normal_law=…,
+    yield_pressure_factor=…)``; keep rtol ≥ its precision).
     ``area`` is the A of σ = F/A (default the box cross-section; 4R² for a chain, Eq 17).
-    ``normal_law``, ``yield_pressure_factor``: the contacts' law (``solve_network``): each state is then the monotonic
-    loading of the bed at T to σ (for ``thornton`` the loading curve at that T; a bed
-    loaded at T_ref and then heated at constant σ would unload its plastic contacts, which
-    the law does not model).
-    Returns the rescaled packing (its gap is L, its radii R(T)) and the steady state.
+    ``normal_law``, ``yield_pressure_factor``: the network solver's contact law (for
+    ``thornton`` each state is the loading curve at its T: a heated plastic contact's
+    unloading is not modelled).
+    ``start``: this path's state at T_ref (an earlier return value at T = T_ref), to go on
+    from it instead of searching it again.
+    Returns the relaxed packing (its gap is L, its radii R(T), its positions the state's)
+    and the steady state.
     """
     area = packing.cross_section if area is None else area
-
-    alpha = _expansion(packing, materials)
-    hot = dataclasses.replace(
-        packing, radii_ref=thermal_radius(packing.radii_ref, alpha, temperature, t_ref)
-    )
-
-    def solve(gap: float) -> tuple[Packing, NetworkResult, float]:
-        p = with_gap(hot, gap)
-        r = solve_network(
-            p,
+    if solver is None:
+        solver = network_solver(
             materials,
-            temperature,
-            temperature,
-            t_ref=temperature,
             lateral=lateral,
             rtol=solver_rtol,
             normal_law=normal_law,
             yield_pressure_factor=yield_pressure_factor,
         )
-        return p, r, wall_stress(r, area) ** (2 / 3) - stress ** (2 / 3)
-
-    gap0 = packing.gap
-    p0, r0, f0 = solve(gap0)
-    if abs(wall_stress(r0, area) - stress) <= rtol * stress:
-        return p0, r0
-    gap1 = gap0 * (1.0 + 1e-6 * math.copysign(1.0, f0))
-    p1, r1, f1 = solve(gap1)
-    for _ in range(max_iter):
-        if abs(wall_stress(r1, area) - stress) <= rtol * stress:
-            return p1, r1
-        gap0, f0, gap1 = gap1, f1, gap1 - f1 * (gap1 - gap0) / (f1 - f0)
-        p1, r1, f1 = solve(gap1)
-    raise RuntimeError(f"no gap carrying {stress:.6g} Pa at {temperature} K")
+    positive("heating_step", heating_step, "K")
+    search = {"area": area, "rtol": rtol, "max_iter": max_iter, "stiffness": stiffness}
+    if start is None:
+        try:
+            p, r = _gap_search(packing, solver, stress, t_ref, gap=packing.gap, **search)
+        except _BranchEndError:
+            raise RuntimeError(
+                f"no gap carrying {stress:.6g} Pa at {t_ref} K: sigma(L) jumps across it"
+            ) from None
+    else:
+        p, r = start
+    steps = math.ceil(abs(temperature - t_ref) / heating_step)
+    growth = float(np.mean(_expansion(packing, materials))) if expansion is None else expansion
+    t_prev = t_ref
+    for k in range(1, steps + 1):
+        t = t_ref + (temperature - t_ref) * k / steps
+        start = dataclasses.replace(
+            p, radii_ref=at_temperature(packing, materials, t, t_ref).radii_ref
+        )
+        guess = p.gap * (1.0 + growth * (t - t_prev))
+        for _ in range(MAX_SNAPS + 1):
+            try:
+                p_next, r = _gap_search(start, solver, stress, t, gap=guess, **search)
+                break
+            except _BranchEndError as end:  # the bed snaps: go on from the state past the jump
+                start, guess = end.packing, end.packing.gap
+        else:
+            raise RuntimeError(
+                f"no gap carrying {stress:.6g} Pa at {t} K: the bed passed {MAX_SNAPS} "
+                "branch ends in one heating step"
+            )
+        growth = secant_expansion(p.gap, p_next.gap, t_prev, t)
+        p, t_prev = p_next, t
+    return p, r
 
 
 @dataclass(frozen=True)
@@ -200,8 +392,10 @@ class EffectiveProperties:
         thermal_stress_coefficient: (∂σ/∂T)_L [Pa/K] at T_ref, fixed gap, +``dt_tangent``.
         stiffness: (∂σ/∂ε)_T [Pa] at T_ref, gap reduced by ``strain_tangent``.
         conductivity: k_eff [W/(m K)] at T_ref with T2 − T1 = ``dt_tangent``.
-        contact_changes: contacts opened + closed over the tangent increments (0: no
-            rearrangement) and the two constant-σ states' difference in closed-pair count.
+        contact_changes: pair contacts opened + closed by the tangent increments (the
+            heated, squeezed and gradient states against the T_ref state, ``pair_changes``;
+            0: no rearrangement) plus the two constant-σ states' difference in closed-pair
+            count.
         constant_stress_changes: closed pair contacts in one of the two constant-σ states
             (T_ref and T) but not the other, by particle pair (``pair_changes``): how far
             the heated state's contact network is from the reference one.
@@ -222,7 +416,7 @@ class EffectiveProperties:
     pair_contacts: int
 
 
-def pair_changes(a: NetworkResult, b: NetworkResult) -> int:
+def pair_changes(a: SteadyState, b: SteadyState) -> int:
     """Closed pair contacts of ``a`` not in ``b`` plus those of ``b`` not in ``a``, a
     contact named by its particle pair (periodic images of one pair count once)."""
     first = {tuple(p) for p in np.sort(np.asarray(a.pairs).reshape(-1, 2), axis=1).tolist()}
@@ -244,48 +438,59 @@ def measure(
     dt_tangent: float = 1.0,
     strain_tangent: float = 1e-6,
     solver_rtol: float = 1e-10,
+    stress_rtol: float | None = None,
     normal_law: str = "hertz",
+    solver: StateSolver | None = None,
+    heating_step: float = HEATING_STEP,
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
-    Two constant-σ states (T_ref and T, ``state_at_stress``) give β, ε_c(T)/ε_c(T_ref) and α̃
-    (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); at the T_ref state, a fixed-gap uniform
-    heating by ``dt_tangent``, a fixed-T squeeze by ``strain_tangent`` and a wall difference
-    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff. ``solver_rtol``: the network
-    solver's tolerance (the wall stress is matched to max(10⁻¹⁰, 10 × solver_rtol)).
-    ``normal_law``: the contacts' law throughout (``state_at_stress``; α̃ keeps the Eq 14
-    Hertz moduli of the construction, so under ``thornton`` it measures the paper's α̃
-    with the bed's own contact strains).
+    Two constant-σ states (T_ref and T on one heating path of steps ≤ ``heating_step`` K,
+    ``state_at_stress``) give β, ε_c(T)/ε_c(T_ref) and α̃
+    (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); from the T_ref state's positions, a
+    fixed-gap uniform heating by ``dt_tangent`` (radii R(T_ref + dt), ``at_temperature``),
+    a fixed-T squeeze by ``strain_tangent`` and a wall difference ``dt_tangent`` give
+    (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff. ``solver`` computes every state (default
+    ``network_solver(material, lateral=…, rtol=solver_rtol, normal_law=…)``; a DEM engine
+    through ``analysis.dem.effective.EngineSolver``). The wall stress is matched to
+    ``stress_rtol`` (default max(10⁻¹⁰, 10 × solver_rtol)).
+    ``normal_law``: the network solver's contact law throughout (``state_at_stress``; α̃
+    keeps the Eq 14 Hertz moduli of the construction, so under ``thornton`` it measures the
+    paper's α̃ with the bed's own contact strains).
     """
     a = packing.cross_section if area is None else area
-    kw = {
-        "area": a,
-        "lateral": lateral,
-        "solver_rtol": solver_rtol,
-        "rtol": max(1e-10, 10.0 * solver_rtol),
-        "normal_law": normal_law,
-    }
+    if solver is None:
+        solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
+    rtol = max(1e-10, 10.0 * solver_rtol) if stress_rtol is None else stress_rtol
+    kw = {"area": a, "rtol": rtol, "solver": solver, "heating_step": heating_step}
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
-    p_t, r_t = state_at_stress(packing, material, stress, temperature, t_ref, **kw)
+    t_up = t_ref + dt_tangent
+    heated = solver(at_temperature(p_ref, material, t_up, t_ref), t_up, t_up, t_up)
+    squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
+    squeezed = solver(squeezed_p, t_ref, t_ref, t_ref)
+    gradient = solver(p_ref, t_ref, t_up, t_ref)
+    dsig_dt = thermal_stress_coefficient(wall_stress(r_ref, a), wall_stress(heated, a), t_ref, t_up)
+    modulus = oedometric_stiffness(
+        wall_stress(r_ref, a), wall_stress(squeezed, a), p_ref.gap, squeezed_p.gap
+    )
+    # the tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T guesses the heated gap; the search's Newton slope is M
+    p_t, r_t = state_at_stress(
+        packing,
+        material,
+        stress,
+        temperature,
+        t_ref,
+        start=(p_ref, r_ref),
+        expansion=dsig_dt / modulus,
+        stiffness=modulus,
+        **kw,
+    )
     ratio = contact_strain(r_t, packing.radii_ref) / contact_strain(r_ref, packing.radii_ref)
     c_n = 2.0 * material.youngs_modulus / (1.0 - material.poisson_ratio**2)
     alpha_t = alpha_tilde_matched(
         stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination
     )
-    solve = {
-        "t_ref": t_ref,
-        "path": "sudden",
-        "lateral": lateral,
-        "rtol": solver_rtol,
-        "normal_law": normal_law,
-    }
-    heated = solve_network(p_ref, material, t_ref + dt_tangent, t_ref + dt_tangent, **solve)
-    squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
-    squeezed = solve_network(squeezed_p, material, t_ref, t_ref, **solve)
-    gradient = solve_network(p_ref, material, t_ref, t_ref + dt_tangent, **solve)
-    changes = sum(
-        c.opened + c.closed for r in (heated, squeezed, gradient) for c in r.contact_changes
-    )
+    changes = sum(pair_changes(r_ref, r) for r in (heated, squeezed, gradient))
     changes += abs(int(r_t.pairs.shape[0]) - int(r_ref.pairs.shape[0]))
     return EffectiveProperties(
         stress=stress,
@@ -294,12 +499,8 @@ def measure(
         beta=secant_expansion(p_ref.gap, p_t.gap, t_ref, temperature),
         alpha_tilde=alpha_t,
         contact_strain_ratio=ratio,
-        thermal_stress_coefficient=thermal_stress_coefficient(
-            wall_stress(r_ref, a), wall_stress(heated, a), t_ref, t_ref + dt_tangent
-        ),
-        stiffness=oedometric_stiffness(
-            wall_stress(r_ref, a), wall_stress(squeezed, a), p_ref.gap, squeezed_p.gap
-        ),
+        thermal_stress_coefficient=dsig_dt,
+        stiffness=modulus,
         conductivity=conductivity(gradient, a, p_ref.gap),
         contact_changes=changes,
         constant_stress_changes=pair_changes(r_ref, r_t),

@@ -25,7 +25,14 @@ from analysis.models.cma import cma_column, cma_stress_eq16
 from analysis.models.icma import icma_column
 from analysis.models.solve import ModelResult, Setup
 from analysis.readings import DEFAULT_READINGS, Readings
-from analysis.report.random_beds import converged, random_summary, seed_count
+from analysis.report.random_beds import (
+    DEM_RTOL,
+    converged,
+    dem_rows,
+    network_rows,
+    random_summary,
+    seed_count,
+)
 from analysis.report.tables import alternatives, grid, validity_columns
 from analysis.validation import ParameterError
 
@@ -700,7 +707,7 @@ RANDOM_ALPHA_TILDE_TOLERANCE = 0.10
 SC_CALIBRATION_TOLERANCE = 1e-6
 
 
-def random_bed_claims(table: pd.DataFrame) -> pd.DataFrame:
+def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.DataFrame:
     """Does the simple-cubic α̃ hold in a random consolidated bed? One row per claim and n.
 
     From ``results/tables/effective_properties.csv`` (``analysis.report.random_beds``):
@@ -712,8 +719,13 @@ def random_bed_claims(table: pd.DataFrame) -> pd.DataFrame:
     ``RANDOM_ALPHA_TILDE_TOLERANCE``). ``compared_to`` is the Eq 22 α̃/α at the state of
     the largest miss, ``found`` the signed relative difference there. ``judged_on`` names
     the states beyond the elastic limit (the table's ``elastic``, ``max_pressure_to_yield_ratio``).
+    These are judged on the network solver's rows; per DEM engine with rows,
+    ``<engine>_equals_network`` (the largest ``network_deviation`` of its rows, within
+    ``dem_rtol``).
     """
     rows: list[dict[str, object]] = []
+    dem = dem_rows(table)
+    table = network_rows(table)
 
     def limit(part: pd.DataFrame) -> str:
         """``judged_on``'s note on states beyond the elastic limit (``elastic`` false)."""
@@ -791,6 +803,25 @@ def random_bed_claims(table: pd.DataFrame) -> pd.DataFrame:
                     "judged_on": where,
                 }
             )
+    for engine, part in dem.groupby("method"):
+        ok = part[part["error"].fillna("") == ""]
+        found = float(ok["network_deviation"].max()) if not ok.empty else float("nan")
+        rows.append(
+            {
+                "claim": f"{engine}_equals_network",
+                "source": "issue 10; docs/random-packings.md",
+                "statement": f"{engine} measures the random beds' effective properties of the "
+                "network solver (same packings, path and laws)",
+                "measure": "max over rows and properties |x_DEM/x_network − 1|",
+                "found": found,
+                "compared_to": float("nan"),
+                "criterion": f"<= {dem_rtol:g}",
+                "holds": bool(found <= dem_rtol),
+                "n_particles": int(part["n"].max()),
+                "judged_on": f"{len(ok)} of {len(part)} states ({seed_count(part.groupby(['n', 'stress_Pa', 'temperature_K']).size())}), "
+                f"conductance {', '.join(sorted(set(part['conductance_law'])))}",
+            }
+        )
     columns = [*ClaimResult.__dataclass_fields__]
     out = pd.DataFrame(rows)
     out["wall"], out["readings"] = "same", "default"

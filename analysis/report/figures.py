@@ -32,7 +32,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.dem.engines import REGISTRY
 from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
-from analysis.report.random_beds import converged, random_summary, seed_count
+from analysis.report.random_beds import (
+    converged,
+    dem_rows,
+    network_rows,
+    random_summary,
+    seed_count,
+)
 
 MODEL_STYLE: dict[str, dict[str, object]] = {
     "pma": {"label": "PMA", "color": "black", "linestyle": "-"},
@@ -836,6 +842,18 @@ _RANDOM_PANELS = (
 )
 
 
+#: Markers of the DEM engines' rows in ``fig_random_beds``, in the engines' name order.
+_DEM_MARKERS = ("x", "+", "1")
+
+
+def _packings(rows: pd.DataFrame) -> str:
+    """``n = 30, seed 1`` or ``n = 30, 2 seeds``: which packings ``rows`` are of."""
+    sizes = ", ".join(str(n) for n in sorted(rows["n"].unique()))
+    seeds = sorted(rows["seed"].dropna().unique())
+    which = f"seed {seeds[0]}" if len(seeds) == 1 else f"{len(seeds)} seeds"
+    return f"n = {sizes}, {which}"
+
+
 def fig_random_beds(properties: pd.DataFrame) -> Figure:
     """Random consolidated beds against the simple-cubic chain, over the wall stress σ.
 
@@ -844,11 +862,14 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
     (b) β/α, the measured secant expansion at constant σ, with Eq 22's α̃/α (the
     simple-cubic prediction) as the line; (c) k_eff, (d) oedometric stiffness, (e) Z,
     (f) the thermal stress coefficient at a fixed gap, chain and random beds; (c), (d) with
-    the affine EMT prediction at the beds' φ, Z and mean stress (dashed). Rows with an
-    ``error`` (states the network solver could not reach) are left out and counted in the
-    title, as are the states beyond the elastic limit (``elastic`` false).
+    the affine EMT prediction at the beds' φ, Z and mean stress (dashed). The DEM engines'
+    rows (``method`` an engine) are drawn per packing beside the means (crosses and pluses,
+    ``_DEM_MARKERS``). Rows with an ``error`` (states the network solver could not reach)
+    are left out and counted in the title, as are the states beyond the elastic limit
+    (``elastic`` false).
     """
     summary = random_summary(properties)
+    dem = converged(dem_rows(properties))
     fig, axes = plt.subplots(2, 3, figsize=(15, 8.5), layout="constrained")
     ax = axes.ravel()
     loads = sorted((summary["temperature_K"] - properties["t_ref_K"].iloc[0]).unique())
@@ -894,7 +915,19 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
                 capsize=3,
                 label=f"random n = {n} (mean ± std, {seed_count(rows['seeds'])}), {label}",
             )
+            for k, (engine, part) in enumerate(dem[dem["temperature_K"] == t].groupby("method")):
+                part = part.sort_values("stress_Pa")
+                axis.plot(
+                    part["stress_Pa"] / 1e6,
+                    part[col] / part["expansion_per_K"],
+                    _DEM_MARKERS[k % len(_DEM_MARKERS)],
+                    color=color,
+                    markersize=11,
+                    linestyle="none",
+                    label=f"{engine} ({_packings(part)}), {label}",
+                )
     first = summary[summary["temperature_K"] == summary["temperature_K"].min()]
+    dem_first = dem[dem["temperature_K"] == summary["temperature_K"].min()]
     for axis, (col, ylabel, scale, logy, emt) in zip(ax[2:], _RANDOM_PANELS, strict=True):
         sc = first.drop_duplicates("stress_Pa").sort_values("stress_Pa")
         axis.plot(
@@ -923,6 +956,16 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
                     color=axis.lines[-1].get_color(),
                     label=f"affine EMT at the n = {n} beds' φ, Z, p",
                 )
+        for k, (engine, part) in enumerate(dem_first.groupby("method")):
+            axis.plot(
+                part["stress_Pa"] / 1e6,
+                part[col] * scale,
+                _DEM_MARKERS[k % len(_DEM_MARKERS)],
+                color="crimson",
+                markersize=11,
+                linestyle="none",
+                label=f"{engine} ({_packings(part)})",
+            )
         axis.set_ylabel(ylabel)
         if logy:
             axis.set_yscale("log")
@@ -946,13 +989,14 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
     ax[1].set_ylabel("β / α")
     ax[0].legend(fontsize=7)
     ax[1].legend(fontsize=7)
-    failed = len(properties) - len(converged(properties))
-    plastic = properties[properties["elastic"].eq(False)]
+    net = network_rows(properties)
+    failed = len(net) - len(converged(net))
+    plastic = net[net["elastic"].eq(False)]
     fig.suptitle(
         "Random consolidated packings vs the simple-cubic chain (network solver; tangents at T_ref)"
         + (f"; {failed} state(s) not reached or rearranged, left out" if failed else "")
         + (
-            f"\n{len(plastic)} of {len(properties)} states beyond the elastic limit of Hertz "
+            f"\n{len(plastic)} of {len(net)} states beyond the elastic limit of Hertz "
             f"(p0/p_y up to {plastic['max_pressure_to_yield_ratio'].max():.3g}): elastic model only"
             if len(plastic)
             else ""

@@ -24,16 +24,27 @@ solved once at T_ref — ``max_pressure_to_yield_ratio`` (largest Hertz p0/p_y),
 the affine effective-medium predictions (``analysis.models.affine_emt.affine_medium`` with
 the bed's φ, Z at the mean stress p = tr σ/3 of that state) of the oedometric modulus and
 k_eff beside the measured ones (``stiffness_emt_Pa``, ``conductivity_emt_W_per_mK``).
+
+``dem_states`` measures a subset of the random states again, every steady state run in a
+DEM engine (``analysis.dem.effective.EngineSolver``) along the same heating path, and puts
+the network solver's measurement of the same packing, state and conductance law beside it:
+each DEM row's ``network_deviation`` is its largest relative difference from that network
+row over ``DEM_COMPARED``, and a DEM row beyond the tolerance stops the job
+(``DEMMismatchError``). The seed means, claims and figure means are the network rows'
+(``method`` network); the DEM rows are shown beside them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from analysis.dem.case import Laws, RunControl
+from analysis.dem.effective import EngineSolver
 from analysis.geometry.generate import (
     GeneratedPacking,
     PackingSpec,
@@ -45,7 +56,7 @@ from analysis.geometry.packing import Packing
 from analysis.materials import Material
 from analysis.models.affine_emt import affine_medium
 from analysis.models.alpha_tilde import alpha_tilde_eq22
-from analysis.models.effective_properties import measure
+from analysis.models.effective_properties import HEATING_STEP, measure, network_solver
 from analysis.models.network import solve_network
 from analysis.models.validity import network_validity
 from analysis.validation import ParameterError
@@ -82,6 +93,8 @@ COLUMNS = (
     "stiffness_emt_Pa",
     "conductivity_emt_W_per_mK",
     "method",
+    "conductance_law",
+    "network_deviation",
     "error",
 )
 #: A state is ``rearranged`` when its two constant-σ states (T_ref and T) differ in more than
@@ -108,8 +121,29 @@ PROPERTY_COLUMNS = (
     "packing_fraction",
     "rattler_fraction",
 )
-#: Where the rows come from (the DEM engines add their own rows later).
+#: Where the network solver's rows come from (a DEM row's ``method`` is its engine).
 METHOD = "network"
+#: The network solver's conductance law in the network rows (``solve_network``'s default).
+NETWORK_CONDUCTANCE = "batchelor-obrien"
+#: The measured columns a DEM row is compared on with the network row of its state.
+DEM_COMPARED = (
+    "beta_per_K",
+    "alpha_tilde_per_K",
+    "contact_strain_ratio",
+    "thermal_stress_coefficient_Pa_per_K",
+    "stiffness_Pa",
+    "conductivity_W_per_mK",
+)
+
+
+#: Default largest relative difference of a DEM row from its network row (``dem_states``).
+DEM_RTOL = 1e-4
+
+
+class DEMMismatchError(ValueError):
+    """A DEM row misses the network row of its packing, state and laws beyond tolerance."""
+
+
 #: Failures of a state that are recorded as such (the solver's own refusals and non-convergence).
 STATE_ERRORS = (RuntimeError, ParameterError, np.linalg.LinAlgError)
 
@@ -189,6 +223,8 @@ def _row(
         "expansion_per_K": material.expansion,
         "alpha_tilde_eq22_per_K": eq22(stress, temperature, t_ref, material),
         "method": METHOD,
+        "conductance_law": NETWORK_CONDUCTANCE,
+        "network_deviation": float("nan"),
         "error": "",
         **dict.fromkeys(PROPERTY_COLUMNS, float("nan")),
         "contact_changes": -1,
@@ -266,32 +302,118 @@ def random_states(
     beds: Mapping[float, tuple[Packing, PackingSpec]],
     temperatures: Sequence[float],
     t_ref: float,
+    heating_step: float = HEATING_STEP,
 ) -> list[dict[str, Any]]:
     """One row per state (σ, T) of a random packing: ``beds`` maps each σ to the packing
-    generated at σ (isothermal at T_ref) and its spec; every T is measured from it."""
+    generated at σ (isothermal at T_ref) and its spec; every T is measured from it, on the
+    constant-σ heating path of steps ≤ ``heating_step`` K."""
     rows = []
     for stress, (packing, spec) in beds.items():
-        material = spec.material
-        stats = packing_statistics(packing, material)
-        checks = state_checks(packing, material, t_ref, stats=stats)
+        stats = packing_statistics(packing, spec.material)
+        checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = {
-                **_row("random", spec.seed, spec.n, stress, t, t_ref, material, spec),
-                "coordination": stats.coordination,
-                "packing_fraction": stats.packing_fraction,
-                "rattler_fraction": stats.rattler_fraction,
-                **checks,
-            }
+            row = _random_row(stress, t, t_ref, spec, stats, checks)
             rows.append(
                 _measured_row(
-                    row,
-                    packing,
-                    material,
-                    packing_fraction=stats.packing_fraction,
-                    coordination=stats.coordination,
+                    row, packing, spec.material, heating_step=heating_step, **_fabric(stats)
                 )
             )
     return rows
+
+
+def _random_row(
+    stress: float,
+    temperature: float,
+    t_ref: float,
+    spec: PackingSpec,
+    stats: PackingStats,
+    checks: Mapping[str, Any],
+) -> dict[str, Any]:
+    """The unmeasured row of a random packing's state with its statistics and checks."""
+    return {
+        **_row("random", spec.seed, spec.n, stress, temperature, t_ref, spec.material, spec),
+        "coordination": stats.coordination,
+        "packing_fraction": stats.packing_fraction,
+        "rattler_fraction": stats.rattler_fraction,
+        **checks,
+    }
+
+
+def _fabric(stats: PackingStats) -> dict[str, float]:
+    """The φ_s, Z of a random packing's α̃ construction (``measure``'s keywords)."""
+    return {"packing_fraction": stats.packing_fraction, "coordination": stats.coordination}
+
+
+def deviation(dem: Mapping[str, Any], network: Mapping[str, Any]) -> float:
+    """The largest |x_DEM/x_network − 1| over ``DEM_COMPARED`` (inf if one is not finite)."""
+    values = [abs(float(dem[c]) / float(network[c]) - 1.0) for c in DEM_COMPARED]
+    return max(values) if np.all(np.isfinite(values)) else float("inf")
+
+
+def dem_states(
+    beds: Mapping[float, tuple[Packing, PackingSpec]],
+    temperatures: Sequence[float],
+    t_ref: float,
+    *,
+    engine: str,
+    root: Path,
+    conductance: str,
+    control: RunControl,
+    rtol: float,
+    stress_rtol: float,
+    heating_step: float = HEATING_STEP,
+) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
+    """The rows of ``random_states`` measured in ``engine`` (``method`` the engine's name),
+    each beside the network solver's measurement with the same ``conductance`` law.
+
+    Every state's DEM cases go under ``root``/``sigma<σ>_T<T>`` (``EngineSolver``, ``laws``
+    the material's with walls ``same``, ``control`` the run control; the wall stress matched
+    to ``stress_rtol``). A state the network solver cannot reach gets a row with that error
+    and no DEM run. Raises ``DEMMismatchError`` when a DEM row's ``network_deviation``
+    exceeds ``rtol``; engine failures propagate. Returns the rows and, per state directory,
+    the records of its DEM cases (``EngineSolver.records``).
+    """
+    rows, cases = [], {}
+    for stress, (packing, spec) in beds.items():
+        stats = packing_statistics(packing, spec.material)
+        checks = state_checks(packing, spec.material, t_ref, stats=stats)
+        laws = Laws(spec.material, "same", conductance)
+        for t in temperatures:
+            row = {
+                **_random_row(stress, t, t_ref, spec, stats, checks),
+                "method": engine,
+                "conductance_law": conductance,
+            }
+            net = network_solver(spec.material, conductance_law=conductance)
+            path = {"heating_step": heating_step, **_fabric(stats)}
+            reference = _measured_row(row, packing, spec.material, solver=net, **path)
+            if reference["error"]:
+                rows.append({**row, "error": f"network reference: {reference['error']}"})
+                continue
+            name = f"sigma{stress:g}_T{t:g}"
+            solver = EngineSolver(engine, Path(root) / name, laws, control)
+            props = measure(
+                packing,
+                spec.material,
+                stress,
+                t,
+                t_ref,
+                solver=solver,
+                stress_rtol=stress_rtol,
+                **path,
+            )
+            measured = _measured(row, props)
+            measured["network_deviation"] = deviation(measured, reference)
+            cases[name] = solver.records
+            if not measured["network_deviation"] <= rtol:
+                raise DEMMismatchError(
+                    f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
+                    f"sigma = {stress:g} Pa, T = {t:g} K: largest relative difference "
+                    f"{measured['network_deviation']:.3g} from the network solver > {rtol:g} "
+                    f"(cases in {Path(root) / name})"
+                )
+            rows.append(measured)
+    return rows, cases
 
 
 def chain_states(
@@ -301,8 +423,10 @@ def chain_states(
     stresses: Sequence[float],
     temperatures: Sequence[float],
     t_ref: float,
+    heating_step: float = HEATING_STEP,
 ) -> list[dict[str, Any]]:
-    """One row per state of the simple-cubic chain of n spheres, through ``measure``."""
+    """One row per state of the simple-cubic chain of n spheres, through ``measure`` (the
+    constant-σ heating path of steps ≤ ``heating_step`` K)."""
     rows = []
     for stress in stresses:
         eps = chain_strain(stress, material)
@@ -326,23 +450,30 @@ def chain_states(
                     coordination=6.0,
                     area=4.0 * radius**2,
                     lateral="locked",
+                    heating_step=heating_step,
                 )
             )
     return rows
 
 
-def effective_properties_table(records: Iterable[Sequence[Mapping[str, Any]]]) -> pd.DataFrame:
-    """The tidy table of every state's rows (``COLUMNS``), simple-cubic rows first, then
-    random by (n, seed), each by (σ, T)."""
-    rows = [dict(r) for rec in records for r in rec]
+def effective_properties_table(
+    records: Iterable[Sequence[Mapping[str, Any]] | Mapping[str, Any]],
+) -> pd.DataFrame:
+    """The tidy table of every state's rows (``COLUMNS``; a record is a list of rows or a
+    DEM record ``{"rows": …, "cases": …}``), simple-cubic rows first, then
+    random by (n, seed), each by (σ, T), the network row before the engines' (by name)."""
+    rows = [dict(r) for rec in records for r in (rec["rows"] if isinstance(rec, Mapping) else rec)]
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     table["seed"] = table["seed"].astype("Int64")
     table["error"] = table["error"].fillna("")
     order = table["packing"].map({"sc": 0, "random": 1})
-    table = table.assign(_order=order).sort_values(
-        ["_order", "n", "seed", "stress_Pa", "temperature_K"], kind="stable", na_position="first"
+    by_method = table["method"].ne(METHOD)
+    table = table.assign(_order=order, _dem=by_method).sort_values(
+        ["_order", "n", "seed", "stress_Pa", "temperature_K", "_dem", "method"],
+        kind="stable",
+        na_position="first",
     )
-    return table.drop(columns="_order").reset_index(drop=True)
+    return table.drop(columns=["_order", "_dem"]).reset_index(drop=True)
 
 
 def seed_count(counts: pd.Series) -> str:
@@ -357,11 +488,22 @@ def converged(table: pd.DataFrame) -> pd.DataFrame:
     return table[(table["error"].fillna("") == "") & ~table["rearranged"].eq(True)]
 
 
+def network_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The network solver's rows of ``table`` (``method`` network)."""
+    return table[table["method"] == METHOD]
+
+
+def dem_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The DEM engines' rows of ``table`` (``method`` an engine's name)."""
+    return table[table["method"] != METHOD]
+
+
 def random_summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Mean, standard deviation (ddof 1) and count over the seeds of the converged random
-    rows per (n, σ, T) of every property (and ``SUMMARY_EXTRA``), as ``<column>_mean``, ``<column>_std`` and
+    """Mean, standard deviation (ddof 1) and count over the seeds of the converged network
+    random rows per (n, σ, T) of every property (and ``SUMMARY_EXTRA``), as ``<column>_mean``, ``<column>_std`` and
     ``seeds``; with the simple-cubic chain's values at the state as ``<column>_sc`` and the
     Eq 22 α̃."""
+    table = network_rows(table)
     ok = converged(table[table["packing"] == "random"])
     keys = ["n", "stress_Pa", "temperature_K"]
     stats = ok.groupby(keys)[[*PROPERTY_COLUMNS, *SUMMARY_EXTRA]].agg(["mean", "std"])

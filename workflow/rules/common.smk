@@ -190,6 +190,39 @@ def random_property_files():
     ]
 
 
+def random_dem_files():
+    """Every DEM engine's effective-properties record of the random section's DEM states."""
+    d = config["random"]["dem"]
+    return [
+        f"{RANDOM_DIR}/n{n}_seed{seed}/{engine}.json"
+        for engine in d["engines"]
+        for n in d["sizes"]
+        for seed in d["seeds"]
+    ]
+
+
+def random_dem_data(wildcards):
+    """The data files of the DEM states' wall stresses of one random packing."""
+    labels = [f"{s:g}" for s in config["random"]["dem"]["stresses"]]
+    return [
+        f"{RANDOM_DIR}/n{wildcards.n}_seed{wildcards.seed}/sigma{label}.data"
+        for label in labels
+    ]
+
+
+def random_dem_params(wildcards):
+    """Typed settings of one engine's DEM states (``random_beds.dem_states``)."""
+    d = config["random"]["dem"]
+    return {
+        "stresses": [float(s) for s in d["stresses"]],
+        "conductance": str(config["dem"]["conductance"][wildcards.engine]),
+        "tolerance": float(d["tolerance"]),
+        "stress_rtol": float(d["stress_rtol"]),
+        "rtol": float(d["rtol"]),
+        "max_steps": int(d["max_steps"]) or None,
+    }
+
+
 def random_bed_params():
     """What a random packing is made of (a params slice: the generation keys only)."""
     r = config["random"]
@@ -207,6 +240,7 @@ def random_state_params():
         "stresses": [float(s) for s in r["stresses"]],
         "temperatures": [t_ref + float(dt) for dt in r["thermal_loads"]],
         "t_ref": t_ref,
+        "heating_step": float(r["heating_step"]),
     }
 
 
@@ -239,6 +273,27 @@ def check_random():
             )
         except ParameterError as exc:
             raise ConfigError(f"random.stresses[{i}]: {exc}") from None
+    d = r["dem"]
+    for key in ("sizes", "seeds", "stresses"):
+        extra = [v for v in d[key] if v not in r[key]]
+        if extra:
+            raise ConfigError(
+                f"random.dem.{key}: {extra[0]} is not one of random.{key} {r[key]}"
+            )
+    if not d["stress_rtol"] >= 10 * d["tolerance"]:
+        raise ConfigError(
+            f"random.dem.stress_rtol: {d['stress_rtol']:g} must be >= 10 x "
+            f"random.dem.tolerance ({10 * d['tolerance']:g}): the wall stress cannot be "
+            "matched closer than the steady state's precision"
+        )
+    for engine in d["engines"]:
+        try:
+            check_engine(engine)
+        except EngineNotFoundError as exc:
+            raise ConfigError(
+                f"random.dem.engines: {engine} cannot run here ({exc}); install it or "
+                "remove it from random.dem.engines"
+            ) from None
 
 
 def check_config():

@@ -1,6 +1,6 @@
 # Random consolidated packings beside the simple-cubic chain: packings (one per (n, seed)
-# and state σ) → effective properties at every state (σ, T) → the tidy table and its
-# claims (config key random;
+# and state σ) → effective properties at every state (σ, T), by the network solver and, for
+# the random.dem subset, by each DEM engine → the tidy table and its claims (config key random;
 # analysis.report.random_beds). The figure is drawn by the figures rule (random_beds).
 
 
@@ -36,6 +36,24 @@ rule random_properties:
         "../scripts/random_properties.py"
 
 
+rule random_dem:
+    input:
+        data=random_dem_data,
+    output:
+        record=f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/{{engine}}.json",
+        cases=directory(f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/{{engine}}"),
+    log:
+        f"{LOGS}/random_dem/n{{n}}_seed{{seed}}_{{engine}}.log",
+    conda:
+        ENV
+    params:
+        **random_bed_params(),
+        **random_state_params(),
+        dem=random_dem_params,
+    script:
+        "../scripts/random_dem.py"
+
+
 rule sc_properties:
     output:
         f"{RANDOM_DIR}/sc/properties.json",
@@ -56,6 +74,7 @@ rule effective_properties:
     input:
         f"{RANDOM_DIR}/sc/properties.json",
         random_property_files(),
+        random_dem_files(),
     output:
         report(
             f"{TABLES}/effective_properties.csv",
@@ -83,5 +102,7 @@ rule claims_random:
         f"{LOGS}/claims_random.log",
     conda:
         ENV
+    params:
+        dem_rtol=float(config["random"]["dem"]["rtol"]),
     script:
         "../scripts/claims_random.py"

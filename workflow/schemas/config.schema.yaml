@@ -455,7 +455,8 @@ properties:
       thermal_loads:
         description: >-
           Uniform heatings ΔT = T − t_ref [K] of the states (β and α̃ are secants over ΔT at
-          constant σ); the tangent properties are taken at t_ref.
+          constant σ, on the constant-σ heating path of steps of at most heating_step); the
+          tangent properties are taken at t_ref.
         type: array
         uniqueItems: true
         minItems: 1
@@ -466,3 +467,99 @@ properties:
           type: number
           exclusiveMinimum: 0
           maximum: 5000
+      heating_step:
+        description: >-
+          Largest temperature step [K] of the constant-σ heating path from t_ref to each
+          state's T (each step's state found from the previous one; docs/assumptions.md RB8).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5000
+        default: 50.0
+      dem:
+        description: >-
+          Random states measured again in DEM engines: every steady state of the
+          measurement (the constant-σ states, the tangent increments) run in the engine to
+          its steady state from the same start along the same path
+          (analysis.report.random_beds.dem_states), each row beside the network solver's
+          measurement with the engine's conductance law (dem.conductance); a row whose
+          largest relative difference exceeds rtol stops the job. Every thermal load of the
+          section is measured.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          engines:
+            description: >-
+              Engines measuring the DEM states (empty for none); the allowed names are
+              filled in from analysis.dem.engines.REGISTRY when the workflow loads.
+            type: array
+            uniqueItems: true
+            default: ["lammps", "liggghts"]
+            items:
+              description: An engine name.
+              type: string
+          sizes:
+            description: Sizes n of the DEM states (each one of random.sizes).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            default: [30]
+            items:
+              description: Spheres in one packing.
+              type: integer
+              minimum: 30
+              maximum: 10000
+          seeds:
+            description: Seeds of the DEM states (each one of random.seeds).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            default: [1]
+            items:
+              description: A seed.
+              type: integer
+              minimum: 0
+              maximum: 4294967295
+          stresses:
+            description: Wall stresses σ [Pa] of the DEM states (each one of random.stresses).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            default: [1.0e+6]
+            items:
+              description: A wall stress σ [Pa].
+              type: number
+              exclusiveMinimum: 0
+              maximum: 1.0e+10
+          tolerance:
+            description: >-
+              Convergence tolerance of each DEM steady state (RunControl.tolerance); the
+              finite-difference properties need it well below the 1e-6 of the lattice cases.
+            type: number
+            minimum: 1.0e-12
+            maximum: 1.0e-6
+            default: 1.0e-9
+          stress_rtol:
+            description: >-
+              Relative tolerance of the wall stress σ each DEM constant-σ state is matched to
+              (keep it above the steady state's own precision, about 20 x tolerance).
+            type: number
+            minimum: 1.0e-10
+            maximum: 1.0e-3
+            default: 1.0e-5
+          rtol:
+            description: >-
+              Largest relative difference of a DEM row's measured properties from the network
+              solver's row of the same packing, state and laws; beyond it the job fails.
+            type: number
+            exclusiveMinimum: 0
+            maximum: 0.1
+            default: 1.0e-4
+          max_steps:
+            description: >-
+              Step limit of each DEM steady state; 0 for the automatic limit (200 slowest
+              relaxation times of the contact-network estimate, which the soft modes of a
+              random bed outlast: its n = 30 states take 5e4-2e5 steps).
+            type: integer
+            minimum: 0
+            default: 3000000

@@ -6,4 +6,5 @@ from script_log import logged
 from analysis.report.claims import random_bed_claims
 
 with logged(snakemake.log[0]):
-    random_bed_claims(pd.read_csv(snakemake.input[0])).to_csv(snakemake.output[0], index=False)
+    table = pd.read_csv(snakemake.input[0])
+    random_bed_claims(table, snakemake.params.dem_rtol).to_csv(snakemake.output[0], index=False)

@@ -10,6 +10,8 @@ from analysis.report.random_beds import chain_states
 with logged(snakemake.log[0]):
     p = snakemake.params
     material = get_material(p.material)
-    rows = chain_states(p.n_particles, p.radius, material, p.stresses, p.temperatures, p.t_ref)
+    rows = chain_states(
+        p.n_particles, p.radius, material, p.stresses, p.temperatures, p.t_ref, p.heating_step
+    )
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)

@@ -1,0 +1,98 @@
+"""DEM engines as state solvers of the effective-property measurement (real LAMMPS and
+LIGGGHTS on an n = 30 generated bed): a state equals the network solver's, every case keeps
+its directory, and a DEM row beyond its tolerance stops the job."""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis.dem.case import Laws, RunControl
+from analysis.dem.effective import EngineSolver
+from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.geometry.packing import Packing
+from analysis.materials import STAINLESS_304
+from analysis.models.effective_properties import at_temperature, network_solver
+from analysis.report.random_beds import DEMMismatchError, dem_states, deviation
+
+T_REF = 300.0
+#: Engine → the conductance law both it and the network solver use.
+LAWS = {"lammps": "batchelor-obrien", "liggghts": "liggghts"}
+
+
+@cache
+def spec() -> PackingSpec:
+    return PackingSpec(n=30, seed=1, stress=1e6, polydispersity=0.1)
+
+
+@cache
+def bed() -> Packing:
+    return generate_packing(spec()).packing
+
+
+def solver(engine: str, root: Path) -> EngineSolver:
+    law = Laws(STAINLESS_304, "same", LAWS[engine])
+    return EngineSolver(engine, root, law, RunControl(1e-9, max_steps=3_000_000))
+
+
+@pytest.mark.parametrize("engine", sorted(LAWS))
+def test_engine_state_is_the_network_state(engine, tmp_path):
+    """The generated bed heated uniformly by 1 K at its gap (radii R(301 K)): the engine's
+    wall force, closed pair contacts and their overlaps equal the network solver's."""
+    hot = at_temperature(bed(), STAINLESS_304, T_REF + 1.0, T_REF)
+    run = solver(engine, tmp_path)
+    dem = run(hot, T_REF + 1.0, T_REF + 1.0, T_REF + 1.0)
+    net = network_solver(STAINLESS_304, conductance_law=LAWS[engine])(
+        hot, T_REF + 1.0, T_REF + 1.0, T_REF + 1.0
+    )
+    assert dem.force_N == pytest.approx(net.force_N, rel=1e-7)
+    assert dem.heat_W == 0.0 or abs(dem.heat_W) < 1e-9
+    pairs = {tuple(p) for p in np.sort(dem.pairs, axis=1).tolist()}
+    assert pairs == {tuple(p) for p in np.sort(net.pairs, axis=1).tolist()}
+    order_dem, order_net = np.lexsort(dem.pairs.T), np.lexsort(np.sort(net.pairs, axis=1).T)
+    # the engine's positions settle to ≈ 1e-12 m at tolerance 1e-9 (measured ≤ 8.3e-13 m
+    # against overlaps of 8e-8 to 1.6e-6 m)
+    np.testing.assert_allclose(
+        dem.overlaps_m[order_dem], net.overlaps_m[order_net], rtol=1e-6, atol=1e-11
+    )
+    assert dem.workdir == str(tmp_path / "state000")
+    assert (tmp_path / "state000" / f"in.{engine}").exists()
+    (record,) = run.records
+    assert record["workdir"] == "state000"
+    assert record["steps"] > 0
+    assert record["gap_m"] == hot.gap
+
+
+def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
+    """A LAMMPS measurement (n = 30, 1 MPa, ΔT = 40 K) beside the network row: within 1e-4
+    (measured 1.8e-5, the stiffness's finite difference), and refused at rtol 1e-6."""
+    beds = {1e6: (bed(), spec())}
+    kw = {
+        "engine": "lammps",
+        "conductance": "batchelor-obrien",
+        "control": RunControl(1e-9, max_steps=3_000_000),
+        "stress_rtol": 1e-5,
+    }
+    with pytest.raises(DEMMismatchError, match=r"lammps on the random packing n = 30, seed 1"):
+        dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-6, **kw)
+    assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
+
+
+def test_deviation_is_the_largest_relative_difference():
+    base = dict.fromkeys(
+        (
+            "beta_per_K",
+            "alpha_tilde_per_K",
+            "contact_strain_ratio",
+            "thermal_stress_coefficient_Pa_per_K",
+            "stiffness_Pa",
+            "conductivity_W_per_mK",
+        ),
+        2.0,
+    )
+    assert deviation(base, base) == 0.0
+    assert deviation({**base, "stiffness_Pa": 1.9}, base) == pytest.approx(0.05)
+    assert deviation({**base, "beta_per_K": float("nan")}, base) == float("inf")

@@ -1,0 +1,36 @@
+"""One engine's effective properties of the random packing (n, seed) at its DEM states."""
+
+import json
+from pathlib import Path
+
+from script_log import logged
+
+from analysis.dem.case import RunControl
+from analysis.geometry.io import read_data
+from analysis.materials import get_material
+from analysis.report.random_beds import dem_states, packing_spec
+
+with logged(snakemake.log[0]):
+    p, w, d = snakemake.params, snakemake.wildcards, snakemake.params.dem
+    material = get_material(p.material)
+    beds = {
+        stress: (
+            read_data(path).packing,
+            packing_spec(int(w.n), int(w.seed), stress, p.section, p.radius, material),
+        )
+        for stress, path in zip(d["stresses"], snakemake.input.data, strict=True)
+    }
+    rows, cases = dem_states(
+        beds,
+        p.temperatures,
+        p.t_ref,
+        engine=w.engine,
+        root=Path(snakemake.output.cases),
+        conductance=d["conductance"],
+        control=RunControl(d["tolerance"], max_steps=d["max_steps"]),
+        rtol=d["rtol"],
+        stress_rtol=d["stress_rtol"],
+        heating_step=p.heating_step,
+    )
+    with open(snakemake.output.record, "w") as f:
+        json.dump({"rows": rows, "cases": cases}, f, indent=1)
