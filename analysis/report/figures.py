@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from analysis.dem.engines import REGISTRY
 from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
 from analysis.report.random_beds import (
+    NETWORK_CONDUCTANCE,
     converged,
     dem_rows,
     network_rows,
@@ -849,9 +850,16 @@ _DEM_MARKERS = ("x", "+", "1")
 def _packings(rows: pd.DataFrame) -> str:
     """``n = 30, seed 1`` or ``n = 30, 2 seeds``: which packings ``rows`` are of."""
     sizes = ", ".join(str(n) for n in sorted(rows["n"].unique()))
-    seeds = sorted(rows["seed"].dropna().unique())
+    seeds = sorted(int(v) for v in rows["seed"].dropna().unique())
     which = f"seed {seeds[0]}" if len(seeds) == 1 else f"{len(seeds)} seeds"
-    return f"n = {sizes}, {which}"
+    laws = sorted(set(rows["conductance_law"]) - {NETWORK_CONDUCTANCE})
+    return f"n = {sizes}, {which}" + "".join(f", {law} k law" for law in laws)
+
+
+def _same_packings(network: pd.DataFrame, dem: pd.DataFrame) -> pd.DataFrame:
+    """The network rows of the packings and states ``dem`` has rows for."""
+    keys = ["n", "seed", "stress_Pa", "temperature_K"]
+    return network.merge(dem[keys].drop_duplicates(), on=keys)
 
 
 def fig_random_beds(properties: pd.DataFrame) -> Figure:
@@ -864,12 +872,14 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
     (f) the thermal stress coefficient at a fixed gap, chain and random beds; (c), (d) with
     the affine EMT prediction at the beds' φ, Z and mean stress (dashed). The DEM engines'
     rows (``method`` an engine) are drawn per packing beside the means (crosses and pluses,
-    ``_DEM_MARKERS``). Rows with an ``error`` (states the network solver could not reach)
+    ``_DEM_MARKERS``) with the network row of the same packing and state (hollow diamonds).
+    Rows with an ``error`` (states the network solver could not reach)
     are left out and counted in the title, as are the states beyond the elastic limit
     (``elastic`` false).
     """
     summary = random_summary(properties)
     dem = converged(dem_rows(properties))
+    beside = _same_packings(converged(network_rows(properties)), dem)
     fig, axes = plt.subplots(2, 3, figsize=(15, 8.5), layout="constrained")
     ax = axes.ravel()
     loads = sorted((summary["temperature_K"] - properties["t_ref_K"].iloc[0]).unique())
@@ -924,7 +934,19 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
                     color=color,
                     markersize=11,
                     linestyle="none",
-                    label=f"{engine} ({_packings(part)}), {label}",
+                    label=f"{engine} ({_packings(part)})",
+                )
+            same = beside[beside["temperature_K"] == t]
+            if not same.empty:
+                axis.plot(
+                    same["stress_Pa"] / 1e6,
+                    same[col] / same["expansion_per_K"],
+                    "D",
+                    color=color,
+                    markerfacecolor="none",
+                    markersize=6,
+                    linestyle="none",
+                    label="network, the DEM's packing",
                 )
     first = summary[summary["temperature_K"] == summary["temperature_K"].min()]
     dem_first = dem[dem["temperature_K"] == summary["temperature_K"].min()]
@@ -965,6 +987,18 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
                 markersize=11,
                 linestyle="none",
                 label=f"{engine} ({_packings(part)})",
+            )
+        same = beside[beside["temperature_K"] == summary["temperature_K"].min()]
+        if not same.empty:
+            axis.plot(
+                same["stress_Pa"] / 1e6,
+                same[col] * scale,
+                "D",
+                color="crimson",
+                markerfacecolor="none",
+                markersize=6,
+                linestyle="none",
+                label="network, the DEM's packing",
             )
         axis.set_ylabel(ylabel)
         if logy:
