@@ -10,7 +10,8 @@ prints, from that one run:
   (``workflow/scripts/script_log.py``);
 * figures: the same for the figures job (drawing and writing PNG and SVG);
 * random: of the models, the random packings' generation and network-solver jobs
-  (``random_packing``, ``random_properties``, ``sc_properties``), summed;
+  (``random_packing``, ``random_properties``, ``sc_properties``), summed, and the DEM
+  measurement of the random.dem states (``random_dem``: its engines' runs inside);
 * ratio = wall / (engine + models + figures): how much of the job is outside the work
   itself (job start-up, imports, scheduling); also without the figures, as ``ratio_phys``;
 * per-case overhead: wall time of a DEM case outside its engine (batched runs log it), and
@@ -98,6 +99,7 @@ def main() -> None:
     figures = jobs.pop("figures", 0.0)
     models = sum(jobs.values())
     random = sum(jobs.get(k, 0.0) for k in ("random_packing", "random_properties", "sc_properties"))
+    random_dem = jobs.get("random_dem", 0.0)
     load = os.getloadavg()[0]
     print(f"pipeline of {args.repo} on {args.config.name} (load average at the end {load:.1f})")
     print("compute per job [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in sorted(jobs.items())))
@@ -109,7 +111,10 @@ def main() -> None:
         " ".join(f"{v:10.1f}" for v in values),
         f"{wall / compute:10.2f} {wall / (engine + models):10.2f} {n_cases:6d}",
     )
-    print(f"of the models, the random packings' jobs: {random:.1f} s")
+    print(
+        f"of the models, the random packings' network jobs: {random:.1f} s, "
+        f"their DEM measurement (random_dem): {random_dem:.1f} s"
+    )
     if overheads:
         outside = [o for o, _ in overheads]
         rest = [o - r for o, r in overheads]

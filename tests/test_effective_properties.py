@@ -128,6 +128,10 @@ def test_chain_heating_path_does_not_depend_on_its_steps():
     )
     steps, _ = state_at_stress(base, STAINLESS_304, 3e6, T_REF + 1000, T_REF, **kw)
     assert steps.gap == pytest.approx(one.gap, rel=1e-12)
+    direct, _ = state_at_stress(base, STAINLESS_304, 3e6, T_REF + 1000, T_REF, path="direct", **kw)
+    assert direct.gap == pytest.approx(one.gap, rel=1e-12)
+    with pytest.raises(ParameterError, match="path"):
+        state_at_stress(base, STAINLESS_304, 3e6, T_REF + 1000, T_REF, path="sideways", **kw)
 
 
 def test_heated_random_bed_snaps_through_a_branch_end(monkeypatch):

@@ -41,12 +41,15 @@ from analysis.geometry.packing import Packing
 from analysis.materials import Material, thermal_radius
 from analysis.models.effective_medium import thermal_modulus
 from analysis.models.network import NetworkResult, solve_network
-from analysis.validation import ParameterError, positive
+from analysis.validation import ParameterError, choice, positive
 
 #: (λ̃ + 2μ̃)/(3λ̃ + 2μ̃) of Eqs 13–14, the 3/5 of Eq 22.
 STRAIN_RATIO = 0.6
 #: Largest temperature step [K] of the constant-σ heating path (``state_at_stress``).
 HEATING_STEP = 50.0
+#: How ``state_at_stress`` reaches T: ``quasi-static`` (the default: the constant-σ heating
+#: path from T_ref) or ``direct`` (one search at T from the packing as given).
+STRESS_PATHS = ("quasi-static", "direct")
 
 
 class SteadyState(Protocol):
@@ -304,6 +307,7 @@ def state_at_stress(
     yield_pressure_factor: float = YIELD_ONSET_FACTOR,
     solver: StateSolver | None = None,
     heating_step: float = HEATING_STEP,
+    path: str = "quasi-static",
     start: tuple[Packing, SteadyState] | None = None,
     expansion: float | None = None,
     stiffness: float | None = None,
@@ -330,6 +334,9 @@ def state_at_stress(
     ``normal_law``, ``yield_pressure_factor``: the network solver's contact law (for
     ``thornton`` each state is the loading curve at its T: a heated plastic contact's
     unloading is not modelled).
+    ``path`` ``direct`` (the alternative, ``STRESS_PATHS``): one search at T from the
+    packing as given with radii R(T), no heating path (``start``, ``expansion`` are then
+    unused): for beds that do not rearrange, such as the chain, the same state.
     ``start``: this path's state at T_ref (an earlier return value at T = T_ref), to go on
     from it instead of searching it again.
     Returns the relaxed packing (its gap is L, its radii R(T), its positions the state's)
@@ -345,7 +352,22 @@ def state_at_stress(
             yield_pressure_factor=yield_pressure_factor,
         )
     positive("heating_step", heating_step, "K")
+    choice("path", path, STRESS_PATHS)
     search = {"area": area, "rtol": rtol, "max_iter": max_iter, "stiffness": stiffness}
+    if path == "direct":
+        try:
+            return _gap_search(
+                at_temperature(packing, materials, temperature, t_ref),
+                solver,
+                stress,
+                temperature,
+                gap=packing.gap,
+                **search,
+            )
+        except _BranchEndError:
+            raise RuntimeError(
+                f"no gap carrying {stress:.6g} Pa at {temperature} K: sigma(L) jumps across it"
+            ) from None
     if start is None:
         try:
             p, r = _gap_search(packing, solver, stress, t_ref, gap=packing.gap, **search)

@@ -445,6 +445,7 @@ def chain_alpha_tilde(
         "lateral": "locked",
         "normal_law": normal_law,
         "yield_pressure_factor": yield_pressure_factor,
+        "path": "direct",  # the chain does not rearrange: each state searched at its T
     }
     _, cold = state_at_stress(packing, mat, stress, setup.t_ref, setup.t_ref, **kw)
     _, hot = state_at_stress(packing, mat, stress, temperature, setup.t_ref, **kw)
