@@ -4,12 +4,15 @@
 # analysis.report.random_beds). The figure is drawn by the figures rule (random_beds).
 
 
+# The DEM measurement of the random.dem states is the longest job of the main run: its
+# packings and it are scheduled first so that it overlaps the model jobs.
 rule random_packing:
     output:
         data=random_data_files(),
         stats=f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/packings.json",
     log:
         f"{LOGS}/random_packing/n{{n}}_seed{{seed}}.log",
+    priority: 10
     conda:
         ENV
     params:
@@ -44,6 +47,7 @@ rule random_dem:
         cases=directory(f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/{{engine}}"),
     log:
         f"{LOGS}/random_dem/n{{n}}_seed{{seed}}_{{engine}}.log",
+    priority: 10
     conda:
         ENV
     params:
