@@ -29,6 +29,7 @@ def config_schema(source: Path) -> dict[str, Any]:
     dem["engines"]["default"] = [n for n, e in REGISTRY.items() if e.in_default_pipeline]
     random_dem = schema["properties"]["random"]["properties"]["dem"]["properties"]
     random_dem["engines"]["items"]["enum"] = list(ENGINES)
+    random_dem["engines"]["maxItems"] = len(ENGINES)
     dem["conductance"]["properties"] = {
         name: {
             "description": f"Conductance law of the {engine.label} cases.",

@@ -494,6 +494,8 @@ properties:
               filled in from analysis.dem.engines.REGISTRY when the workflow loads.
             type: array
             uniqueItems: true
+            minItems: 0
+            maxItems: 3
             default: ["lammps", "liggghts"]
             items:
               description: An engine name.
@@ -503,6 +505,7 @@ properties:
             type: array
             uniqueItems: true
             minItems: 1
+            maxItems: 10
             default: [30]
             items:
               description: Spheres in one packing.
@@ -514,6 +517,7 @@ properties:
             type: array
             uniqueItems: true
             minItems: 1
+            maxItems: 1000
             default: [1]
             items:
               description: A seed.
@@ -525,6 +529,7 @@ properties:
             type: array
             uniqueItems: true
             minItems: 1
+            maxItems: 20
             default: [1.0e+6]
             items:
               description: A wall stress σ [Pa].
@@ -562,4 +567,5 @@ properties:
               random bed outlast: its n = 30 states take 5e4-2e5 steps).
             type: integer
             minimum: 0
+            maximum: 1000000000
             default: 3000000
