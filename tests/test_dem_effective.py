@@ -16,7 +16,7 @@ from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
 from analysis.models.effective_properties import at_temperature, network_solver
-from analysis.report.random_beds import DEMMismatchError, dem_states, deviation
+from analysis.report.random_beds import DEM_COMPARED, DEMMismatchError, dem_states, deviation
 
 T_REF = 300.0
 #: Engine → the conductance law both it and the network solver use.
@@ -82,17 +82,7 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
 
 
 def test_deviation_is_the_largest_relative_difference():
-    base = dict.fromkeys(
-        (
-            "beta_per_K",
-            "alpha_tilde_per_K",
-            "contact_strain_ratio",
-            "thermal_stress_coefficient_Pa_per_K",
-            "stiffness_Pa",
-            "conductivity_W_per_mK",
-        ),
-        2.0,
-    )
+    base = dict.fromkeys(DEM_COMPARED, 2.0)
     assert deviation(base, base) == 0.0
     assert deviation({**base, "stiffness_Pa": 1.9}, base) == pytest.approx(0.05)
     assert deviation({**base, "beta_per_K": float("nan")}, base) == float("inf")

@@ -109,22 +109,6 @@ VALIDITY_COLUMNS = (
     "max_contact_radius_ratio",
     "biot_number",
 )
-#: Columns that hold a measured number (NaN in a row with an ``error``).
-PROPERTY_COLUMNS = (
-    "beta_per_K",
-    "alpha_tilde_per_K",
-    "contact_strain_ratio",
-    "thermal_stress_coefficient_Pa_per_K",
-    "stiffness_Pa",
-    "conductivity_W_per_mK",
-    "coordination",
-    "packing_fraction",
-    "rattler_fraction",
-)
-#: Where the network solver's rows come from (a DEM row's ``method`` is its engine).
-METHOD = "network"
-#: The network solver's conductance law in the network rows (``solve_network``'s default).
-NETWORK_CONDUCTANCE = "batchelor-obrien"
 #: The measured columns a DEM row is compared on with the network row of its state.
 DEM_COMPARED = (
     "beta_per_K",
@@ -134,8 +118,12 @@ DEM_COMPARED = (
     "stiffness_Pa",
     "conductivity_W_per_mK",
 )
-
-
+#: Columns that hold a measured number (NaN in a row with an ``error``).
+PROPERTY_COLUMNS = (*DEM_COMPARED, "coordination", "packing_fraction", "rattler_fraction")
+#: Where the network solver's rows come from (a DEM row's ``method`` is its engine).
+METHOD = "network"
+#: The network solver's conductance law in the network rows (``solve_network``'s default).
+NETWORK_CONDUCTANCE = "batchelor-obrien"
 #: Default largest relative difference of a DEM row from its network row (``dem_states``).
 DEM_RTOL = 1e-4
 

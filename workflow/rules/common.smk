@@ -274,6 +274,8 @@ def check_random():
         except ParameterError as exc:
             raise ConfigError(f"random.stresses[{i}]: {exc}") from None
     d = r["dem"]
+    if not d["engines"]:
+        return
     for key in ("sizes", "seeds", "stresses"):
         extra = [v for v in d[key] if v not in r[key]]
         if extra:

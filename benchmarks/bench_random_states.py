@@ -1,0 +1,73 @@
+"""Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
+
+``python benchmarks/bench_random_states.py N SEED [ENGINE ...]`` generates the n = N bed of
+SEED at σ = 1 MPa (304SS, p = 0.1) and measures its effective properties at T = 340 K
+(T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
+per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
+tolerance 1e-9, σ matched to 1e-5; the network reference under the engine's conductance
+law inside). One JSON line per method with its time, runs, engine steps, β/α and the DEM
+row's ``network_deviation``, then the times as ratios to the network solver's, all from this
+one run. Case directories go to a temporary directory.
+"""
+
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from analysis.dem.case import RunControl
+from analysis.dem.engines import REGISTRY
+from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.report.random_beds import dem_states, random_states
+
+STRESS, T_REF, T = 1e6, 300.0, 340.0
+
+
+def main(n: int, seed: int, engines: list[str]) -> None:
+    spec = PackingSpec(n=n, seed=seed, stress=STRESS, polydispersity=0.1)
+    t0 = time.perf_counter()
+    bed = generate_packing(spec).packing
+    print(json.dumps({"generate_s": round(time.perf_counter() - t0, 1), "n": n, "seed": seed}))
+    beds = {STRESS: (bed, spec)}
+    t0 = time.perf_counter()
+    (row,) = random_states(beds, [T], T_REF)
+    times = {"network": time.perf_counter() - t0}
+    print(json.dumps({"method": "network", "time_s": round(times["network"], 2),
+                      "beta/alpha": row["beta_per_K"] / row["expansion_per_K"],
+                      "error": row["error"]}), flush=True)  # fmt: skip
+    for engine in engines:
+        with tempfile.TemporaryDirectory(prefix=f"states-{engine}-") as tmp:
+            t0 = time.perf_counter()
+            rows, cases = dem_states(
+                beds,
+                [T],
+                T_REF,
+                engine=engine,
+                root=Path(tmp),
+                conductance=REGISTRY[engine].law,
+                control=RunControl(1e-9, max_steps=3_000_000),
+                rtol=1e-4,
+                stress_rtol=1e-5,
+            )
+            times[engine] = time.perf_counter() - t0
+        (dem,) = rows
+        (records,) = cases.values()
+        print(json.dumps({"method": engine, "time_s": round(times[engine], 1),
+                          "runs": len(records), "steps": sum(r["steps"] for r in records),
+                          "beta/alpha": dem["beta_per_K"] / dem["expansion_per_K"],
+                          "network_deviation": dem["network_deviation"]}), flush=True)  # fmt: skip
+    print(
+        json.dumps(
+            {"time_ratio_to_network": {k: round(v / times["network"], 1) for k, v in times.items()}}
+        )
+    )
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:]
+    main(
+        int(args[0]) if args else 30,
+        int(args[1]) if len(args) > 1 else 1,
+        args[2:] or ["lammps", "liggghts"],
+    )
