@@ -59,6 +59,7 @@ random:
     sizes: [30]
     seeds: [1]
     stresses: [1.0e+6]
+    thermal_loads: [40.0]
     tolerance: 1.0e-9
     stress_rtol: 1.0e-5
     rtol: 1.0e-4

@@ -16,7 +16,13 @@ from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
 from analysis.models.effective_properties import at_temperature, network_solver
-from analysis.report.random_beds import DEM_COMPARED, DEMMismatchError, dem_states, deviation
+from analysis.report.random_beds import (
+    DEM_COMPARED,
+    DEMMismatchError,
+    dem_states,
+    deviation,
+    job_resources,
+)
 
 T_REF = 300.0
 #: Engine → the conductance law both it and the network solver use.
@@ -86,3 +92,17 @@ def test_deviation_is_the_largest_relative_difference():
     assert deviation(base, base) == 0.0
     assert deviation({**base, "stiffness_Pa": 1.9}, base) == pytest.approx(0.05)
     assert deviation({**base, "beta_per_K": float("nan")}, base) == float("inf")
+
+
+def test_job_resources_grow_with_size_heating_and_engine():
+    """The cluster sizing of the random jobs: longer for larger beds, larger heatings and the
+    slower engine, never below 10 min; memory grows with n."""
+    small = job_resources("properties", 100, 3, [40.0], 50.0)
+    assert small["runtime"] >= 10
+    assert job_resources("properties", 1000, 3, [40.0], 50.0)["runtime"] > small["runtime"]
+    assert job_resources("properties", 100, 3, [40.0, 1000.0], 50.0)["runtime"] > small["runtime"]
+    assert (
+        job_resources("liggghts", 500, 3, [40.0], 50.0)["runtime"]
+        > job_resources("lammps", 500, 3, [40.0], 50.0)["runtime"]
+    )
+    assert job_resources("packing", 10000, 3, [0.0], 50.0)["mem_mb"] > small["mem_mb"]

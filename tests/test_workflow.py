@@ -3,6 +3,7 @@
 import importlib.util
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -153,6 +154,10 @@ def test_schema_documents_every_key():
         ),
         ({"random": {"dem": {"engines": ["lammps", "fake"]}}}, "['random']['dem']['engines'][1]"),
         ({"random": {"heating_step": 0.0}}, "['random']['heating_step']"),
+        (
+            {"random": {"dem": {"thermal_loads": [500.0]}}},
+            "random.dem.thermal_loads: 500.0 is not one of random.thermal_loads",
+        ),
     ],
 )
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, config, key):
@@ -223,6 +228,23 @@ def test_slurm_profile_resolves_the_dag(tmp_path: Path):
     out = proc.stdout + proc.stderr
     assert "rule dem_batch:" in out
     assert "Group job" not in out  # the DEM cases are batched, not grouped
+
+
+def test_study_config_is_sized_for_the_slurm_profile(tmp_path: Path):
+    """config/study.yaml resolves under the SLURM profile; its random jobs ask for the wall
+    time of their estimate (above the profile's 30 min default for the large beds)."""
+    proc = snakemake(
+        tmp_path, "-n", "--profile", str(ROOT / "profiles" / "slurm"),
+        "--configfile", str(ROOT / "config" / "study.yaml"),
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    out = proc.stdout + proc.stderr
+    blocks = {b.split(":")[0]: b for b in out.split("rule ")[1:]}
+    assert "random_dem" in blocks
+    assert "random_properties" in blocks
+    runtimes = [int(m) for m in re.findall(r"runtime=([0-9]+)", out)]
+    assert max(runtimes) > 30
+    assert out.count("rule random_dem:") == 4  # 2 seeds of n = 500 x 2 engines
 
 
 @pytest.fixture(scope="module")

@@ -36,6 +36,7 @@ row over ``DEM_COMPARED``, and a DEM row beyond the tolerance stops the job
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -124,6 +125,39 @@ PROPERTY_COLUMNS = (*DEM_COMPARED, "coordination", "packing_fraction", "rattler_
 METHOD = "network"
 #: The network solver's conductance law in the network rows (``solve_network``'s default).
 NETWORK_CONDUCTANCE = "batchelor-obrien"
+#: Job sizing of the random-packing rules on a cluster (``job_resources``), from the times
+#: measured on the 2-core development machine (σ = 1 MPa, ΔT = 40 K, docs/random-packings.md):
+#: generation per σ 1.1 s at n = 30, 2.6 s at 100, 44 s at 10³ (∝ n^1.2 above 100); network
+#: measurement per state 0.8 s at 30, ≈ 10 s at 100, 470 s at 10³ (∝ n^1.7); DEM measurement
+#: per state 45 s (LAMMPS), 66 s (LIGGGHTS) at n = 30, taken ∝ n^1.5 (engine work per step ∝ n,
+#: relaxation steps ∝ n^{1/2}: not measured above n = 30). A state heated by ΔT costs
+#: 1 + ΔT/heating_step times a 40 K one (its heating steps; measured 4–20× at n = 30,
+#: ΔT = 500–1000 K). The limit is ``RESOURCE_MARGIN`` × the estimate + 10 min.
+JOB_SECONDS = {"packing": (2.6, 1.2), "properties": (10.0, 1.7)}
+DEM_STATE_SECONDS = {"lammps": 45.0, "liggghts": 66.0}
+RESOURCE_MARGIN = 3.0
+
+
+def job_resources(
+    kind: str, n: int, stresses: int, heatings: Sequence[float], heating_step: float
+) -> dict[str, int]:
+    """``mem_mb`` and ``runtime`` [min] of one random-packing job: ``kind`` ``packing``
+    (generating ``stresses`` packings), ``properties`` (the network measurement of
+    ``stresses`` × ``heatings`` states) or an engine name (its DEM measurement of them), for
+    a packing of ``n`` spheres; ``heatings`` are the ΔT [K] of the states."""
+    steps = sum(1.0 + dt / heating_step for dt in heatings)
+    if kind in JOB_SECONDS:
+        base, power = JOB_SECONDS[kind]
+        per = base * max(n / 100.0, 0.3) ** power
+        seconds = per * stresses * (1.0 if kind == "packing" else steps)
+        mem = 1000 + n // 100
+    else:
+        per = DEM_STATE_SECONDS.get(kind, max(DEM_STATE_SECONDS.values())) * (n / 30.0) ** 1.5
+        seconds = per * stresses * steps
+        mem = 1500 + n // 20
+    return {"mem_mb": int(mem), "runtime": math.ceil(RESOURCE_MARGIN * seconds / 60.0) + 10}
+
+
 #: Default largest relative difference of a DEM row from its network row (``dem_states``).
 DEM_RTOL = 1e-4
 

@@ -15,6 +15,7 @@ from analysis.geometry.generate import PackingSpec
 from analysis.materials import get_material
 from analysis.models.solve import Setup, check_loads
 from analysis.report.claims import ClaimLoads
+from analysis.report.random_beds import job_resources
 from analysis.validation import ParameterError
 
 min_version("8.20")
@@ -213,14 +214,41 @@ def random_dem_data(wildcards):
 def random_dem_params(wildcards):
     """Typed settings of one engine's DEM states (``random_beds.dem_states``)."""
     d = config["random"]["dem"]
+    t_ref = float(config["t_ref"])
     return {
         "stresses": [float(s) for s in d["stresses"]],
+        "temperatures": [t_ref + float(dt) for dt in d["thermal_loads"]],
         "conductance": str(config["dem"]["conductance"][wildcards.engine]),
         "tolerance": float(d["tolerance"]),
         "stress_rtol": float(d["stress_rtol"]),
         "rtol": float(d["rtol"]),
         "max_steps": int(d["max_steps"]) or None,
     }
+
+
+def random_resources(kind):
+    """``mem_mb`` and ``runtime`` (minutes) of a random-packing job of ``kind``
+    (``packing``, ``properties`` or an engine name) from its n and the section's states
+    (``analysis.report.random_beds.job_resources``)."""
+    r = config["random"]
+
+    def of(key):
+        def get(wildcards):
+            states = {
+                "packing": (len(r["stresses"]), [0.0]),
+                "properties": (len(r["stresses"]), r["thermal_loads"]),
+            }.get(kind, (len(r["dem"]["stresses"]), r["dem"]["thermal_loads"]))
+            return job_resources(
+                kind,
+                int(wildcards.n),
+                states[0],
+                [float(t) for t in states[1]],
+                float(r["heating_step"]),
+            )[key]
+
+        return get
+
+    return {"mem_mb": of("mem_mb"), "runtime": of("runtime")}
 
 
 def random_bed_params():
@@ -276,7 +304,7 @@ def check_random():
     d = r["dem"]
     if not d["engines"]:
         return
-    for key in ("sizes", "seeds", "stresses"):
+    for key in ("sizes", "seeds", "stresses", "thermal_loads"):
         extra = [v for v in d[key] if v not in r[key]]
         if extra:
             raise ConfigError(

@@ -13,6 +13,8 @@ rule random_packing:
     log:
         f"{LOGS}/random_packing/n{{n}}_seed{{seed}}.log",
     priority: 10
+    resources:
+        **random_resources("packing"),
     conda:
         ENV
     params:
@@ -30,6 +32,8 @@ rule random_properties:
         f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/properties.json",
     log:
         f"{LOGS}/random_properties/n{{n}}_seed{{seed}}.log",
+    resources:
+        **random_resources("properties"),
     conda:
         ENV
     params:
@@ -48,6 +52,9 @@ rule random_dem:
     log:
         f"{LOGS}/random_dem/n{{n}}_seed{{seed}}_{{engine}}.log",
     priority: 10
+    resources:
+        mem_mb=lambda wc: random_resources(wc.engine)["mem_mb"](wc),
+        runtime=lambda wc: random_resources(wc.engine)["runtime"](wc),
     conda:
         ENV
     params:

@@ -482,8 +482,7 @@ properties:
           its steady state from the same start along the same path
           (analysis.report.random_beds.dem_states), each row beside the network solver's
           measurement with the engine's conductance law (dem.conductance); a row whose
-          largest relative difference exceeds rtol stops the job. Every thermal load of the
-          section is measured.
+          largest relative difference exceeds rtol stops the job.
         type: object
         additionalProperties: false
         default: {}
@@ -536,6 +535,20 @@ properties:
               type: number
               exclusiveMinimum: 0
               maximum: 1.0e+10
+          thermal_loads:
+            description: >-
+              Heatings ΔT [K] of the DEM states (each one of random.thermal_loads; a large
+              ΔT multiplies the engine runs by its heating steps).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            maxItems: 10
+            default: [40.0]
+            items:
+              description: A heating ΔT [K].
+              type: number
+              exclusiveMinimum: 0
+              maximum: 5000
           tolerance:
             description: >-
               Convergence tolerance of each DEM steady state (RunControl.tolerance); the

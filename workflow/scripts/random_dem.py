@@ -22,7 +22,7 @@ with logged(snakemake.log[0]):
     }
     rows, cases = dem_states(
         beds,
-        p.temperatures,
+        d["temperatures"],
         p.t_ref,
         engine=w.engine,
         root=Path(snakemake.output.cases),

@@ -1,0 +1,17 @@
+# The random-bed study of docs/random-packings.md as one run, sized for the SLURM profile:
+#   SBATCH_ACCOUNT=A SBATCH_PARTITION=P snakemake --profile profiles/slurm --configfile config/study.yaml
+# Keys left out take their schema defaults (config/config.yaml's column, models and lattice
+# DEM cases). Each random job asks for 3 x its estimate from the per-state times measured
+# on the development machine (analysis.report.random_beds.job_resources; the whole study
+# has not been run: its time is that estimate, docs/random-packings.md "The full study").
+random:
+  sizes: [100, 500, 1000]
+  seeds: [1, 2, 3, 4, 5]
+  stresses: [1.0e+6, 1.0e+7, 1.0e+8]
+  thermal_loads: [40.0, 500.0, 1000.0]
+  dem:
+    engines: ["lammps", "liggghts"]
+    sizes: [500]
+    seeds: [1, 2]
+    stresses: [1.0e+6, 1.0e+7, 1.0e+8]
+    thermal_loads: [40.0]
