@@ -13,10 +13,10 @@ rule random_packing:
     log:
         f"{LOGS}/random_packing/n{{n}}_seed{{seed}}.log",
     priority: 10
-    resources:
-        **random_resources("packing"),
     conda:
         ENV
+    resources:
+        **random_resources("packing"),
     params:
         **random_bed_params(),
         labels=random_stress_labels(),
@@ -32,10 +32,10 @@ rule random_properties:
         f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/properties.json",
     log:
         f"{LOGS}/random_properties/n{{n}}_seed{{seed}}.log",
-    resources:
-        **random_resources("properties"),
     conda:
         ENV
+    resources:
+        **random_resources("properties"),
     params:
         **random_bed_params(),
         **random_state_params(),
@@ -52,11 +52,11 @@ rule random_dem:
     log:
         f"{LOGS}/random_dem/n{{n}}_seed{{seed}}_{{engine}}.log",
     priority: 10
+    conda:
+        ENV
     resources:
         mem_mb=lambda wc: random_resources(wc.engine)["mem_mb"](wc),
         runtime=lambda wc: random_resources(wc.engine)["runtime"](wc),
-    conda:
-        ENV
     params:
         **random_bed_params(),
         **random_state_params(),
