@@ -95,14 +95,14 @@ def test_deviation_is_the_largest_relative_difference():
 
 
 def test_job_resources_grow_with_size_heating_and_engine():
-    """The cluster sizing of the random jobs: longer for larger beds, larger heatings and the
-    slower engine, never below 10 min; memory grows with n."""
+    """The cluster sizing of the random jobs: longer for larger beds and larger heatings, in
+    the network solver and the engines, never below 10 min; memory grows with n."""
     small = job_resources("properties", 100, 3, [40.0], 50.0)
     assert small["runtime"] >= 10
     assert job_resources("properties", 1000, 3, [40.0], 50.0)["runtime"] > small["runtime"]
     assert job_resources("properties", 100, 3, [40.0, 1000.0], 50.0)["runtime"] > small["runtime"]
     assert (
-        job_resources("liggghts", 500, 3, [40.0], 50.0)["runtime"]
-        > job_resources("lammps", 500, 3, [40.0], 50.0)["runtime"]
+        job_resources("lammps", 500, 3, [40.0], 50.0)["runtime"]
+        > job_resources("lammps", 100, 3, [40.0], 50.0)["runtime"]
     )
     assert job_resources("packing", 10000, 3, [0.0], 50.0)["mem_mb"] > small["mem_mb"]

@@ -129,12 +129,13 @@ NETWORK_CONDUCTANCE = "batchelor-obrien"
 #: measured on the 2-core development machine (σ = 1 MPa, ΔT = 40 K, docs/random-packings.md):
 #: generation per σ 1.1 s at n = 30, 2.6 s at 100, 44 s at 10³ (∝ n^1.2 above 100); network
 #: measurement per state 0.8 s at 30, ≈ 10 s at 100, 470 s at 10³ (∝ n^1.7); DEM measurement
-#: per state 45 s (LAMMPS), 66 s (LIGGGHTS) at n = 30, taken ∝ n^1.5 (engine work per step ∝ n,
+#: per state 45 s and 66 s in the two engines at n = 30 (the slower one taken for every
+#: engine, ``DEM_STATE_SECONDS``), ∝ n^1.5 (engine work per step ∝ n,
 #: relaxation steps ∝ n^{1/2}: not measured above n = 30). A state heated by ΔT costs
 #: 1 + ΔT/heating_step times a 40 K one (its heating steps; measured 4–20× at n = 30,
 #: ΔT = 500–1000 K). The limit is ``RESOURCE_MARGIN`` × the estimate + 10 min.
 JOB_SECONDS = {"packing": (2.6, 1.2), "properties": (10.0, 1.7)}
-DEM_STATE_SECONDS = {"lammps": 45.0, "liggghts": 66.0}
+DEM_STATE_SECONDS = 66.0
 RESOURCE_MARGIN = 3.0
 
 
@@ -152,7 +153,7 @@ def job_resources(
         seconds = per * stresses * (1.0 if kind == "packing" else steps)
         mem = 1000 + n // 100
     else:
-        per = DEM_STATE_SECONDS.get(kind, max(DEM_STATE_SECONDS.values())) * (n / 30.0) ** 1.5
+        per = DEM_STATE_SECONDS * (n / 30.0) ** 1.5
         seconds = per * stresses * steps
         mem = 1500 + n // 20
     return {"mem_mb": int(mem), "runtime": math.ceil(RESOURCE_MARGIN * seconds / 60.0) + 10}
