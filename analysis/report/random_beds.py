@@ -401,14 +401,14 @@ def dem_states(
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         laws = Laws(spec.material, "same", conductance)
+        net = network_solver(spec.material, conductance_law=conductance)
+        path = {"heating_step": heating_step, **_fabric(stats)}
         for t in temperatures:
             row = {
                 **_random_row(stress, t, t_ref, spec, stats, checks),
                 "method": engine,
                 "conductance_law": conductance,
             }
-            net = network_solver(spec.material, conductance_law=conductance)
-            path = {"heating_step": heating_step, **_fabric(stats)}
             reference = _measured_row(row, packing, spec.material, solver=net, **path)
             if reference["error"]:
                 rows.append({**row, "error": f"network reference: {reference['error']}"})

@@ -226,23 +226,24 @@ def random_dem_params(wildcards):
     }
 
 
-def random_resources(kind):
+def random_resources(kind=None):
     """``mem_mb`` and ``runtime`` (minutes) of a random-packing job of ``kind``
-    (``packing``, ``properties`` or an engine name) from its n and the section's states
-    (``analysis.report.random_beds.job_resources``)."""
+    (``packing``, ``properties``, or None: the DEM job of the ``engine`` wildcard) from its n
+    and the section's states (``analysis.report.random_beds.job_resources``)."""
     r = config["random"]
 
     def of(key):
         def get(wildcards):
-            states = {
-                "packing": (len(r["stresses"]), [0.0]),
-                "properties": (len(r["stresses"]), r["thermal_loads"]),
-            }.get(kind, (len(r["dem"]["stresses"]), r["dem"]["thermal_loads"]))
+            job = kind or wildcards.engine
+            stresses, heatings = {
+                "packing": (r["stresses"], [0.0]),
+                "properties": (r["stresses"], r["thermal_loads"]),
+            }.get(job, (r["dem"]["stresses"], r["dem"]["thermal_loads"]))
             return job_resources(
-                kind,
+                job,
                 int(wildcards.n),
-                states[0],
-                [float(t) for t in states[1]],
+                len(stresses),
+                [float(t) for t in heatings],
                 float(r["heating_step"]),
             )[key]
 

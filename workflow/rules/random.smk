@@ -55,8 +55,7 @@ rule random_dem:
     conda:
         ENV
     resources:
-        mem_mb=lambda wc: random_resources(wc.engine)["mem_mb"](wc),
-        runtime=lambda wc: random_resources(wc.engine)["runtime"](wc),
+        **random_resources(),
     params:
         **random_bed_params(),
         **random_state_params(),
