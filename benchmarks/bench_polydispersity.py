@@ -13,6 +13,7 @@ states. All four distributions run in one process, side by side.
 import json
 import sys
 import time
+from typing import Any
 
 import numpy as np
 
@@ -28,45 +29,57 @@ KINDS = {
 }
 
 
+def seed_row(kind: str, spec: PackingSpec) -> dict[str, Any]:
+    """Generate ``spec`` and measure it at T (network solver): one printed JSON line."""
+    t0 = time.perf_counter()
+    try:
+        generated = generate_packing(spec)
+    except (RuntimeError, ValueError) as exc:
+        out = {"kind": kind, "n": spec.n, "seed": spec.seed, "error": f"generate: {exc}"}
+        print(json.dumps(out), flush=True)
+        return out
+    t1 = time.perf_counter()
+    (row,) = random_states({spec.stress: (generated.packing, spec)}, [T], T_REF)
+    alpha = row["expansion_per_K"]
+    out = {
+        "kind": kind,
+        "n": spec.n,
+        "seed": spec.seed,
+        "phi": row["packing_fraction"],
+        "Z": row["coordination"],
+        "beta/alpha": row["beta_per_K"] / alpha,
+        "alpha_tilde/alpha": row["alpha_tilde_per_K"] / alpha,
+        "stiffness_GPa": row["stiffness_Pa"] / 1e9,
+        "contact_changes": row["contact_changes"],
+        "rearranged": row["rearranged"],
+        "error": row["error"],
+        "generate_s": round(t1 - t0, 1),
+        "measure_s": round(time.perf_counter() - t1, 1),
+    }
+    print(json.dumps(out), flush=True)
+    return out
+
+
+def summary(kind: str, rows: list[dict[str, Any]]) -> None:
+    """Print the seed mean ± std of β/α and α̃/α over the measured, not rearranged rows."""
+    good = [r for r in rows if not r["error"] and not r.get("rearranged")]
+    stats = {}
+    for key in ("beta/alpha", "alpha_tilde/alpha", "phi", "Z"):
+        values = [r[key] for r in good]
+        std = float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
+        stats[key] = [float(np.mean(values)) if values else float("nan"), std]
+    print(json.dumps({"kind": kind, "seeds": len(good), "of": len(rows), **stats}), flush=True)
+
+
 def main(n: int, seeds: list[int]) -> None:
     for kind, (p, ratio) in KINDS.items():
-        betas, tildes = [], []
-        for seed in seeds:
-            t0 = time.perf_counter()
-            spec = PackingSpec(n=n, seed=seed, stress=STRESS, polydispersity=p, size_ratio=ratio)
-            try:
-                bed = generate_packing(spec).packing
-            except (RuntimeError, ValueError) as exc:
-                print(json.dumps({"kind": kind, "seed": seed, "error": f"generate: {exc}"}))
-                continue
-            (row,) = random_states({STRESS: (bed, spec)}, [T], T_REF)
-            alpha = row["expansion_per_K"]
-            out = {
-                "kind": kind,
-                "seed": seed,
-                "phi": row["packing_fraction"],
-                "Z": row["coordination"],
-                "beta/alpha": row["beta_per_K"] / alpha,
-                "alpha_tilde/alpha": row["alpha_tilde_per_K"] / alpha,
-                "rearranged": row["rearranged"],
-                "error": row["error"],
-                "time_s": round(time.perf_counter() - t0, 1),
-            }
-            print(json.dumps(out), flush=True)
-            if not row["error"] and not row["rearranged"]:
-                betas.append(out["beta/alpha"])
-                tildes.append(out["alpha_tilde/alpha"])
-        print(
-            json.dumps(
-                {
-                    "kind": kind,
-                    "seeds": len(betas),
-                    "beta/alpha": [float(np.mean(betas)), float(np.std(betas, ddof=1))],
-                    "alpha_tilde/alpha": [float(np.mean(tildes)), float(np.std(tildes, ddof=1))],
-                }
-            ),
-            flush=True,
-        )
+        rows = [
+            seed_row(
+                kind, PackingSpec(n=n, seed=s, stress=STRESS, polydispersity=p, size_ratio=ratio)
+            )
+            for s in seeds
+        ]
+        summary(kind, rows)
 
 
 if __name__ == "__main__":

@@ -117,6 +117,21 @@ def test_data_file_round_trip_is_exact(seed, tmp_path_factory):
     assert np.array_equal(back.densities, np.where(p.types[order] == 1, 8e3, 7e3))
 
 
+@settings(max_examples=50, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), shift=st.integers(-3, 3))
+def test_wrap_moves_periodic_coordinates_by_whole_box_lengths(seed, shift):
+    p = _random_packing(seed)
+    lengths = p.lengths
+    moved = p.positions + shift * lengths * np.array([0.0, 1.0, 1.0]) + [0.0, 0.3, -0.7] * lengths
+    wrapped = p.wrap(moved)
+    lo, hi = np.asarray(p.box_lo), np.asarray(p.box_hi)
+    assert np.array_equal(wrapped[:, 0], moved[:, 0])  # x is bounded by the walls, kept
+    assert np.all((wrapped[:, 1:] >= lo[1:]) & (wrapped[:, 1:] <= hi[1:]))
+    images = (moved[:, 1:] - wrapped[:, 1:]) / lengths[1:]
+    assert np.allclose(images, np.round(images), atol=1e-9)
+    assert np.array_equal(p.wrap(), p.wrap(p.positions))
+
+
 def test_data_file_keeps_reference_masses(tmp_path):
     p = SimpleCubic(4, 2, 1, radius=1e-3, strain=0.05, pitch=2.1e-3).packing()
     radii = np.linspace(1.0e-3, 1.01e-3, p.n)

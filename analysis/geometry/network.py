@@ -115,9 +115,7 @@ class ContactNetwork:
                     f"2 max R + margin = {reach:.6g} m (a particle would touch its own image)"
                 )
         # wrap the periodic coordinates into the box; ``offset`` undoes the wrap in the shifts
-        axes = np.array(packing.periodic)
-        wrapped = pos.copy()
-        wrapped[:, axes] = lo[axes] + np.mod(pos[:, axes] - lo[axes], lengths[axes])
+        wrapped = packing.wrap(pos)
         offset = wrapped - pos
         tree = cKDTree(wrapped)
         found_i, found_j, found_s = [], [], []

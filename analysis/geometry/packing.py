@@ -125,6 +125,15 @@ class Packing:
         """Wall area A = L_y L_z [m²]."""
         return float(self.lengths[1] * self.lengths[2])
 
+    def wrap(self, positions: ArrayLike | None = None) -> FloatArray:
+        """``positions`` (default: the packing's own) with the periodic coordinates wrapped
+        into the box, lo + ((x − lo) mod length); non-periodic ones as given."""
+        pos = np.array(self.positions if positions is None else positions, dtype=float)
+        lo, lengths = np.asarray(self.box_lo), self.lengths
+        axes = np.array(self.periodic)
+        pos[:, axes] = lo[axes] + np.mod(pos[:, axes] - lo[axes], lengths[axes])
+        return pos
+
     def with_positions(self, positions: ArrayLike) -> Packing:
         """The same packing with other centres."""
         return Packing(

@@ -211,11 +211,7 @@ def at_temperature(
 def relaxed(packing: Packing, state: SteadyState) -> Packing:
     """``packing`` at the state's final positions, the periodic coordinates wrapped into
     the box (the start of the next state on a path)."""
-    pos = np.array(state.positions_m, dtype=float)
-    lo, lengths = np.asarray(packing.box_lo), packing.lengths
-    axes = np.array(packing.periodic)
-    pos[:, axes] = lo[axes] + np.mod(pos[:, axes] - lo[axes], lengths[axes])
-    return dataclasses.replace(packing, positions=pos)
+    return packing.with_positions(packing.wrap(state.positions_m))
 
 
 #: Snaps (branch ends) one heating step may pass through (``state_at_stress``).
