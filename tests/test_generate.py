@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,7 @@ from analysis.geometry.generate import (
     write_packing,
 )
 from analysis.geometry.io import read_data
+from analysis.report.random_beds import PACKING_COLUMNS, force_bin_columns, packing_table
 from analysis.validation import ParameterError
 
 N = 30  # small beds keep the tests to seconds; the statistics of n = 10²–10⁴ are in the docs
@@ -126,3 +129,23 @@ def test_affine_enthalpy_gradient_matches_finite_differences(bed):
         fd = (flat(z + dz)[0] - flat(z - dz)[0]) / 2e-7
         assert fd == pytest.approx(g[k], rel=1e-5, abs=1e-6 * np.abs(g).max())
     assert g[-1] != pytest.approx(0.0, abs=1e-3 * np.abs(g).max())
+
+
+def test_packing_table_has_each_packing_and_its_force_distribution(bed, strained):
+    """One row per packing record (JSON round trip, as the pipeline reads them), sorted by
+    n, seed, σ; the P(f/⟨f⟩) columns integrate to 1; records with other bins are refused."""
+    records = [json.loads(json.dumps({label: g.to_dict()})) for label, g in
+               (("1e6", bed), ("strained", strained))]  # fmt: skip
+    table = packing_table(reversed(records))
+    assert list(table["seed"]) == [1, 2]
+    assert list(table.columns[1 : 1 + len(PACKING_COLUMNS)]) == list(PACKING_COLUMNS.values())
+    pdf = table[force_bin_columns(bed.stats.force_bins)].to_numpy()
+    assert pdf.sum(axis=1) * 0.25 == pytest.approx([1.0, 1.0])
+    first = table.iloc[0]
+    assert first["coordination"] == bed.stats.coordination
+    assert first["stress_Pa"] == 1e6
+    assert np.isnan(table.iloc[1]["stress_Pa"])
+    assert table.iloc[1]["strain"] == pytest.approx(2e-3)
+    other = {"x": {**records[0]["1e6"], "force_bins": [0.0, 1.0, 2.0], "force_pdf": [1.0, 0.0]}}
+    with pytest.raises(ValueError, match="force bins differ"):
+        packing_table([records[0], other])

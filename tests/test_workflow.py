@@ -47,6 +47,7 @@ TABLES = (
     "dem_particles",
     "validation",
     "cross_engine",
+    "random_packings",
     "effective_properties",
     "claims_random",
 )
@@ -336,6 +337,25 @@ def test_claims_table(full_run: Path):
     assert (by[by["reading"] == "default"].set_index("claim")["found"] == claims["found"]).all()
     markdown = (full_run / "results" / "tables" / "claims_by_readings.md").read_text()
     assert markdown.startswith("| claim | default |")
+
+
+def test_random_packings_table(full_run: Path):
+    """One row per generated packing (n, seed, σ), with the φ, Z and rattlers its
+    effective-properties rows carry and a contact-force distribution that integrates to 1."""
+    config = yaml.safe_load(TEST_CONFIG.read_text())["random"]
+    packings = tables(full_run)["random_packings"]
+    assert len(packings) == len(config["sizes"]) * len(config["seeds"]) * len(config["stresses"])
+    assert (packings["stress_Pa"] / packings["wall_stress_Pa"] - 1).abs().max() < 1e-6
+    pdf = packings.filter(like="pdf_f").to_numpy()
+    assert pdf.shape[1] == 16
+    assert np.allclose(pdf.sum(axis=1) * 0.25, 1.0)
+    props = tables(full_run)["effective_properties"]
+    rnd = props[(props["packing"] == "random") & (props["method"] == "network")]
+    keys = ["n", "seed", "stress_Pa"]
+    both = rnd.merge(packings, on=keys, suffixes=("", "_packing"))
+    assert len(both) == len(rnd)
+    for column in ("coordination", "packing_fraction", "rattler_fraction"):
+        assert (both[column] == both[f"{column}_packing"]).all(), column
 
 
 def test_effective_properties_table(full_run: Path):

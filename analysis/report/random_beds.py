@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -130,12 +131,14 @@ NETWORK_CONDUCTANCE = "batchelor-obrien"
 #: generation per σ 1.1 s at n = 30, 2.6 s at 100, 44 s at 10³ (∝ n^1.2 above 100); network
 #: measurement per state 0.8 s at 30, ≈ 10 s at 100, 470 s at 10³ (∝ n^1.7); DEM measurement
 #: per state 45 s and 66 s in the two engines at n = 30 (the slower one taken for every
-#: engine, ``DEM_STATE_SECONDS``), ∝ n^1.5 (engine work per step ∝ n,
-#: relaxation steps ∝ n^{1/2}: not measured above n = 30). A state heated by ΔT costs
+#: engine, ``DEM_STATE_SECONDS``), ∝ n^0.85 (``DEM_POWER``: three of a state's engine runs
+#: took 30 s at n = 30 and 280 s, 472 s in the two engines at n = 500 (×9.5, ×10.9),
+#: ``benchmarks/bench_dem_states.py``; the steps grew 1.3–6.8×). A state heated by ΔT costs
 #: 1 + ΔT/heating_step times a 40 K one (its heating steps; measured 4–20× at n = 30,
 #: ΔT = 500–1000 K). The limit is ``RESOURCE_MARGIN`` × the estimate + 10 min.
 JOB_SECONDS = {"packing": (2.6, 1.2), "properties": (10.0, 1.7)}
 DEM_STATE_SECONDS = 66.0
+DEM_POWER = 0.85
 RESOURCE_MARGIN = 3.0
 
 
@@ -153,7 +156,7 @@ def job_resources(
         seconds = per * stresses * (1.0 if kind == "packing" else steps)
         mem = 1000 + n // 100
     else:
-        per = DEM_STATE_SECONDS * (n / 30.0) ** 1.5
+        per = DEM_STATE_SECONDS * (n / 30.0) ** DEM_POWER
         seconds = per * stresses * steps
         mem = 1500 + n // 20
     return {"mem_mb": int(mem), "runtime": math.ceil(RESOURCE_MARGIN * seconds / 60.0) + 10}
@@ -221,6 +224,61 @@ def packing_spec(
 def packing_record(generated: GeneratedPacking) -> dict[str, Any]:
     """The JSON record of a generated packing (``GeneratedPacking.to_dict``)."""
     return generated.to_dict()
+
+
+#: The columns of the packings table (``packing_table``) before its P(f/⟨f⟩) bins: the
+#: generated packing's request and ``PackingStats``, renamed with their units.
+PACKING_COLUMNS = {
+    "n": "n",
+    "seed": "seed",
+    "target_stress_Pa": "stress_Pa",
+    "strain": "strain",
+    "polydispersity": "polydispersity",
+    "size_ratio": "size_ratio",
+    "material": "material",
+    "packing_fraction": "packing_fraction",
+    "coordination": "coordination",
+    "coordination_all": "coordination_all",
+    "rattler_fraction": "rattler_fraction",
+    "n_contacts": "n_contacts",
+    "force_mean": "force_mean_N",
+    "force_std": "force_std_N",
+    "overlap_mean": "overlap_mean",
+    "wall_stress": "wall_stress_Pa",
+    "lateral_stress": "lateral_stress_Pa",
+    "gap": "gap_m",
+    "jamming_gap_m": "jamming_gap_m",
+    "width": "width_m",
+    "force_residual": "force_residual",
+}
+
+
+def force_bin_columns(edges: Sequence[float]) -> list[str]:
+    """``pdf_f<lo>_<hi>``: the column of P(f/⟨f⟩) on each bin [lo, hi) of ``edges`` (the
+    last bin holds everything ≥ its lower edge)."""
+    return [f"pdf_f{lo:g}_{hi:g}" for lo, hi in pairwise(edges)]
+
+
+def packing_table(records: Iterable[Mapping[str, Mapping[str, Any]]]) -> pd.DataFrame:
+    """One row per generated packing (a record is one (n, seed)'s ``packings.json``, its
+    ``packing_record`` per state σ): ``packing`` random, ``PACKING_COLUMNS`` and the
+    contact-force distribution P(f/⟨f⟩) over the load-bearing pair contacts, one column per
+    bin (``force_bin_columns``); sorted by n, seed, σ. Raises ``ValueError`` when the
+    records' bins differ (their columns would not line up)."""
+    rows, edges = [], None
+    for record in records:
+        for stats in record.values():
+            bins = tuple(float(e) for e in stats["force_bins"])
+            if edges is None:
+                edges = bins
+            elif bins != edges:
+                raise ValueError(f"force bins differ between packings: {edges} and {bins}")
+            row = {"packing": "random", **{new: stats[old] for old, new in PACKING_COLUMNS.items()}}
+            row.update(zip(force_bin_columns(bins), stats["force_pdf"], strict=True))
+            rows.append(row)
+    columns = ["packing", *PACKING_COLUMNS.values(), *force_bin_columns(edges or ())]
+    table = pd.DataFrame(rows, columns=columns)
+    return table.sort_values(["n", "seed", "stress_Pa"], kind="stable").reset_index(drop=True)
 
 
 def _row(

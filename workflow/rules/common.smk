@@ -181,6 +181,16 @@ def random_data_files():
     ]
 
 
+def random_packing_files():
+    """Every random packing's statistics (one JSON per (n, seed), keyed by state σ)."""
+    r = config["random"]
+    return [
+        f"{RANDOM_DIR}/n{n}_seed{seed}/packings.json"
+        for n in r["sizes"]
+        for seed in r["seeds"]
+    ]
+
+
 def random_property_files():
     """Every random packing's effective-properties record."""
     r = config["random"]
@@ -511,7 +521,7 @@ def table_names():
     compared = ENGINES[0] in engines and len(engines) > 1
     names = (*TABLE_NAMES, "cross_engine") if compared else TABLE_NAMES
     if config["random"]["enabled"]:
-        names = (*names, "effective_properties", "claims_random")
+        names = (*names, "random_packings", "effective_properties", "claims_random")
     return names
 
 

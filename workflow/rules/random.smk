@@ -64,6 +64,23 @@ rule random_dem:
         "../scripts/random_dem.py"
 
 
+rule random_packings_table:
+    input:
+        random_packing_files(),
+    output:
+        report(
+            f"{TABLES}/random_packings.csv",
+            caption="../report/table_random_packings.rst",
+            category="Random packings",
+        ),
+    log:
+        f"{LOGS}/random_packings_table.log",
+    conda:
+        ENV
+    script:
+        "../scripts/random_packings_table.py"
+
+
 rule sc_properties:
     output:
         f"{RANDOM_DIR}/sc/properties.json",
