@@ -163,13 +163,17 @@ def test_lowest_mode_of_uniform_chain_is_analytic():
     assert num.omega_min_rad_s <= 2 * math.sqrt(k.max() / num.mass_kg) * s
 
 
-def test_heat_floor_is_the_series_conductance_of_the_chain():
-    case = _case(t_hot=1300.0)
+@pytest.mark.parametrize("t_hot", [300.0, 340.0, 1300.0, 3300.0])
+def test_heat_floor_is_the_series_conductance_of_the_chain(t_hot):
+    """Floor = max(10⁻³ ΔT, 1 K) / Σ H⁻¹: the heat at 1 K up to ΔT = 1000 K (a uniform case
+    is judged against it), 10⁻³ of the heat at ΔT above."""
+    case = _case(t_hot=t_hot)
     num = choose_numerics(case)
     state = contact_state(case, ContactNetwork.build(case.packing), case.packing.positions,
                           case.radius_at(num.initial_temperature_K))  # fmt: skip
-    series = 1000.0 / np.sum(1.0 / state.conductance_W_K)
-    assert num.heat_floor_W == pytest.approx(1e-3 * series, rel=1e-10)
+    per_kelvin = 1.0 / np.sum(1.0 / state.conductance_W_K)
+    delta_t = t_hot - 300.0
+    assert num.heat_floor_W == pytest.approx(max(1e-3 * delta_t, 1.0) * per_kelvin, rel=1e-10)
 
 
 def test_physical_heat_capacity_is_accepted_and_unstable_scale_rejected():

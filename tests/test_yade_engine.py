@@ -105,8 +105,8 @@ def test_the_reference_is_the_pma_under_the_laws_the_case_runs():
 def test_numerics_follow_the_walls_of_the_law():
     """A Kern wall sphere conducts ~1/R_w: the contact states the time step, heat capacity,
     damping, step limit and heat floor come from have the law model's wall spheres (R_ref
-    here: a quarter of the flat-wall conductance), and the heat floor is 1e-3 of the
-    reference's heat flow."""
+    here: a quarter of the flat-wall conductance), and the heat floor is the reference's
+    heat flow at 1 K."""
     case = check_case(_case(0.005, 40.0, conductance="yade-kern"), "yade")
     num = choose_numerics(case)
     x, r0 = case.packing.positions, case.radius_at(num.initial_temperature_K)
@@ -116,7 +116,7 @@ def test_numerics_follow_the_walls_of_the_law():
     sphere = conductance("yade-kern", k, k, r, case.wall_radius, gamma)
     assert np.allclose(state.conductance_W_K[wall], sphere, rtol=1e-12, atol=0.0)
     assert np.all(sphere < 0.5 * conductance("yade-kern", k, k, r, np.inf, gamma))
-    assert 0.5 < num.heat_floor_W / (1e-3 * reference(case).heat_W) < 2.0
+    assert 0.5 < num.heat_floor_W / (reference(case).heat_W / 40.0) < 2.0  # the heat at 1 K
 
 
 @needs_yade

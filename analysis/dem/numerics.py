@@ -178,8 +178,10 @@ class Numerics:
         tau_mechanical_s: slowest mechanical relaxation time 1/ω_min.
         window_steps: steps between convergence checks (≥ half the slowest time).
         max_steps: step limit actually used (a multiple of window_steps).
-        force_floor_N, heat_floor_W: absolute floors of the relative criteria (10⁻³ of the
-            initial state's mean wall force and of its heat flow).
+        force_floor_N, heat_floor_W: absolute floors of the relative criteria: 10⁻³ of the
+            initial state's mean wall force; the larger of 10⁻³ of its heat flow at the
+            case's ΔT and its heat flow at 1 K (``HEAT_FLOOR_FRACTION``; a uniform case
+            has no heat flow and is judged against the 1 K heat).
         initial_temperature_K: initial temperatures, linear in x between the walls at the
             packing's positions.
         masses_kg: every particle's mass.
@@ -208,6 +210,17 @@ class Numerics:
         d["initial_temperature_K"] = self.initial_temperature_K.tolist()
         d["masses_kg"] = self.masses_kg.tolist()
         return d
+
+
+#: Floors of the relative convergence criteria, as fractions of the initial state's wall
+#: force and of its wall heat at the case's ΔT; the heat floor is at least the heat at
+#: 1 K. At a uniform temperature the wall heats are round-off: the explicit temperature
+#: update stops where an increment falls below half an ulp of T, leaving wall particles
+#: tens of ulps from the wall temperature (n = 500 bed at 340 K: 1.2e-13 W at each wall,
+#: 3.6e-8 of 10⁻³ of the 1 K heat, so a tolerance below that could never be met; 3.6e-11 of
+#: the 1 K heat). A temperature error of tolerance × 1 K is 10⁻⁹ K at tolerance 10⁻⁹.
+FORCE_FLOOR_FRACTION = 1e-3
+HEAT_FLOOR_FRACTION = 1e-3
 
 
 def choose_numerics(case: DEMCase) -> Numerics:
@@ -276,7 +289,7 @@ def choose_numerics(case: DEMCase) -> Numerics:
     limit = max(window, limit - limit % window)
 
     wall_force = float(np.sum(start.force_N[start.j < 0])) / 2.0
-    heat = _wall_heat(l_start, start, keep, max(abs(case.loads.delta_t), 1.0))
+    heat_1k = _wall_heat(l_start, start, keep, 1.0)
     return Numerics(
         timestep_s=dt,
         mass_kg=float(np.mean(masses)),
@@ -290,8 +303,8 @@ def choose_numerics(case: DEMCase) -> Numerics:
         tau_mechanical_s=tau_mech,
         window_steps=window,
         max_steps=limit,
-        force_floor_N=1e-3 * wall_force,
-        heat_floor_W=1e-3 * heat,
+        force_floor_N=FORCE_FLOOR_FRACTION * wall_force,
+        heat_floor_W=heat_1k * max(HEAT_FLOOR_FRACTION * abs(case.loads.delta_t), 1.0),
         initial_temperature_K=t0,
         masses_kg=masses,
     )
