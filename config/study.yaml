@@ -12,6 +12,8 @@ random:
   dem:
     engines: ["lammps", "liggghts"]
     sizes: [500]
-    seeds: [1, 2]
+    # seeds 2, 3: the network solver reached 5 of their 6 states at 40 K (seed 3 at 1 MPa
+    # unjams, as seed 1 does) and both engines reproduced them (bench_dem_states.py)
+    seeds: [2, 3]
     stresses: [1.0e+6, 1.0e+7, 1.0e+8]
     thermal_loads: [40.0]
