@@ -181,21 +181,13 @@ def random_data_files():
     ]
 
 
-def random_packing_files():
-    """Every random packing's statistics (one JSON per (n, seed), keyed by state σ)."""
+def random_bed_files(name):
+    """The file ``name`` of every random packing (n, seed): ``packings.json`` (its
+    statistics, keyed by state σ) or ``properties.json`` (its effective-properties rows).
+    """
     r = config["random"]
     return [
-        f"{RANDOM_DIR}/n{n}_seed{seed}/packings.json"
-        for n in r["sizes"]
-        for seed in r["seeds"]
-    ]
-
-
-def random_property_files():
-    """Every random packing's effective-properties record."""
-    r = config["random"]
-    return [
-        f"{RANDOM_DIR}/n{n}_seed{seed}/properties.json"
+        f"{RANDOM_DIR}/n{n}_seed{seed}/{name}"
         for n in r["sizes"]
         for seed in r["seeds"]
     ]

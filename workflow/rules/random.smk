@@ -66,7 +66,7 @@ rule random_dem:
 
 rule random_packings_table:
     input:
-        random_packing_files(),
+        random_bed_files("packings.json"),
     output:
         report(
             f"{TABLES}/random_packings.csv",
@@ -100,7 +100,7 @@ rule sc_properties:
 rule effective_properties:
     input:
         f"{RANDOM_DIR}/sc/properties.json",
-        random_property_files(),
+        random_bed_files("properties.json"),
         random_dem_files(),
     output:
         report(

@@ -4,6 +4,7 @@ The last line of a successful job's log is ``compute <s> s``: the wall time spen
 ``logged`` (after the script's imports), which ``benchmarks/bench_pipeline.py`` adds up.
 """
 
+import json
 import sys
 import time
 import traceback
@@ -26,3 +27,12 @@ def logged(path: str) -> Iterator[None]:
             print(f"compute {time.perf_counter() - start:.3f} s", file=log)
         finally:
             sys.stderr = saved
+
+
+def json_inputs(paths: list[str]) -> list:
+    """The JSON document of each input file, in order."""
+    documents = []
+    for path in paths:
+        with open(path) as f:
+            documents.append(json.load(f))
+    return documents
