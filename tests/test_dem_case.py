@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_beds import jammed_bed
 
 from analysis.dem.api import check_case, lattice_case
 from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
@@ -119,7 +120,7 @@ def test_contact_state_of_a_chain_is_hertz():
     assert np.allclose(state.overlap_m[walls], 0.05e-3, rtol=1e-12)
     assert np.allclose(state.overlap_m[~walls], 0.1e-3, rtol=1e-12)
     assert np.allclose(state.stiffness_N_m, 1.5 * state.force_N / state.overlap_m, rtol=1e-12)
-    assert np.all(state.normal_x2 == pytest.approx(1.0))
+    assert np.all(state.normal[:, 0] == pytest.approx(1.0))
 
 
 @settings(max_examples=25, deadline=None)
@@ -161,6 +162,40 @@ def test_lowest_mode_of_uniform_chain_is_analytic():
     s = math.sin(math.pi / 22)
     assert 2 * math.sqrt(k.min() / num.mass_kg) * s <= num.omega_min_rad_s
     assert num.omega_min_rad_s <= 2 * math.sqrt(k.max() / num.mass_kg) * s
+
+
+def test_lowest_mode_of_a_random_bed_is_its_hessians():
+    """ω_min² is the smallest non-zero eigenvalue of M^{-1} Σ_c k_c n nᵀ over x, y, z of the
+    load-bearing particles (assembled here contact by contact), below that of the scalar
+    Laplacian of k, which stiffens every contact in all three directions (a jittered FCC
+    bed, Z ≈ 12: 0.63×; 0.09× for the generated n = 30 bed of docs/assumptions.md D8)."""
+    case = check_case(DEMCase(PackingBed(jammed_bed(2)), Loads(300.0, 340.0)), "lammps")
+    packing = case.packing
+    num = choose_numerics(case)
+    state = contact_state(case, ContactNetwork.build(packing), packing.positions,
+                          case.radius_at(num.initial_temperature_K))  # fmt: skip
+    n = packing.n
+    hessian, laplacian = np.zeros((3 * n, 3 * n)), np.zeros((n, n))
+    for i, j, k, normal in zip(state.i, state.j, state.stiffness_N_m, state.normal, strict=True):
+        block = k * np.outer(normal, normal)
+        hessian[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] += block
+        laplacian[i, i] += k
+        if j >= 0:
+            hessian[3 * j : 3 * j + 3, 3 * j : 3 * j + 3] += block
+            hessian[3 * i : 3 * i + 3, 3 * j : 3 * j + 3] -= block
+            hessian[3 * j : 3 * j + 3, 3 * i : 3 * i + 3] -= block
+            laplacian[j, j] += k
+            laplacian[i, j] -= k
+            laplacian[j, i] -= k
+    held = np.unique(state.i[state.overlap_m > 0])  # the jammed bed has no rattler
+    dofs = (3 * held[:, None] + np.arange(3)).ravel()
+    m = num.masses_kg
+    scaled = hessian[np.ix_(dofs, dofs)] / np.sqrt(np.outer(m[dofs // 3], m[dofs // 3]))
+    values = np.linalg.eigvalsh(scaled)
+    lowest = values[values > 1e-12 * values.max()].min()
+    assert num.omega_min_rad_s == pytest.approx(math.sqrt(lowest), rel=1e-9)
+    scalar = np.linalg.eigvalsh(laplacian[np.ix_(held, held)] / np.sqrt(np.outer(m[held], m[held])))
+    assert num.omega_min_rad_s < 0.7 * math.sqrt(scalar.min())  # 0.63 for this bed
 
 
 @pytest.mark.parametrize("t_hot", [300.0, 340.0, 1300.0, 3300.0])

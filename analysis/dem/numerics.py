@@ -15,8 +15,9 @@ temperature), which bound the stiffest and most conductive state the run visits:
   again by Gershgorin on C^{-1/2} L_H C^{-1/2}, L_H the conductance Laplacian with the walls
   as Dirichlet nodes (Eqs 7–9);
 * viscous damping γ = 2 m̄ ω_min, critical for the packing's lowest mechanical mode (the
-  smallest eigenvalue of M^{-1} K on the moving degrees of freedom: x only when lateral
-  motion is locked), so the mechanics follows the temperatures quasi-statically;
+  smallest non-zero eigenvalue of M^{-1} K on the moving degrees of freedom, K the Hessian
+  of the Hertz energy without its stress term, Σ_c k_c n nᵀ: x only when lateral motion is
+  locked), so the mechanics follows the temperatures quasi-statically;
 * a convergence window of half the slowest relaxation time (1/ω_min, 1/λ_min(C^{-1} L_H)).
 
 Particles without a contact carry no load and exchange no heat; they are left out of the
@@ -25,6 +26,7 @@ modes (their temperature stays the initial one).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -54,13 +56,13 @@ class ContactState:
 
     Arrays cover the network's pair contacts then its wall contacts, zero where the
     bodies do not touch (γ ≤ 0); ``i``/``j`` are particle indices (``j = −1`` for a wall,
-    ``wall_side`` 0 cold, 1 hot, −1 for pairs), ``normal_x2`` the squared x component of
-    the normal.
+    ``wall_side`` 0 cold, 1 hot, −1 for pairs), ``normal`` the unit normal from i towards j,
+    shape (m, 3) (+x for a wall contact).
     """
 
     i: NDArray[np.int64]
     j: NDArray[np.int64]
-    normal_x2: FloatArray
+    normal: FloatArray
     overlap_m: FloatArray
     force_N: FloatArray
     stiffness_N_m: FloatArray
@@ -83,7 +85,7 @@ def contact_state(
     cold, hot = case.walls
     pair_gap, wall_gap = network.overlaps(positions, radii)
     pi, pj = network.pairs[:, 0], network.pairs[:, 1]
-    nx2 = network.normals(positions)[:, 0] ** 2 if network.n_pairs else np.zeros(0)
+    normals = network.normals(positions) if network.n_pairs else np.zeros((0, 3))
     wall = [cold if s == 0 else hot for s in (0, 1)]
     side = network.wall_sides
     e_w = np.array([w.youngs_modulus for w in wall])[side]
@@ -105,7 +107,7 @@ def contact_state(
     return ContactState(
         i=np.concatenate((pi, wp)),
         j=np.concatenate((pj, np.full(wp.size, -1))),
-        normal_x2=np.concatenate((nx2, np.ones(wp.size))),
+        normal=np.concatenate((normals, np.tile([1.0, 0.0, 0.0], (wp.size, 1)))),
         overlap_m=g,
         force_N=4.0 / 3.0 * e_red * np.sqrt(r_red) * g**1.5,
         stiffness_N_m=2.0 * e_red * np.sqrt(r_red * g),
@@ -130,25 +132,47 @@ def _gershgorin(matrix: sp.csr_matrix, inertia: FloatArray) -> float:
     return float(np.max(np.asarray(scaled.sum(axis=1)).ravel()))
 
 
+def _stiffness(n: int, state: ContactState, axes: tuple[int, ...]) -> sp.csr_matrix:
+    """Σ_c k_c (n nᵀ) ⊗ (e_i − e_j)(e_i − e_j)ᵀ over the ``axes`` coordinates of every
+    particle (degree of freedom p·len(axes) + a): the Hessian of the Hertz energy without its
+    stress term; a wall contact (j = −1, n = +x) adds k_c n nᵀ at (i, i) only."""
+    nd = len(axes)
+    pair = state.j >= 0
+    i, j = state.i, state.j[pair]
+    rows, cols, vals = [], [], []
+    for a, b in itertools.product(range(nd), repeat=2):
+        k = state.stiffness_N_m * state.normal[:, axes[a]] * state.normal[:, axes[b]]
+        rows += [i * nd + a, j * nd + a, i[pair] * nd + a, j * nd + a]
+        cols += [i * nd + b, j * nd + b, j * nd + b, i[pair] * nd + b]
+        vals += [k, k[pair], -k[pair], -k[pair]]
+    size = n * nd
+    return sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(size, size)
+    )
+
+
 def _lowest(matrix: sp.csr_matrix, inertia: FloatArray) -> float:
-    """Smallest eigenvalue of diag(inertia)^{-1} · matrix above round-off (zero modes skipped)."""
+    """Smallest eigenvalue of diag(inertia)^{-1} · matrix above round-off: zero modes (a
+    frictionless particle's motion normal to all its contacts, a cluster's lateral slide)
+    are skipped, the lowest ones searched in growing sets until one is not zero."""
     s = sp.diags(1.0 / np.sqrt(inertia))
     scaled = (s @ matrix @ s).tocsc()
     n = scaled.shape[0]
-    top = _gershgorin(matrix, inertia)
-    floor = 1e-12 * top
+    floor = 1e-12 * _gershgorin(matrix, inertia)
     count = min(n, 8)
-    if n <= DENSE_LIMIT:
-        values = eigh(scaled.toarray(), eigvals_only=True, subset_by_index=[0, count - 1])
-    else:
-        values = eigsh(scaled, k=count, sigma=-floor, which="LM", return_eigenvectors=False)
-    values = np.sort(values)
-    above = values[values > floor]
-    if above.size == 0:
-        raise ParameterError(
-            "the packing has no load-bearing mode: no particle is held between the walls"
-        )
-    return float(above[0])
+    while True:
+        if n <= DENSE_LIMIT:
+            values = eigh(scaled.toarray(), eigvals_only=True, subset_by_index=[0, count - 1])
+        else:
+            values = eigsh(scaled, k=count, sigma=-floor, which="LM", return_eigenvectors=False)
+        above = values[values > floor]
+        if above.size:
+            return float(above.min())
+        if count >= (n if n <= DENSE_LIMIT else n - 1):
+            raise ParameterError(
+                "the packing has no load-bearing mode: no particle is held between the walls"
+            )
+        count = min(4 * count, n if n <= DENSE_LIMIT else n - 1)
 
 
 def _connected(n: int, state: ContactState) -> NDArray[np.bool_]:
@@ -257,9 +281,10 @@ def choose_numerics(case: DEMCase) -> Numerics:
 
     moving = _connected(n, start)
     keep = np.flatnonzero(moving)
-    weight = start.stiffness_N_m * (start.normal_x2 if case.lateral == "locked" else 1.0)
-    k_start = _laplacian(n, start.i, start.j, weight)[keep][:, keep]
-    omega_min = math.sqrt(_lowest(k_start, masses[keep]))
+    axes = (0,) if case.lateral == "locked" else (0, 1, 2)
+    dofs = (keep[:, None] * len(axes) + np.arange(len(axes))).ravel()
+    k_start = _stiffness(n, start, axes)[dofs][:, dofs]
+    omega_min = math.sqrt(_lowest(k_start, np.repeat(masses[keep], len(axes))))
 
     h_bound = _laplacian(
         n, start.i, start.j, np.maximum(start.conductance_W_K, hottest.conductance_W_K)
