@@ -15,7 +15,9 @@ prints, from that one run:
 * ratio = wall / (engine + models + figures): how much of the job is outside the work
   itself (job start-up, imports, scheduling); also without the figures, as ``ratio_phys``;
 * per-case overhead: wall time of a DEM case outside its engine (batched runs log it), and
-  of it the time spent solving its exact references (the PMA and the network solver).
+  of it the time spent solving its exact references (the PMA and the network solver);
+* jobs: how many ran, the sum of their wall times (start to finish in the Snakemake log, 1 s
+  resolution) and the last job to start, with its start and finish.
 
 Run from the project root: ``python benchmarks/bench_pipeline.py [--repo DIR] [--config F]``;
 ``--repo`` runs another checkout's pipeline for a before/after comparison (its jobs must
@@ -41,7 +43,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def run_pipeline(repo: Path, config: Path, workdir: Path) -> float:
     """Wall time [s] of ``snakemake --cores 2`` of ``repo`` on ``config`` in ``workdir``."""
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(repo / "Snakefile")]
-    cmd += ["--directory", str(workdir), "--configfile", str(config), "--cores", "2", "-q"]
+    cmd += ["--directory", str(workdir), "--configfile", str(config), "--cores", "2"]
     env = dict(os.environ, PYTHONPATH=str(repo))
     start = time.perf_counter()
     subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
@@ -84,6 +86,25 @@ def job_compute(workdir: Path) -> dict[str, float]:
     return out
 
 
+def job_walls(workdir: Path) -> list[tuple[str, float, float]]:
+    """(rule, start, finish) [s from the first start] of every job in the run's Snakemake log."""
+    log = sorted((workdir / ".snakemake" / "log").glob("*.snakemake.log"))[0].read_text()
+    stamp, start, finish, rules = None, {}, {}, {}
+    lines = log.splitlines()
+    for k, line in enumerate(lines):
+        if m := re.fullmatch(r"\[(.*)\]", line):
+            stamp = time.mktime(time.strptime(m.group(1), "%a %b %d %H:%M:%S %Y"))
+        elif m := re.match(r"(?:local)?rule (\w+):", line):
+            job = next(re.search(r"jobid: (\d+)", x) for x in lines[k:] if "jobid:" in x)
+            start[job.group(1)], rules[job.group(1)] = stamp, m.group(1)
+        elif m := re.match(r"Finished jobid: (\d+)", line):
+            finish[m.group(1)] = stamp
+    first = min(start.values())
+    return sorted(
+        (rules[j], start[j] - first, finish[j] - first) for j in start if rules[j] != "all"
+    )
+
+
 def main() -> None:
     """Run the pipeline once and print wall, compute and their ratio."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -96,6 +117,7 @@ def main() -> None:
         engine, n_cases = engine_seconds(workdir)
         jobs = job_compute(workdir)
         overheads = case_overheads(workdir)
+        walls = job_walls(workdir)
     figures = jobs.pop("figures", 0.0)
     models = sum(jobs.values())
     random = sum(jobs.get(k, 0.0) for k in ("random_packing", "random_properties", "sc_properties"))
@@ -114,6 +136,11 @@ def main() -> None:
     print(
         f"of the models, the random packings' network jobs: {random:.1f} s, "
         f"their DEM measurement (random_dem): {random_dem:.1f} s"
+    )
+    last = max(walls, key=lambda w: w[1])
+    print(
+        f"jobs: {len(walls)}, their wall times summed {sum(f - s for _, s, f in walls):.0f} s; "
+        f"last to start: {last[0]} at {last[1]:.0f} s, finished at {last[2]:.0f} s"
     )
     if overheads:
         outside = [o for o, _ in overheads]
