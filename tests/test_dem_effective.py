@@ -22,6 +22,7 @@ from analysis.report.random_beds import (
     dem_states,
     deviation,
     job_resources,
+    largest_deviation,
 )
 
 T_REF = 300.0
@@ -82,7 +83,9 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
         "control": RunControl(1e-9, max_steps=3_000_000),
         "stress_rtol": 1e-5,
     }
-    with pytest.raises(DEMMismatchError, match=r"lammps on the random packing n = 30, seed 1"):
+    with pytest.raises(
+        DEMMismatchError, match=r"lammps on the random packing n = 30, seed 1.* in "
+    ):
         dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-6, **kw)
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
 
@@ -92,6 +95,10 @@ def test_deviation_is_the_largest_relative_difference():
     assert deviation(base, base) == 0.0
     assert deviation({**base, "stiffness_Pa": 1.9}, base) == pytest.approx(0.05)
     assert deviation({**base, "beta_per_K": float("nan")}, base) == float("inf")
+    assert largest_deviation({**base, "stiffness_Pa": 1.9}, base) == (
+        "stiffness_Pa",
+        pytest.approx(0.05),
+    )
 
 
 def test_job_resources_grow_with_size_heating_and_engine():

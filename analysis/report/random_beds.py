@@ -130,15 +130,15 @@ NETWORK_CONDUCTANCE = "batchelor-obrien"
 #: measured on the 2-core development machine (σ = 1 MPa, ΔT = 40 K, docs/random-packings.md):
 #: generation per σ 1.1 s at n = 30, 2.6 s at 100, 44 s at 10³ (∝ n^1.2 above 100); network
 #: measurement per state 0.8 s at 30, ≈ 10 s at 100, 470 s at 10³ (∝ n^1.7); DEM measurement
-#: per state 45 s and 66 s in the two engines at n = 30 (the slower one taken for every
-#: engine, ``DEM_STATE_SECONDS``), ∝ n^0.85 (``DEM_POWER``: three of a state's engine runs
-#: took 30 s at n = 30 and 280 s, 472 s in the two engines at n = 500 (×9.5, ×10.9),
-#: ``benchmarks/bench_dem_states.py``; the steps grew 1.3–6.8×). A state heated by ΔT costs
-#: 1 + ΔT/heating_step times a 40 K one (its heating steps; measured 4–20× at n = 30,
-#: ΔT = 500–1000 K). The limit is ``RESOURCE_MARGIN`` × the estimate + 10 min.
+#: per state 8.9–10.2 s and 12.3–14.0 s in the two engines at n = 30 (the slower one taken for
+#: every engine, ``DEM_STATE_SECONDS``; the drag of docs/assumptions.md D8), ∝ n^1.3
+#: (``DEM_POWER``: three of a state's engine runs took 2.7–4.8 s and 5.1–5.3 s at n = 30,
+#: 114 s and 141 s at n = 500, ×24–43 for 16.7× the spheres; ``bench_dem_states.py``). A state
+#: heated by ΔT costs 1 + ΔT/heating_step times a 40 K one (its heating steps; measured 4–20×
+#: at n = 30, ΔT = 500–1000 K). The limit is ``RESOURCE_MARGIN`` × the estimate + 10 min.
 JOB_SECONDS = {"packing": (2.6, 1.2), "properties": (10.0, 1.7)}
-DEM_STATE_SECONDS = 66.0
-DEM_POWER = 0.85
+DEM_STATE_SECONDS = 14.0
+DEM_POWER = 1.3
 RESOURCE_MARGIN = 3.0
 
 
@@ -425,10 +425,20 @@ def _fabric(stats: PackingStats) -> dict[str, float]:
     return {"packing_fraction": stats.packing_fraction, "coordination": stats.coordination}
 
 
+def largest_deviation(dem: Mapping[str, Any], network: Mapping[str, Any]) -> tuple[str, float]:
+    """The column of ``DEM_COMPARED`` with the largest |x_DEM/x_network − 1|, and that
+    difference (inf for the first column that is not finite)."""
+    values = {c: abs(float(dem[c]) / float(network[c]) - 1.0) for c in DEM_COMPARED}
+    for column, value in values.items():
+        if not np.isfinite(value):
+            return column, float("inf")
+    column = max(values, key=values.__getitem__)
+    return column, values[column]
+
+
 def deviation(dem: Mapping[str, Any], network: Mapping[str, Any]) -> float:
     """The largest |x_DEM/x_network − 1| over ``DEM_COMPARED`` (inf if one is not finite)."""
-    values = [abs(float(dem[c]) / float(network[c]) - 1.0) for c in DEM_COMPARED]
-    return max(values) if np.all(np.isfinite(values)) else float("inf")
+    return largest_deviation(dem, network)[1]
 
 
 def dem_states(
@@ -484,14 +494,15 @@ def dem_states(
                 **path,
             )
             measured = _measured(row, props)
-            measured["network_deviation"] = deviation(measured, reference)
+            worst, measured["network_deviation"] = largest_deviation(measured, reference)
             cases[name] = solver.records
             if not measured["network_deviation"] <= rtol:
                 raise DEMMismatchError(
                     f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
                     f"sigma = {stress:g} Pa, T = {t:g} K: largest relative difference "
-                    f"{measured['network_deviation']:.3g} from the network solver > {rtol:g} "
-                    f"(cases in {Path(root) / name})"
+                    f"{measured['network_deviation']:.3g} from the network solver > {rtol:g}, "
+                    f"in {worst} ({float(measured[worst]):.7g} against "
+                    f"{float(reference[worst]):.7g}; cases in {Path(root) / name})"
                 )
             rows.append(measured)
     return rows, cases

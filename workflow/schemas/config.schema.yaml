@@ -576,8 +576,9 @@ properties:
           max_steps:
             description: >-
               Step limit of each DEM steady state; 0 for the automatic limit (200 slowest
-              relaxation times of the contact-network estimate, which the soft modes of a
-              random bed outlast: its n = 30 states take 5e4-2e5 steps).
+              relaxation times of the contact-network estimate: the main job's n = 30 states
+              take 160-17 820 steps against automatic limits of 30 240-37 500; larger beds
+              not checked).
             type: integer
             minimum: 0
             maximum: 1000000000
