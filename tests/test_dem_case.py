@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from random_beds import jammed_bed
 
+from analysis.dem import numerics
 from analysis.dem.api import check_case, lattice_case
 from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
 from analysis.dem.numerics import choose_numerics, contact_state
@@ -196,6 +197,17 @@ def test_lowest_mode_of_a_random_bed_is_its_hessians():
     assert num.omega_min_rad_s == pytest.approx(math.sqrt(lowest), rel=1e-9)
     scalar = np.linalg.eigvalsh(laplacian[np.ix_(held, held)] / np.sqrt(np.outer(m[held], m[held])))
     assert num.omega_min_rad_s < 0.7 * math.sqrt(scalar.min())  # 0.63 for this bed
+
+
+@pytest.mark.parametrize("lateral", ["free", "locked"])
+def test_sparse_lowest_mode_is_the_dense_one(monkeypatch, lateral):
+    """The shift-invert path (above ``DENSE_LIMIT`` degrees of freedom) finds the dense path's
+    lowest non-zero mode of a random bed, its zero modes skipped alike."""
+    bed = PackingBed(jammed_bed(2), lateral=lateral)
+    case = check_case(DEMCase(bed, Loads(300.0, 340.0)), "lammps")
+    dense = choose_numerics(case).omega_min_rad_s
+    monkeypatch.setattr(numerics, "DENSE_LIMIT", 0)
+    assert choose_numerics(case).omega_min_rad_s == pytest.approx(dense, rel=1e-8)
 
 
 @pytest.mark.parametrize("t_hot", [300.0, 340.0, 1300.0, 3300.0])

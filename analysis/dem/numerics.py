@@ -159,20 +159,22 @@ def _lowest(matrix: sp.csr_matrix, inertia: FloatArray) -> float:
     scaled = (s @ matrix @ s).tocsc()
     n = scaled.shape[0]
     floor = 1e-12 * _gershgorin(matrix, inertia)
-    count = min(n, 8)
+    dense = n <= DENSE_LIMIT
+    most = n if dense else n - 1  # eigsh finds fewer than n
+    count = min(most, 8)
     while True:
-        if n <= DENSE_LIMIT:
+        if dense:
             values = eigh(scaled.toarray(), eigvals_only=True, subset_by_index=[0, count - 1])
         else:
             values = eigsh(scaled, k=count, sigma=-floor, which="LM", return_eigenvectors=False)
         above = values[values > floor]
         if above.size:
             return float(above.min())
-        if count >= (n if n <= DENSE_LIMIT else n - 1):
+        if count == most:
             raise ParameterError(
                 "the packing has no load-bearing mode: no particle is held between the walls"
             )
-        count = min(4 * count, n if n <= DENSE_LIMIT else n - 1)
+        count = min(4 * count, most)
 
 
 def _connected(n: int, state: ContactState) -> NDArray[np.bool_]:
