@@ -20,7 +20,6 @@ from analysis.report.random_beds import (
     DEM_COMPARED,
     DEMMismatchError,
     dem_states,
-    deviation,
     job_resources,
     largest_deviation,
 )
@@ -92,12 +91,14 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
 
 def test_deviation_is_the_largest_relative_difference():
     base = dict.fromkeys(DEM_COMPARED, 2.0)
-    assert deviation(base, base) == 0.0
-    assert deviation({**base, "stiffness_Pa": 1.9}, base) == pytest.approx(0.05)
-    assert deviation({**base, "beta_per_K": float("nan")}, base) == float("inf")
+    assert largest_deviation(base, base)[1] == 0.0
     assert largest_deviation({**base, "stiffness_Pa": 1.9}, base) == (
         "stiffness_Pa",
         pytest.approx(0.05),
+    )
+    assert largest_deviation({**base, "beta_per_K": float("nan")}, base) == (
+        "beta_per_K",
+        float("inf"),
     )
 
 

@@ -135,16 +135,16 @@ def _gershgorin(matrix: sp.csr_matrix, inertia: FloatArray) -> float:
 def _stiffness(n: int, state: ContactState, axes: tuple[int, ...]) -> sp.csr_matrix:
     """Σ_c k_c (n nᵀ) ⊗ (e_i − e_j)(e_i − e_j)ᵀ over the ``axes`` coordinates of every
     particle (degree of freedom p·len(axes) + a): the Hessian of the Hertz energy without its
-    stress term; a wall contact (j = −1, n = +x) adds k_c n nᵀ at (i, i) only."""
+    stress term. Block (a, b) is the ``_laplacian`` of k_c n_a n_b (a wall contact, n = +x,
+    adds k_c n nᵀ at (i, i) only)."""
     nd = len(axes)
-    pair = state.j >= 0
-    i, j = state.i, state.j[pair]
     rows, cols, vals = [], [], []
     for a, b in itertools.product(range(nd), repeat=2):
-        k = state.stiffness_N_m * state.normal[:, axes[a]] * state.normal[:, axes[b]]
-        rows += [i * nd + a, j * nd + a, i[pair] * nd + a, j * nd + a]
-        cols += [i * nd + b, j * nd + b, j * nd + b, i[pair] * nd + b]
-        vals += [k, k[pair], -k[pair], -k[pair]]
+        weight = state.stiffness_N_m * state.normal[:, axes[a]] * state.normal[:, axes[b]]
+        block = _laplacian(n, state.i, state.j, weight).tocoo()
+        rows.append(block.row * nd + a)
+        cols.append(block.col * nd + b)
+        vals.append(block.data)
     size = n * nd
     return sp.csr_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(size, size)

@@ -436,11 +436,6 @@ def largest_deviation(dem: Mapping[str, Any], network: Mapping[str, Any]) -> tup
     return column, values[column]
 
 
-def deviation(dem: Mapping[str, Any], network: Mapping[str, Any]) -> float:
-    """The largest |x_DEM/x_network − 1| over ``DEM_COMPARED`` (inf if one is not finite)."""
-    return largest_deviation(dem, network)[1]
-
-
 def dem_states(
     beds: Mapping[float, tuple[Packing, PackingSpec]],
     temperatures: Sequence[float],
