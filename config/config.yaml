@@ -54,6 +54,7 @@ random:
   stresses: [1.0e+6, 1.0e+7, 1.0e+8]
   thermal_loads: [40.0]
   heating_step: 50.0
+  contact_mean: force
   dem:
     engines: ["lammps", "liggghts"]
     sizes: [30]

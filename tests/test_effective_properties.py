@@ -6,6 +6,8 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from analysis.geometry.generate import PackingSpec, generate_packing, packing_statistics
 from analysis.geometry.lattice import lone_column
@@ -31,20 +33,61 @@ E, NU, ALPHA = STAINLESS_304.youngs_modulus, STAINLESS_304.poisson_ratio, STAINL
 C_N = 2.0 * E / (1.0 - NU**2)
 
 
+@pytest.mark.parametrize("mean", ["force", "number"])
 @pytest.mark.parametrize(("stress", "dt"), [(1e6, 40.0), (1e7, 500.0), (3e6, 1000.0)])
-def test_simple_cubic_chain_reproduces_eq22(stress, dt):
-    """The calibration: the construction on the chain equals Eq 22 to ≤ 1e-6."""
+def test_simple_cubic_chain_reproduces_eq22(stress, dt, mean):
+    """The calibration: the construction on the chain equals Eq 22 to ≤ 1e-6 (under
+    either contact mean: the chain's contacts are all alike)."""
     base = lone_column(N, R, (6 * stress / C_N) ** (2 / 3))  # near the strain carrying σ (Eq 17)
     area = 4 * R**2  # σ = F/(4 R_ref²), Eq 17
     kw = {"area": area, "lateral": "locked"}
     _, cold = state_at_stress(base, STAINLESS_304, stress, T_REF, T_REF, **kw)
     _, hot = state_at_stress(base, STAINLESS_304, stress, T_REF + dt, T_REF, **kw)
-    ratio = contact_strain(hot, base.radii_ref) / contact_strain(cold, base.radii_ref)
+    ratio = contact_strain(hot, base.radii_ref, mean) / contact_strain(cold, base.radii_ref, mean)
     assert ratio == pytest.approx((1 + ALPHA * dt) ** (-1 / 3), rel=1e-9)
     phi_s, z = np.pi / 6 * (1 - 0.005), 6.0
     got = alpha_tilde_matched(stress, T_REF + dt, T_REF, ALPHA, ratio, C_N, phi_s, z)
     want = float(alpha_tilde_eq22(stress, T_REF + dt, T_REF, ALPHA, C_N, phi_s, z))
     assert abs(got / want - 1) <= 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class _Contacts:
+    """The pair contacts of a steady state, all ``contact_strain`` reads."""
+
+    pairs: np.ndarray
+    overlaps_m: np.ndarray
+
+
+def test_force_mean_weights_each_contact_by_its_hertz_force():
+    """Two contacts of equal spheres, γ = 1 and 4 µm: weights γ^{3/2} = 1 and 8, so
+    ε_c = (1·1 + 8·4)/9 µm / 2R; the plain mean is 2.5 µm / 2R. Unknown means are refused."""
+    state = _Contacts(np.array([[0, 1], [1, 2]]), np.array([1e-6, 4e-6]))
+    radii = np.full(3, R)
+    assert contact_strain(state, radii) == pytest.approx(33e-6 / 9 / (2 * R), rel=1e-12)
+    assert contact_strain(state, radii, "number") == pytest.approx(2.5e-6 / (2 * R), rel=1e-12)
+    with pytest.raises(ParameterError, match="allowed: force, number"):
+        contact_strain(state, radii, "median")
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.lists(st.floats(1e-7, 1e-5), min_size=5, max_size=40),
+    st.floats(1e-16, 1e-13),
+    st.floats(0.8e-3, 1.2e-3),
+)
+def test_a_marginal_contact_does_not_move_the_force_mean(overlaps, marginal, radius):
+    """A contact closing at (almost) zero overlap moves the force mean by < 1e-9 relative,
+    and the plain mean by ≈ 1/(m + 1) of itself: why ``force`` is the default (RB10)."""
+    m = len(overlaps)
+    pairs = np.array([[k, k + 1] for k in range(m + 1)])
+    radii = np.full(m + 2, radius)
+    before = _Contacts(pairs[:m], np.array(overlaps))
+    after = _Contacts(pairs, np.array([*overlaps, marginal]))
+    force = contact_strain(after, radii) / contact_strain(before, radii)
+    number = contact_strain(after, radii, "number") / contact_strain(before, radii, "number")
+    assert abs(force - 1.0) < 1e-9
+    assert number == pytest.approx(m / (m + 1), rel=1e-6)
 
 
 def test_chain_secant_expansion_thermal_stress_and_stiffness():

@@ -15,7 +15,8 @@ Definitions (docs/random-packings.md, docs/assumptions.md "Effective properties"
   α̃ = (3/5) α + σ [1 − ε_c(T)/ε_c(T_ref)] / [(3λ̃ + 2μ̃)(T − T_ref)],
   which for the simple-cubic chain, where ε_c(T)/ε_c(T_ref) = (1 + α(T − T_ref))^{-1/3}
   (Eq 17 at constant σ) and σ/(3λ̃ + 2μ̃) = 4πB (Eq 14), is Eq 22. For a random bed the
-  moduli are Eq 14 with the bed's own φ_s and Z and ε_c is the mean over its contacts.
+  moduli are Eq 14 with the bed's own φ_s and Z and ε_c is the Hertz-force-weighted mean
+  over its contacts (``contact_strain``; the plain mean is the alternative).
 - (∂σ/∂T)_L, the thermal stress coefficient of the confined bed: Δσ/ΔT at a fixed gap.
 - (∂σ/∂ε)_T, the oedometric stiffness: −Δσ/(ΔL/L̄) at fixed temperature, L̄ the mean gap.
 - k_eff = q L/ΔT, q = Q/A the mean wall heat per cross-section.
@@ -50,6 +51,10 @@ HEATING_STEP = 50.0
 #: How ``state_at_stress`` reaches T: ``quasi-static`` (the default: the constant-σ heating
 #: path from T_ref) or ``direct`` (one search at T from the packing as given).
 STRESS_PATHS = ("quasi-static", "direct")
+#: How ``contact_strain`` averages ε_c over the closed pair contacts: ``force`` (the
+#: default: weighted by each contact's Hertz force, so a contact closing or opening at zero
+#: force does not move it) or ``number`` (the plain mean over the contacts).
+CONTACT_MEANS = ("force", "number")
 
 
 class SteadyState(Protocol):
@@ -119,13 +124,28 @@ def wall_stress(result: SteadyState, area: float) -> float:
     return result.force_N / positive("area", area, "m^2")
 
 
-def contact_strain(result: SteadyState, radii_ref: np.ndarray) -> float:
-    """Mean Eq 21 contact strain ε_c = γ/(R_ref,m + R_ref,n) over the closed pair contacts."""
+def contact_strain(result: SteadyState, radii_ref: np.ndarray, mean: str = "force") -> float:
+    """The mean Eq 21 contact strain ε_c = γ/(R_ref,m + R_ref,n) over the closed pair contacts.
+
+    ``mean`` ``force`` (the default): ε_c = Σ F_c ε_c / Σ F_c with the Hertz weights
+    F_c ∝ √R*_c γ_c^{3/2}, R* = R_m R_n/(R_m + R_n) (Eq 2 for one material; R_ref, whose
+    uniform thermal growth cancels in the ratio), so a marginal contact (γ → 0) adds
+    nothing; ``number``: the plain mean (1/m) Σ ε_c, which moves by ≈ ε̄/m whenever one
+    contact closes or opens. On a chain at uniform T every contact is the same and the two
+    are equal.
+    """
+    choice("mean", mean, CONTACT_MEANS)
     pairs = np.asarray(result.pairs)
     if pairs.shape[0] == 0:
         raise ParameterError("no closed pair contacts")
     r = np.asarray(radii_ref, dtype=float)
-    return float(np.mean(result.overlaps_m / (r[pairs[:, 0]] + r[pairs[:, 1]])))
+    r_m, r_n = r[pairs[:, 0]], r[pairs[:, 1]]
+    gamma = np.asarray(result.overlaps_m, dtype=float)
+    strain = gamma / (r_m + r_n)
+    if mean == "number":
+        return float(np.mean(strain))
+    weight = np.sqrt(r_m * r_n / (r_m + r_n)) * np.clip(gamma, 0.0, None) ** 1.5
+    return float(np.sum(weight * strain) / np.sum(weight))
 
 
 def secant_expansion(gap_ref: float, gap: float, t_ref: float, temperature: float) -> float:
@@ -460,6 +480,7 @@ def measure(
     normal_law: str = "hertz",
     solver: StateSolver | None = None,
     heating_step: float = HEATING_STEP,
+    contact_mean: str = "force",
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
@@ -475,7 +496,10 @@ def measure(
     ``normal_law``: the network solver's contact law throughout (``state_at_stress``; α̃
     keeps the Eq 14 Hertz moduli of the construction, so under ``thornton`` it measures the
     paper's α̃ with the bed's own contact strains).
+    ``contact_mean``: how ε_c averages over the contacts (``contact_strain``'s ``mean``,
+    ``CONTACT_MEANS``; docs/assumptions.md RB10).
     """
+    choice("contact_mean", contact_mean, CONTACT_MEANS)
     a = packing.cross_section if area is None else area
     if solver is None:
         solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
@@ -503,7 +527,9 @@ def measure(
         stiffness=modulus,
         **kw,
     )
-    ratio = contact_strain(r_t, packing.radii_ref) / contact_strain(r_ref, packing.radii_ref)
+    ratio = contact_strain(r_t, packing.radii_ref, contact_mean) / contact_strain(
+        r_ref, packing.radii_ref, contact_mean
+    )
     c_n = 2.0 * material.youngs_modulus / (1.0 - material.poisson_ratio**2)
     alpha_t = alpha_tilde_matched(
         stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination

@@ -384,10 +384,12 @@ def random_states(
     temperatures: Sequence[float],
     t_ref: float,
     heating_step: float = HEATING_STEP,
+    contact_mean: str = "force",
 ) -> list[dict[str, Any]]:
     """One row per state (σ, T) of a random packing: ``beds`` maps each σ to the packing
     generated at σ (isothermal at T_ref) and its spec; every T is measured from it, on the
-    constant-σ heating path of steps ≤ ``heating_step`` K."""
+    constant-σ heating path of steps ≤ ``heating_step`` K, ε_c of α̃ by ``contact_mean``
+    (``measure``)."""
     rows = []
     for stress, (packing, spec) in beds.items():
         stats = packing_statistics(packing, spec.material)
@@ -396,7 +398,12 @@ def random_states(
             row = _random_row(stress, t, t_ref, spec, stats, checks)
             rows.append(
                 _measured_row(
-                    row, packing, spec.material, heating_step=heating_step, **_fabric(stats)
+                    row,
+                    packing,
+                    spec.material,
+                    heating_step=heating_step,
+                    contact_mean=contact_mean,
+                    **_fabric(stats),
                 )
             )
     return rows
@@ -448,6 +455,7 @@ def dem_states(
     rtol: float,
     stress_rtol: float,
     heating_step: float = HEATING_STEP,
+    contact_mean: str = "force",
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """The rows of ``random_states`` measured in ``engine`` (``method`` the engine's name),
     each beside the network solver's measurement with the same ``conductance`` law.
@@ -465,7 +473,7 @@ def dem_states(
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         laws = Laws(spec.material, "same", conductance)
         net = network_solver(spec.material, conductance_law=conductance)
-        path = {"heating_step": heating_step, **_fabric(stats)}
+        path = {"heating_step": heating_step, "contact_mean": contact_mean, **_fabric(stats)}
         for t in temperatures:
             row = {
                 **_random_row(stress, t, t_ref, spec, stats, checks),
@@ -511,9 +519,11 @@ def chain_states(
     temperatures: Sequence[float],
     t_ref: float,
     heating_step: float = HEATING_STEP,
+    contact_mean: str = "force",
 ) -> list[dict[str, Any]]:
     """One row per state of the simple-cubic chain of n spheres, through ``measure`` (the
-    constant-σ heating path of steps ≤ ``heating_step`` K)."""
+    constant-σ heating path of steps ≤ ``heating_step`` K, ε_c by ``contact_mean``: on the
+    chain both means are equal)."""
     rows = []
     for stress in stresses:
         eps = chain_strain(stress, material)
@@ -538,6 +548,7 @@ def chain_states(
                     area=4.0 * radius**2,
                     lateral="locked",
                     heating_step=heating_step,
+                    contact_mean=contact_mean,
                 )
             )
     return rows

@@ -272,6 +272,7 @@ def random_state_params():
         "temperatures": [t_ref + float(dt) for dt in r["thermal_loads"]],
         "t_ref": t_ref,
         "heating_step": float(r["heating_step"]),
+        "contact_mean": str(r["contact_mean"]),
     }
 
 

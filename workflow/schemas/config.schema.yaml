@@ -475,6 +475,15 @@ properties:
         exclusiveMinimum: 0
         maximum: 5000
         default: 50.0
+      contact_mean:
+        description: >-
+          How the contact strain ε_c of the α̃ construction averages over the closed pair
+          contacts (docs/assumptions.md RB10): force (weighted by each contact's Hertz force,
+          so contacts opening or closing at zero force do not move it) or number (the plain
+          mean, which marginal contacts decide at 1e-3 for n ≥ 500).
+        type: string
+        enum: [force, number]
+        default: force
       dem:
         description: >-
           Random states measured again in DEM engines: every steady state of the

@@ -31,6 +31,7 @@ with logged(snakemake.log[0]):
         rtol=d["rtol"],
         stress_rtol=d["stress_rtol"],
         heating_step=p.heating_step,
+        contact_mean=p.contact_mean,
     )
     with open(snakemake.output.record, "w") as f:
         json.dump({"rows": rows, "cases": cases}, f, indent=1)

@@ -18,6 +18,6 @@ with logged(snakemake.log[0]):
         )
         for stress, path in zip(p.stresses, snakemake.input.data, strict=True)
     }
-    rows = random_states(beds, p.temperatures, p.t_ref, p.heating_step)
+    rows = random_states(beds, p.temperatures, p.t_ref, p.heating_step, p.contact_mean)
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)

@@ -11,7 +11,14 @@ with logged(snakemake.log[0]):
     p = snakemake.params
     material = get_material(p.material)
     rows = chain_states(
-        p.n_particles, p.radius, material, p.stresses, p.temperatures, p.t_ref, p.heating_step
+        p.n_particles,
+        p.radius,
+        material,
+        p.stresses,
+        p.temperatures,
+        p.t_ref,
+        p.heating_step,
+        p.contact_mean,
     )
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)
