@@ -65,3 +65,15 @@ random:
     stress_rtol: 1.0e-5
     rtol: 1.0e-4
     max_steps: 3000000
+  friction:
+    enabled: true
+    coefficient: 0.3
+    engine: lammps
+    sizes: [30]
+    seeds: [1]
+    stresses: [1.0e+6]
+    thermal_load: 40.0
+    strain: 1.0e-5
+    tolerance: 1.0e-9
+    rtol: 1.0e-4
+    max_steps: 3000000

@@ -17,3 +17,8 @@ random:
     seeds: [2, 3]
     stresses: [1.0e+6, 1.0e+7, 1.0e+8]
     thermal_loads: [40.0]
+  # the DEM-only friction study on the beds of benchmarks/bench_friction.py (n = 100)
+  friction:
+    sizes: [100]
+    seeds: [1, 2, 3, 4, 5]
+    stresses: [1.0e+6, 1.0e+7, 1.0e+8]

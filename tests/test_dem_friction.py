@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 from functools import cache
 
+import numpy as np
+import pandas as pd
 import pytest
 from random_beds import jammed_bed
 
@@ -19,7 +21,11 @@ from analysis.dem.reference import (
     no_reference,
     reference,
 )
+from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.materials import STAINLESS_304
+from analysis.report.claims import friction_claims
+from analysis.report.friction import COLUMNS as FRICTION_COLUMNS
+from analysis.report.friction import friction_states, friction_table
 from analysis.validation import ParameterError
 
 T1 = 300.0
@@ -107,3 +113,77 @@ def test_frictional_lammps_run_converges_and_is_labelled(tmp_path):
     assert record["case"]["laws"]["friction"] == 0.3
     smooth = reference(check_case(frictional(0.0), "lammps"))
     assert abs(res.force_N / smooth.force_N - 1.0) > 1e-4
+
+
+def test_friction_study_meets_the_network_without_friction_and_moves_with_it(tmp_path):
+    """Six real LAMMPS runs (three fixed-gap states × μ = 0, 0.3) of the generated n = 30
+    seed 1 bed at 1 MPa: the frictionless row meets the network solver's states, the
+    frictional one differs and carries no deviation; every state's case directory keeps its
+    input."""
+    spec = PackingSpec(n=30, seed=1, stress=1e6)
+    smooth, rough = friction_states(
+        {1e6: (generate_packing(spec).packing, spec)},
+        engine="lammps",
+        root=tmp_path,
+        friction=0.3,
+        thermal_load=40.0,
+        t_ref=T1,
+        strain=1e-5,
+        control=RunControl(1e-9, max_steps=3_000_000),
+        rtol=1e-4,
+    )
+    assert smooth["friction"] == 0.0
+    assert rough["friction"] == 0.3
+    assert smooth["network_deviation"] <= 1e-4
+    assert np.isnan(rough["network_deviation"])
+    assert rough["stiffness_Pa"] > 1.05 * smooth["stiffness_Pa"]  # measured × 1.34
+    assert rough["tangent_beta_per_K"] < smooth["tangent_beta_per_K"]
+    for mu in ("0", "0.3"):
+        for state in ("ref", "hot", "squeezed"):
+            assert (tmp_path / f"sigma1e+06_mu{mu}" / state / "in.lammps").is_file()
+    table = friction_table([[smooth, rough]])
+    assert list(table.columns) == list(FRICTION_COLUMNS)
+    assert table["tangent_beta_ratio"].iloc[0] == 1.0
+    assert table["tangent_beta_ratio"].iloc[1] == pytest.approx(
+        rough["tangent_beta_per_K"] / smooth["tangent_beta_per_K"], rel=1e-12
+    )
+
+
+def _table(ratios: list[float], deviation: float = 1e-7) -> pd.DataFrame:
+    """A friction table of one bed per ratio: the frictionless row β = 4α, the frictional
+    one β = 4α × ratio (every other property scaled alike)."""
+    rows = []
+    for seed, ratio in enumerate(ratios, start=1):
+        for mu, scale in ((0.0, 1.0), (0.3, ratio)):
+            rows.append(
+                {
+                    "packing": "random",
+                    "n": 30,
+                    "seed": seed,
+                    "stress_Pa": 1e6,
+                    "material": "304ss",
+                    "friction": mu,
+                    "method": "lammps",
+                    "expansion_per_K": 1.7e-5,
+                    "alpha_tilde_eq22_per_K": 0.6 * 1.7e-5,
+                    "thermal_stress_coefficient_Pa_per_K": 4e4 * scale,
+                    "stiffness_Pa": 1e9,
+                    "tangent_beta_per_K": 4e-5 * scale,
+                    "network_deviation": deviation if mu == 0.0 else float("nan"),
+                }
+            )
+    return friction_table([rows])
+
+
+def test_friction_claims_follow_the_measured_ratios():
+    """β_μ/β_0 = 0.7 ± 0.1 moves β (found −0.3), Eq 22 misses it; a ratio of 1.05 does not
+    move it; the frictionless rows' deviation is judged against rtol."""
+    claims = friction_claims(_table([0.6, 0.7, 0.8]), 1e-4).set_index("claim")
+    assert claims.loc["friction_moves_beta", "found"] == pytest.approx(-0.3, rel=1e-12)
+    assert bool(claims.loc["friction_moves_beta", "holds"])
+    assert not bool(claims.loc["sc_alpha_tilde_predicts_frictional_beta", "holds"])
+    assert bool(claims.loc["frictionless_lammps_equals_network", "holds"])
+    small = friction_claims(_table([1.05], deviation=2e-4), 1e-4).set_index("claim")
+    assert not bool(small.loc["friction_moves_thermal_stress", "holds"])
+    assert not bool(small.loc["frictionless_lammps_equals_network", "holds"])
+    assert friction_claims(_table([1.0]).iloc[:1], 1e-4).empty  # no frictional row

@@ -50,6 +50,7 @@ TABLES = (
     "random_packings",
     "effective_properties",
     "claims_random",
+    "friction_effect",
 )
 
 
@@ -247,6 +248,7 @@ def test_study_config_is_sized_for_the_slurm_profile(tmp_path: Path):
     runtimes = [int(m) for m in re.findall(r"runtime=([0-9]+)", out)]
     assert max(runtimes) > 30
     assert out.count("rule random_dem:") == 4  # 2 seeds of n = 500 x 2 engines
+    assert out.count("rule random_friction:") == 5  # 5 seeds of n = 100
 
 
 @pytest.fixture(scope="module")
@@ -494,11 +496,34 @@ def test_claims_random(full_run: Path):
     assert np.isfinite(claims.loc["random_alpha_tilde_is_eq22", "found"])
 
 
+def test_friction_study_runs_and_is_judged(full_run: Path):
+    """random.friction (defaults: n = 30, seed 1, 1 MPa, μ = 0.3, LAMMPS): a frictionless and
+    a frictional row, the frictionless one within 1e-4 of the network solver's states, its
+    claims in claims_random.csv, every case directory kept with its input."""
+    f = tables(full_run)["friction_effect"]
+    assert f["friction"].tolist() == [0.0, 0.3]
+    assert (f["method"] == "lammps").all()
+    assert f["network_deviation"].iloc[0] <= 1e-4
+    assert np.isnan(f["network_deviation"].iloc[1])
+    assert f["tangent_beta_ratio"].iloc[0] == 1.0
+    assert np.isfinite(f["tangent_beta_ratio"].iloc[1])
+    for mu in ("0", "0.3"):
+        for state in ("ref", "hot", "squeezed"):
+            case = full_run / "results/random/n30_seed1/friction" / f"sigma1e+06_mu{mu}" / state
+            assert (case / "in.lammps").exists(), case
+    claims = tables(full_run)["claims_random"].set_index("claim")
+    assert claims.loc["frictionless_lammps_equals_network", "holds"]
+    moved = claims.loc["friction_moves_beta"]
+    assert moved["found"] == pytest.approx(f["tangent_beta_ratio"].iloc[1] - 1.0, rel=1e-9)
+    assert moved["holds"] == (abs(moved["found"]) > 0.1)
+
+
 def test_same_seed_same_packing_and_rows(full_run: Path, tmp_path: Path):
     """A fresh run of one seed gives byte-identical data files and the same table rows."""
     seed = yaml.safe_load(TEST_CONFIG.read_text())["random"]["seeds"][-1]
     one = tmp_path / "one.yaml"
-    one.write_text(yaml.safe_dump({"random": {"seeds": [seed], "dem": {"engines": []}}}))
+    only = {"seeds": [seed], "dem": {"engines": []}, "friction": {"enabled": False}}
+    one.write_text(yaml.safe_dump({"random": only}))
     target = "results/tables/effective_properties.csv"
     run_ok(tmp_path, "--cores", "2", "--configfile", str(TEST_CONFIG), str(one), "--", target)
     files = sorted((full_run / "results" / "random").glob(f"n*_seed{seed}/sigma*.data"))

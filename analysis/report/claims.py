@@ -25,6 +25,7 @@ from analysis.models.cma import cma_column, cma_stress_eq16
 from analysis.models.icma import icma_column
 from analysis.models.solve import ModelResult, Setup
 from analysis.readings import DEFAULT_READINGS, Readings
+from analysis.report.friction import frictional_rows
 from analysis.report.random_beds import (
     DEM_RTOL,
     converged,
@@ -827,3 +828,100 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
     out["wall"], out["readings"] = "same", "default"
     out["material"] = ",".join(sorted(set(table["material"])))
     return out.reindex(columns=[*columns, "material"])
+
+
+# --------------------------------------------------------------------------- friction
+
+#: How much Coulomb friction must move a property (relative) for the claim that it does.
+FRICTION_EFFECT = 0.10
+
+
+def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame:
+    """How friction moves the random bed's response, from ``results/tables/friction_effect.csv``
+    (``analysis.report.friction``; DEM only, no exact reference for μ > 0).
+
+    ``friction_moves_beta`` and ``friction_moves_thermal_stress``: the mean over the
+    frictional rows of the tangent β's and of (∂σ/∂T)_L's ratio to the frictionless row, off 1
+    by more than ``FRICTION_EFFECT`` (``found`` the signed mean ratio − 1, ``judged_on`` the
+    rows and their standard deviation); ``sc_alpha_tilde_predicts_frictional_beta``: the
+    largest miss of the frictional tangent β from Eq 22 within ``RANDOM_BETA_TOLERANCE``;
+    ``frictionless_<engine>_equals_network``: the μ = 0 rows' largest ``network_deviation``
+    within ``rtol``. Empty when the table has no frictional rows.
+    """
+    frictional = frictional_rows(table)
+    if frictional.empty:
+        return pd.DataFrame(columns=[*ClaimResult.__dataclass_fields__, "material"])
+    mu = ", ".join(f"{m:g}" for m in sorted(set(frictional["friction"])))
+    engines = ", ".join(sorted(set(frictional["method"])))
+    where = (
+        f"{len(frictional)} random bed state(s) (n = "
+        f"{', '.join(str(n) for n in sorted(set(frictional['n'])))}, seeds "
+        f"{', '.join(str(s) for s in sorted(set(frictional['seed'])))}), {engines}, μ = {mu}, "
+        "DEM only"
+    )
+    n_max = int(frictional["n"].max())
+    rows: list[dict[str, object]] = []
+    for claim, column, what in (
+        ("friction_moves_beta", "tangent_beta_ratio", "tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T"),
+        ("friction_moves_thermal_stress", "thermal_stress_ratio", "thermal stress (∂σ/∂T)_L"),
+    ):
+        ratios = frictional[column].to_numpy(dtype=float)
+        spread = f"; ratio std {np.std(ratios, ddof=1):.3g}" if ratios.size > 1 else ""
+        found = float(np.mean(ratios)) - 1.0
+        rows.append(
+            {
+                "claim": claim,
+                "source": "issue 10; docs/random-packings.md",
+                "statement": f"Coulomb friction (μ = {mu}) moves the random bed's {what} by "
+                f"more than {FRICTION_EFFECT:.0%}",
+                "measure": "mean over states of x_μ/x_0 − 1",
+                "found": found,
+                "compared_to": float("nan"),
+                "criterion": f"|found| > {FRICTION_EFFECT:g}",
+                "holds": bool(abs(found) > FRICTION_EFFECT),
+                "n_particles": n_max,
+                "judged_on": f"{where}{spread}",
+            }
+        )
+    rel = frictional["tangent_beta_per_K"] / frictional["alpha_tilde_eq22_per_K"] - 1.0
+    worst = int(np.argmax(np.abs(rel.to_numpy())))
+    rows.append(
+        {
+            "claim": "sc_alpha_tilde_predicts_frictional_beta",
+            "source": "issue 10; Eq 22",
+            "statement": "The simple-cubic α̃ (Eq 22) predicts the frictional random bed's "
+            f"tangent β within {RANDOM_BETA_TOLERANCE:.0%} at every state",
+            "measure": "signed β_μ/α̃_Eq22 − 1 of the largest miss",
+            "found": float(rel.iloc[worst]),
+            "compared_to": float(
+                frictional["alpha_tilde_eq22_per_K"].iloc[worst]
+                / frictional["expansion_per_K"].iloc[worst]
+            ),
+            "criterion": f"|found| <= {RANDOM_BETA_TOLERANCE:g} at every state",
+            "holds": bool(np.all(np.abs(rel) <= RANDOM_BETA_TOLERANCE)),
+            "n_particles": n_max,
+            "judged_on": where,
+        }
+    )
+    frictionless = table[table["friction"].eq(0.0)]
+    for engine, part in frictionless.groupby("method"):
+        found = float(part["network_deviation"].max())
+        rows.append(
+            {
+                "claim": f"frictionless_{engine}_equals_network",
+                "source": "issue 10; docs/assumptions.md F4",
+                "statement": f"{engine} without friction reaches the network solver's fixed-gap "
+                "states of the friction study",
+                "measure": "max over rows of the three properties' |x_DEM/x_network − 1|",
+                "found": found,
+                "compared_to": float("nan"),
+                "criterion": f"<= {rtol:g}",
+                "holds": bool(found <= rtol),
+                "n_particles": int(part["n"].max()),
+                "judged_on": f"{len(part)} state(s), μ = 0",
+            }
+        )
+    out = pd.DataFrame(rows)
+    out["wall"], out["readings"] = "same", "default"
+    out["material"] = ",".join(sorted(set(table["material"])))
+    return out.reindex(columns=[*ClaimResult.__dataclass_fields__, "material"])

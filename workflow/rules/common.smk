@@ -6,7 +6,7 @@ from pathlib import Path
 from snakemake.utils import min_version, validate
 
 from analysis.dem import budget
-from analysis.dem.api import check_engine, lattice_case
+from analysis.dem.api import check_engine, friction_engines, lattice_case
 from analysis.dem.cluster import batch_resources, mpi_resources
 from analysis.config import write_config_schema
 from analysis.dem.engines import ENGINES
@@ -228,10 +228,48 @@ def random_dem_params(wildcards):
     }
 
 
+def random_friction_files():
+    """Every friction record of the random section's friction states (none if disabled)."""
+    r = config["random"]
+    f = r["friction"]
+    if not (r["enabled"] and f["enabled"]):
+        return []
+    return [
+        f"{RANDOM_DIR}/n{n}_seed{seed}/friction.json"
+        for n in f["sizes"]
+        for seed in f["seeds"]
+    ]
+
+
+def random_friction_data(wildcards):
+    """The data files of the friction states' wall stresses of one random packing."""
+    labels = [f"{s:g}" for s in config["random"]["friction"]["stresses"]]
+    return [
+        f"{RANDOM_DIR}/n{wildcards.n}_seed{wildcards.seed}/sigma{label}.data"
+        for label in labels
+    ]
+
+
+def random_friction_params():
+    """Typed settings of the friction study (``friction.friction_states``)."""
+    f = config["random"]["friction"]
+    return {
+        "stresses": [float(s) for s in f["stresses"]],
+        "engine": str(f["engine"]),
+        "coefficient": float(f["coefficient"]),
+        "thermal_load": float(f["thermal_load"]),
+        "strain": float(f["strain"]),
+        "tolerance": float(f["tolerance"]),
+        "rtol": float(f["rtol"]),
+        "max_steps": int(f["max_steps"]) or None,
+    }
+
+
 def random_resources(kind=None):
     """``mem_mb`` and ``runtime`` (minutes) of a random-packing job of ``kind``
-    (``packing``, ``properties``, or None: the DEM job of the ``engine`` wildcard) from its n
-    and the section's states (``analysis.report.random_beds.job_resources``)."""
+    (``packing``, ``properties``, ``friction``: one DEM state's runs per σ in the friction
+    engine, or None: the DEM job of the ``engine`` wildcard) from its n and the section's
+    states (``analysis.report.random_beds.job_resources``)."""
     r = config["random"]
 
     def of(key):
@@ -240,7 +278,10 @@ def random_resources(kind=None):
             stresses, heatings = {
                 "packing": (r["stresses"], [0.0]),
                 "properties": (r["stresses"], r["thermal_loads"]),
+                "friction": (r["friction"]["stresses"], [0.0]),
             }.get(job, (r["dem"]["stresses"], r["dem"]["thermal_loads"]))
+            if job == "friction":
+                job = r["friction"]["engine"]
             return job_resources(
                 job,
                 int(wildcards.n),
@@ -305,6 +346,7 @@ def check_random():
             )
         except ParameterError as exc:
             raise ConfigError(f"random.stresses[{i}]: {exc}") from None
+    check_random_friction(r)
     d = r["dem"]
     if not d["engines"]:
         return
@@ -328,6 +370,32 @@ def check_random():
                 f"random.dem.engines: {engine} cannot run here ({exc}); install it or "
                 "remove it from random.dem.engines"
             ) from None
+
+
+def check_random_friction(r):
+    """The friction study's states among the random section's, its engine one that models
+    friction and runs here."""
+    f = r["friction"]
+    if not f["enabled"]:
+        return
+    for key in ("sizes", "seeds", "stresses"):
+        extra = [v for v in f[key] if v not in r[key]]
+        if extra:
+            raise ConfigError(
+                f"random.friction.{key}: {extra[0]} is not one of random.{key} {r[key]}"
+            )
+    if f["engine"] not in friction_engines():
+        raise ConfigError(
+            f"random.friction.engine: {f['engine']} does not model Coulomb friction; "
+            f"allowed: {', '.join(friction_engines())}"
+        )
+    try:
+        check_engine(f["engine"])
+    except EngineNotFoundError as exc:
+        raise ConfigError(
+            f"random.friction.engine: {f['engine']} cannot run here ({exc}); install it "
+            "or set random.friction.enabled: false"
+        ) from None
 
 
 def check_config():
@@ -515,6 +583,8 @@ def table_names():
     names = (*TABLE_NAMES, "cross_engine") if compared else TABLE_NAMES
     if config["random"]["enabled"]:
         names = (*names, "random_packings", "effective_properties", "claims_random")
+        if config["random"]["friction"]["enabled"]:
+            names = (*names, "friction_effect")
     return names
 
 

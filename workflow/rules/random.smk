@@ -64,6 +64,44 @@ rule random_dem:
         "../scripts/random_dem.py"
 
 
+rule random_friction:
+    input:
+        data=random_friction_data,
+    output:
+        record=f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/friction.json",
+        cases=directory(f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/friction"),
+    log:
+        f"{LOGS}/random_friction/n{{n}}_seed{{seed}}.log",
+    priority: 10
+    conda:
+        ENV
+    resources:
+        **random_resources("friction"),
+    params:
+        **random_bed_params(),
+        t_ref=float(config["t_ref"]),
+        friction=random_friction_params(),
+    script:
+        "../scripts/random_friction.py"
+
+
+rule friction_table:
+    input:
+        random_friction_files(),
+    output:
+        report(
+            f"{TABLES}/friction_effect.csv",
+            caption="../report/table_friction_effect.rst",
+            category="Random packings",
+        ),
+    log:
+        f"{LOGS}/friction_table.log",
+    conda:
+        ENV
+    script:
+        "../scripts/friction_table.py"
+
+
 rule random_packings_table:
     input:
         random_bed_files("packings.json"),
@@ -118,7 +156,8 @@ rule effective_properties:
 
 rule claims_random:
     input:
-        f"{TABLES}/effective_properties.csv",
+        table=f"{TABLES}/effective_properties.csv",
+        friction=[f"{TABLES}/friction_effect.csv"] if random_friction_files() else [],
     output:
         report(
             f"{TABLES}/claims_random.csv",
@@ -131,5 +170,6 @@ rule claims_random:
         ENV
     params:
         dem_rtol=float(config["random"]["dem"]["rtol"]),
+        friction_rtol=float(config["random"]["friction"]["rtol"]),
     script:
         "../scripts/claims_random.py"

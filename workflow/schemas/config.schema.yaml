@@ -592,3 +592,99 @@ properties:
             minimum: 0
             maximum: 1000000000
             default: 3000000
+      friction:
+        description: >-
+          DEM-only friction study (analysis.report.friction; no exact reference for μ > 0):
+          each listed packing at each listed σ runs three fixed-gap steady states (T_ref,
+          T_ref + thermal_load, T_ref squeezed by strain) with μ = 0 and μ = coefficient in
+          a friction engine, giving (∂σ/∂T)_L, (∂σ/∂ε)_T and their ratio, the tangent β; the
+          μ = 0 rows are checked against the network solver's states (beyond rtol the job
+          fails).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled:
+            description: Run the friction study (results/tables/friction_effect.csv).
+            type: boolean
+            default: true
+          coefficient:
+            description: Coulomb friction coefficient μ of the frictional runs (Laws.friction).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 0.3
+          engine:
+            description: >-
+              Engine of the runs; it must model friction (checked when the workflow loads
+              against analysis.dem.api.friction_engines).
+            type: string
+            default: lammps
+          sizes:
+            description: Sizes n of the friction states (each one of random.sizes).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            maxItems: 10
+            default: [30]
+            items:
+              description: Spheres in one packing.
+              type: integer
+              minimum: 30
+              maximum: 10000
+          seeds:
+            description: Seeds of the friction states (each one of random.seeds).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            maxItems: 1000
+            default: [1]
+            items:
+              description: A seed.
+              type: integer
+              minimum: 0
+              maximum: 4294967295
+          stresses:
+            description: Wall stresses σ [Pa] of the friction states (each one of random.stresses).
+            type: array
+            uniqueItems: true
+            minItems: 1
+            maxItems: 20
+            default: [1.0e+6]
+            items:
+              description: A wall stress σ [Pa].
+              type: number
+              exclusiveMinimum: 0
+              maximum: 1.0e+10
+          thermal_load:
+            description: Uniform heating ΔT [K] of the fixed-gap hot state ((∂σ/∂T)_L's step).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1000
+            default: 40.0
+          strain:
+            description: Strain δ of the squeezed state ((∂σ/∂ε)_T's step, x scaled by 1 − δ).
+            type: number
+            minimum: 1.0e-7
+            maximum: 1.0e-2
+            default: 1.0e-5
+          tolerance:
+            description: Convergence tolerance of each steady state (RunControl.tolerance).
+            type: number
+            minimum: 1.0e-12
+            maximum: 1.0e-6
+            default: 1.0e-9
+          rtol:
+            description: >-
+              Largest relative difference of a μ = 0 row's three properties from the network
+              solver's states; beyond it the job fails.
+            type: number
+            exclusiveMinimum: 0
+            maximum: 0.1
+            default: 1.0e-4
+          max_steps:
+            description: Step limit of each steady state; 0 for the automatic limit.
+            type: integer
+            minimum: 0
+            maximum: 1000000000
+            default: 3000000
