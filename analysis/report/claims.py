@@ -708,6 +708,36 @@ RANDOM_ALPHA_TILDE_TOLERANCE = 0.10
 SC_CALIBRATION_TOLERANCE = 1e-6
 
 
+def _eq22_claim(
+    claim: str,
+    statement: str,
+    measure: str,
+    part: pd.DataFrame,
+    column: str,
+    tol: float,
+    n: int,
+    where: str,
+) -> dict[str, object]:
+    """A claim row: ``part[column]`` within ``tol`` (relative) of the row's Eq 22 α̃ at
+    every row; ``found`` the signed miss of the largest, ``compared_to`` Eq 22's α̃/α there."""
+    rel = part[column] / part["alpha_tilde_eq22_per_K"] - 1.0
+    worst = int(np.argmax(np.abs(rel.to_numpy())))
+    return {
+        "claim": claim,
+        "source": "issue 10; Eq 22",
+        "statement": statement,
+        "measure": measure,
+        "found": float(rel.iloc[worst]),
+        "compared_to": float(
+            part["alpha_tilde_eq22_per_K"].iloc[worst] / part["expansion_per_K"].iloc[worst]
+        ),
+        "criterion": f"|found| <= {tol:g} at every state",
+        "holds": bool(np.all(np.abs(rel) <= tol)),
+        "n_particles": n,
+        "judged_on": where,
+    }
+
+
 def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.DataFrame:
     """Does the simple-cubic α̃ hold in a random consolidated bed? One row per claim and n.
 
@@ -785,25 +815,9 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
                 "strains) equals the simple-cubic Eq 22",
             ),
         ):
-            rel = group[column] / group["alpha_tilde_eq22_per_K"] - 1.0
-            worst = int(np.argmax(np.abs(rel.to_numpy())))
-            rows.append(
-                {
-                    "claim": claim,
-                    "source": "issue 10; Eq 22",
-                    "statement": f"{statement} within {tol:.0%} at every state",
-                    "measure": f"signed ⟨{column.removesuffix('_mean')}⟩/α̃_Eq22 − 1 of the largest miss",
-                    "found": float(rel.iloc[worst]),
-                    "compared_to": float(
-                        group["alpha_tilde_eq22_per_K"].iloc[worst]
-                        / group["expansion_per_K"].iloc[worst]
-                    ),
-                    "criterion": f"|found| <= {tol:g} at every state",
-                    "holds": bool(np.all(np.abs(rel) <= tol)),
-                    "n_particles": int(n),
-                    "judged_on": where,
-                }
-            )
+            measure = f"signed ⟨{column.removesuffix('_mean')}⟩/α̃_Eq22 − 1 of the largest miss"
+            statement = f"{statement} within {tol:.0%} at every state"
+            rows.append(_eq22_claim(claim, statement, measure, group, column, tol, int(n), where))
     for engine, part in dem.groupby("method"):
         ok = part[part["error"].fillna("") == ""]
         found = float(ok["network_deviation"].max()) if not ok.empty else float("nan")
@@ -883,25 +897,18 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
                 "judged_on": f"{where}{spread}",
             }
         )
-    rel = frictional["tangent_beta_per_K"] / frictional["alpha_tilde_eq22_per_K"] - 1.0
-    worst = int(np.argmax(np.abs(rel.to_numpy())))
     rows.append(
-        {
-            "claim": "sc_alpha_tilde_predicts_frictional_beta",
-            "source": "issue 10; Eq 22",
-            "statement": "The simple-cubic α̃ (Eq 22) predicts the frictional random bed's "
-            f"tangent β within {RANDOM_BETA_TOLERANCE:.0%} at every state",
-            "measure": "signed β_μ/α̃_Eq22 − 1 of the largest miss",
-            "found": float(rel.iloc[worst]),
-            "compared_to": float(
-                frictional["alpha_tilde_eq22_per_K"].iloc[worst]
-                / frictional["expansion_per_K"].iloc[worst]
-            ),
-            "criterion": f"|found| <= {RANDOM_BETA_TOLERANCE:g} at every state",
-            "holds": bool(np.all(np.abs(rel) <= RANDOM_BETA_TOLERANCE)),
-            "n_particles": n_max,
-            "judged_on": where,
-        }
+        _eq22_claim(
+            "sc_alpha_tilde_predicts_frictional_beta",
+            "The simple-cubic α̃ (Eq 22) predicts the frictional random bed's tangent β within "
+            f"{RANDOM_BETA_TOLERANCE:.0%} at every state",
+            "signed β_μ/α̃_Eq22 − 1 of the largest miss",
+            frictional,
+            "tangent_beta_per_K",
+            RANDOM_BETA_TOLERANCE,
+            n_max,
+            where,
+        )
     )
     frictionless = table[table["friction"].eq(0.0)]
     for engine, part in frictionless.groupby("method"):

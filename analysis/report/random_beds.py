@@ -53,6 +53,7 @@ from analysis.geometry.generate import (
     PackingStats,
     packing_statistics,
 )
+from analysis.geometry.io import read_data
 from analysis.geometry.lattice import lone_column
 from analysis.geometry.packing import Packing
 from analysis.materials import Material
@@ -219,6 +220,27 @@ def packing_spec(
         stress=float(stress),
         material=material,
     )
+
+
+def read_beds(
+    paths: Sequence[str | Path],
+    stresses: Sequence[float],
+    n: int,
+    seed: int,
+    section: Mapping[str, Any],
+    radius: float,
+    material: Material,
+) -> dict[float, tuple[Packing, PackingSpec]]:
+    """The packings (n, seed) read back from their data files, one per σ of ``stresses``
+    (in order), each with its ``packing_spec``: the ``beds`` of ``random_states``,
+    ``dem_states`` and ``friction.friction_states``."""
+    return {
+        float(stress): (
+            read_data(path).packing,
+            packing_spec(n, seed, stress, section, radius, material),
+        )
+        for stress, path in zip(stresses, paths, strict=True)
+    }
 
 
 def packing_record(generated: GeneratedPacking) -> dict[str, Any]:

@@ -6,20 +6,20 @@ from pathlib import Path
 from script_log import logged
 
 from analysis.dem.case import RunControl
-from analysis.geometry.io import read_data
 from analysis.materials import get_material
-from analysis.report.random_beds import dem_states, packing_spec
+from analysis.report.random_beds import dem_states, read_beds
 
 with logged(snakemake.log[0]):
     p, w, d = snakemake.params, snakemake.wildcards, snakemake.params.dem
-    material = get_material(p.material)
-    beds = {
-        stress: (
-            read_data(path).packing,
-            packing_spec(int(w.n), int(w.seed), stress, p.section, p.radius, material),
-        )
-        for stress, path in zip(d["stresses"], snakemake.input.data, strict=True)
-    }
+    beds = read_beds(
+        snakemake.input.data,
+        d["stresses"],
+        int(w.n),
+        int(w.seed),
+        p.section,
+        p.radius,
+        get_material(p.material),
+    )
     rows, cases = dem_states(
         beds,
         d["temperatures"],

@@ -6,21 +6,21 @@ from pathlib import Path
 from script_log import logged
 
 from analysis.dem.case import RunControl
-from analysis.geometry.io import read_data
 from analysis.materials import get_material
 from analysis.report.friction import friction_states
-from analysis.report.random_beds import packing_spec
+from analysis.report.random_beds import read_beds
 
 with logged(snakemake.log[0]):
     p, w, f = snakemake.params, snakemake.wildcards, snakemake.params.friction
-    material = get_material(p.material)
-    beds = {
-        stress: (
-            read_data(path).packing,
-            packing_spec(int(w.n), int(w.seed), stress, p.section, p.radius, material),
-        )
-        for stress, path in zip(f["stresses"], snakemake.input.data, strict=True)
-    }
+    beds = read_beds(
+        snakemake.input.data,
+        f["stresses"],
+        int(w.n),
+        int(w.seed),
+        p.section,
+        p.radius,
+        get_material(p.material),
+    )
     rows = friction_states(
         beds,
         engine=f["engine"],
