@@ -333,6 +333,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="contact conductance law (default: the engine's own)",
     )
     sim.add_argument(
+        "--friction",
+        type=float,
+        default=0.0,
+        help="Coulomb friction coefficient μ in [0, 1] of every contact; μ > 0 needs an "
+        "engine that models friction and has no exact reference (the run's record says "
+        "so; docs/assumptions.md F1–F2) (default: %(default)s, frictionless)",
+    )
+    sim.add_argument(
         "--tolerance",
         type=float,
         default=1e-6,
@@ -533,7 +541,7 @@ def _run_simulate(args: argparse.Namespace) -> dict[str, object]:
     if not args.progress_every > 0:
         raise ParameterError(f"--progress-every must be > 0 s, got {args.progress_every!r}")
     material = get_material(args.material)
-    laws = Laws(material, args.wall, args.conductance)
+    laws = Laws(material, args.wall, args.conductance, args.friction)
     control = RunControl(tolerance=args.tolerance, max_steps=args.max_steps)
     loads = Loads(args.t_cold, args.t_hot, args.t_ref, path=args.path)
     if args.packing is not None:
@@ -567,6 +575,7 @@ def _run_simulate(args: argparse.Namespace) -> dict[str, object]:
             material=material,
             wall=args.wall,
             conductance=args.conductance,
+            friction=args.friction,
             path=args.path,
             tolerance=args.tolerance,
             max_steps=args.max_steps,

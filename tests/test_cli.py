@@ -138,6 +138,35 @@ def test_simulate_json_runs_lammps(tmp_path, capsys):
     assert (tmp_path / "case.json").exists()
 
 
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--friction", "1.5"], "friction must"),
+        (["--friction", "0.3", "--engine", "liggghts"], "runs frictionless contacts only"),
+    ],
+)
+def test_simulate_refuses_bad_friction_in_one_line(extra, message, capsys):
+    argv = ["simulate", "--strain", "0.05", "--t-cold", "300", "--t-hot", "340", *extra]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.engine
+def test_simulate_runs_a_frictional_lammps_case(tmp_path, capsys):
+    """--friction reaches the engine: a 4-sphere chain with μ = 0.3 in LAMMPS converges and
+    its case description carries μ."""
+    argv = ["simulate", "--engine", "lammps", "--strain", "0.05", "--t-cold", "300"]
+    argv += ["--t-hot", "340", "--particles", "4", "--friction", "0.3", "--quiet"]
+    argv += ["--workdir", str(tmp_path), "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["converged"] is True
+    assert json.loads((tmp_path / "case.json").read_text())["case"]["laws"]["friction"] == 0.3
+    assert "mindlin" in (tmp_path / "in.lammps").read_text()
+
+
 # -- what a researcher expects at the terminal -----------------------------------------
 
 
@@ -174,6 +203,7 @@ def test_every_option_has_help_with_its_default_or_required(command):
             "np",
             "max_steps",
             "columns",
+            "friction",  # a dimensionless coefficient
         ):
             assert re.search(r"\[(K|m|s|MB)\]|strain|tolerance", text), action.dest
 
