@@ -1,7 +1,7 @@
 """Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
 
-``python benchmarks/bench_random_states.py N SEED [ENGINE ...]`` generates the n = N bed of
-SEED at σ = 1 MPa (304SS, p = 0.1) and measures its effective properties at T = 340 K
+``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S]`` generates the
+n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
 (T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
 per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
 tolerance 1e-9, σ matched to 1e-5; the network reference under the engine's conductance
@@ -10,8 +10,8 @@ row's ``network_deviation``, then the times as ratios to the network solver's, a
 one run. Case directories go to a temporary directory.
 """
 
+import argparse
 import json
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -21,15 +21,16 @@ from analysis.dem.engines import REGISTRY
 from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.report.random_beds import dem_states, random_states
 
-STRESS, T_REF, T = 1e6, 300.0, 340.0
+T_REF, T = 300.0, 340.0
 
 
-def main(n: int, seed: int, engines: list[str]) -> None:
-    spec = PackingSpec(n=n, seed=seed, stress=STRESS, polydispersity=0.1)
+def main(n: int, seed: int, engines: list[str], stress: float) -> None:
+    spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
     t0 = time.perf_counter()
     bed = generate_packing(spec).packing
-    print(json.dumps({"generate_s": round(time.perf_counter() - t0, 1), "n": n, "seed": seed}))
-    beds = {STRESS: (bed, spec)}
+    print(json.dumps({"generate_s": round(time.perf_counter() - t0, 1), "n": n, "seed": seed,
+                      "stress_Pa": stress}))  # fmt: skip
+    beds = {stress: (bed, spec)}
     t0 = time.perf_counter()
     (row,) = random_states(beds, [T], T_REF)
     times = {"network": time.perf_counter() - t0}
@@ -65,9 +66,10 @@ def main(n: int, seed: int, engines: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    main(
-        int(args[0]) if args else 30,
-        int(args[1]) if len(args) > 1 else 1,
-        args[2:] or ["lammps", "liggghts"],
-    )
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("n", type=int, nargs="?", default=30)
+    parser.add_argument("seed", type=int, nargs="?", default=1)
+    parser.add_argument("engines", nargs="*", default=["lammps", "liggghts"])
+    parser.add_argument("--stress", type=float, default=1e6)
+    args = parser.parse_args()
+    main(args.n, args.seed, args.engines, args.stress)
