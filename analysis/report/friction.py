@@ -103,6 +103,7 @@ def friction_states(
     ``root``/``sigma<σ>_mu<μ>``/``<state>`` (every directory keeps the input that ran).
     Raises ``FrictionlessMismatchError`` when a μ = 0 row's ``network_deviation`` exceeds
     ``rtol``; engine failures propagate."""
+    positive("friction", friction, "")
     positive("thermal_load", thermal_load, "K")
     positive("strain", strain, "")
     rows = []
