@@ -72,8 +72,8 @@ random:
     sizes: [30]
     seeds: [1]
     stresses: [1.0e+6]
-    thermal_load: 40.0
-    strain: 1.0e-5
+    thermal_load: 1.0
+    strain: 1.0e-6
     tolerance: 1.0e-9
     rtol: 1.0e-4
     max_steps: 3000000

@@ -862,7 +862,37 @@ def _same_packings(network: pd.DataFrame, dem: pd.DataFrame) -> pd.DataFrame:
     return network.merge(dem[keys].drop_duplicates(), on=keys)
 
 
-def fig_random_beds(properties: pd.DataFrame) -> Figure:
+#: The friction table's columns drawn in ``fig_random_beds``: panel index, column, scale
+#: (the tangent β over α in (b), the stiffness in (d), the thermal stress in (f)).
+_FRICTION_PANELS = (
+    (1, "tangent_beta_per_K", None),
+    (3, "stiffness_Pa", 1e-9),
+    (5, "thermal_stress_coefficient_Pa_per_K", 1e-3),
+)
+
+
+def _draw_friction(ax: np.ndarray, friction: pd.DataFrame) -> None:
+    """The friction study's rows on panels (b), (d), (f): filled stars with friction, hollow
+    without (the same fixed-gap runs; in (b) their tangent β, not the secant one)."""
+    for (mu, engine), part in friction.groupby(["friction", "method"]):
+        for k, column, scale in _FRICTION_PANELS:
+            y = part[column] / part["expansion_per_K"] if scale is None else part[column] * scale
+            ax[k].plot(
+                part["stress_Pa"] / 1e6,
+                y,
+                "*",
+                color="darkorange",
+                markerfacecolor="darkorange" if mu > 0 else "none",
+                markersize=13,
+                linestyle="none",
+                label=f"{engine} μ = {mu:g} ({_packings(part)}"
+                + (", tangent β, DEM only)" if scale is None else ", DEM only)"),
+            )
+
+
+def fig_random_beds(
+    properties: pd.DataFrame, friction: pd.DataFrame | None = None, contact_mean: str = "force"
+) -> Figure:
     """Random consolidated beds against the simple-cubic chain, over the wall stress σ.
 
     (a) α̃/α: Eq 22 (line), the chain by the same construction (squares), the random beds
@@ -875,7 +905,9 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
     ``_DEM_MARKERS``) with the network row of the same packing and state (hollow diamonds).
     Rows with an ``error`` (states the network solver could not reach)
     are left out and counted in the title, as are the states beyond the elastic limit
-    (``elastic`` false).
+    (``elastic`` false). ``friction`` (the friction study's table, ``report.friction``)
+    adds its rows with and without friction to (b), (d), (f) (``_draw_friction``);
+    ``contact_mean`` names the ε_c mean of (a)'s α̃ (``random.contact_mean``).
     """
     summary = random_summary(properties)
     dem = converged(dem_rows(properties))
@@ -1005,9 +1037,12 @@ def fig_random_beds(properties: pd.DataFrame) -> Figure:
             axis.set_yscale("log")
             axis.yaxis.set_major_formatter(ScalarFormatter())
             axis.yaxis.set_minor_formatter(ScalarFormatter())
+    if friction is not None:
+        _draw_friction(ax, friction)
+    for axis in ax[2:]:
         axis.legend(fontsize=8)
     titles = (
-        "(a) α̃/α by the Eqs 17–22 construction",
+        f"(a) α̃/α by the Eqs 17–22 construction (ε_c: {contact_mean} mean)",
         "(b) β/α: measured expansion at constant σ",
         "(c) effective conductivity",
         "(d) oedometric stiffness",

@@ -558,8 +558,10 @@ FIGURE_SPECS = {
 if config["random"]["enabled"]:
     FIGURE_SPECS["random_beds"] = {
         "tables": {"properties": "effective_properties"},
-        "options": {},
+        "options": {"contact_mean": str(config["random"]["contact_mean"])},
     }
+    if config["random"]["friction"]["enabled"]:
+        FIGURE_SPECS["random_beds"]["tables"]["friction"] = "friction_effect"
 
 
 def figure_outputs():

@@ -657,17 +657,21 @@ properties:
               exclusiveMinimum: 0
               maximum: 1.0e+10
           thermal_load:
-            description: Uniform heating ΔT [K] of the fixed-gap hot state ((∂σ/∂T)_L's step).
+            description: >-
+              Uniform heating ΔT [K] of the fixed-gap hot state ((∂σ/∂T)_L's step; the
+              default is the effective-properties table's tangent step).
             type: number
             exclusiveMinimum: 0
             maximum: 1000
-            default: 40.0
+            default: 1.0
           strain:
-            description: Strain δ of the squeezed state ((∂σ/∂ε)_T's step, x scaled by 1 − δ).
+            description: >-
+              Strain δ of the squeezed state ((∂σ/∂ε)_T's step, x scaled by 1 − δ; the
+              default is the effective-properties table's tangent step).
             type: number
             minimum: 1.0e-7
             maximum: 1.0e-2
-            default: 1.0e-5
+            default: 1.0e-6
           tolerance:
             description: Convergence tolerance of each steady state (RunControl.tolerance).
             type: number
