@@ -340,3 +340,26 @@ def test_a_diverging_colour_bar_has_ticks_on_both_sides_of_one_inside_its_range(
     assert ticks.max() <= norm.vmax
     one_sided, _ = plots.ratio_norm(np.array([1.017, 1.2997]))
     assert len(plots.colorbar_ticks(one_sided)) == 5
+
+
+def test_random_beds_draws_the_friction_rows_as_stars(random_table):
+    """The friction table's rows appear in (b), (d), (f): β/α = tangent β over α, the
+    stiffness in GPa, the thermal stress in kPa/K, hollow without friction, filled with it;
+    (a) names the contact mean."""
+    from analysis.report.friction import friction_table
+
+    base = {"packing": "random", "n": 30, "seed": 1, "stress_Pa": 1e6, "material": "304ss"}
+    base |= {"method": "lammps", "expansion_per_K": 1.7e-5, "alpha_tilde_eq22_per_K": 1.0e-5}
+    rows = [
+        {**base, "friction": mu, "tangent_beta_per_K": beta, "stiffness_Pa": m,
+         "thermal_stress_coefficient_Pa_per_K": dsig}
+        for mu, beta, m, dsig in ((0.0, 3.4e-5, 1.2e9, 4.1e4), (0.3, 2.5e-5, 1.6e9, 3.9e4))
+    ]  # fmt: skip
+    fig = plots.fig_random_beds(random_table, friction_table([rows]), contact_mean="number")
+    ax = fig.axes
+    assert "ε_c: number mean" in ax[0].get_title()
+    for k, want in ((1, [2.0, 2.5e-5 / 1.7e-5]), (3, [1.2, 1.6]), (5, [41.0, 39.0])):
+        stars = [ln for ln in ax[k].get_lines() if ln.get_marker() == "*"]
+        assert stars[0].get_markerfacecolor() == "none"
+        assert stars[1].get_markerfacecolor() == "darkorange"
+        np.testing.assert_allclose([ln.get_ydata()[0] for ln in stars], want, rtol=1e-12)
