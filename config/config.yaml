@@ -73,7 +73,7 @@ random:
     seeds: [1]
     stresses: [1.0e+6]
     thermal_load: 1.0
-    strain: 1.0e-6
+    strain: 1.0e-5
     tolerance: 1.0e-9
     rtol: 1.0e-4
     max_steps: 3000000

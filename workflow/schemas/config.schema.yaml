@@ -666,12 +666,13 @@ properties:
             default: 1.0
           strain:
             description: >-
-              Strain δ of the squeezed state ((∂σ/∂ε)_T's step, x scaled by 1 − δ; the
-              default is the effective-properties table's tangent step).
+              Strain δ of the squeezed state ((∂σ/∂ε)_T's step, x scaled by 1 − δ; ten times
+              the effective-properties table's step, which at 100 MPa moves σ by only 5e-5
+              and leaves the frictionless check at 2e-4 from the network solver).
             type: number
             minimum: 1.0e-7
             maximum: 1.0e-2
-            default: 1.0e-6
+            default: 1.0e-5
           tolerance:
             description: Convergence tolerance of each steady state (RunControl.tolerance).
             type: number
