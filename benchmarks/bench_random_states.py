@@ -1,10 +1,10 @@
 """Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
 
-``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S]`` generates the
-n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
+``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S] [--tolerance X]``
+generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
 (T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
 per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
-tolerance 1e-9, σ matched to 1e-5; the network reference under the engine's conductance
+tolerance X, default 1e-9, σ matched to 1e-5; the network reference under the engine's conductance
 law inside). One JSON line per method with its time, runs, engine steps, β/α and the DEM
 row's ``network_deviation``, then the times as ratios to the network solver's, all from this
 one run. Case directories go to a temporary directory.
@@ -24,7 +24,7 @@ from analysis.report.random_beds import dem_states, random_states
 T_REF, T = 300.0, 340.0
 
 
-def main(n: int, seed: int, engines: list[str], stress: float) -> None:
+def main(n: int, seed: int, engines: list[str], stress: float, tolerance: float) -> None:
     spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
     t0 = time.perf_counter()
     bed = generate_packing(spec).packing
@@ -47,7 +47,7 @@ def main(n: int, seed: int, engines: list[str], stress: float) -> None:
                 engine=engine,
                 root=Path(tmp),
                 conductance=REGISTRY[engine].law,
-                control=RunControl(1e-9, max_steps=3_000_000),
+                control=RunControl(tolerance, max_steps=3_000_000),
                 rtol=1e-4,
                 stress_rtol=1e-5,
             )
@@ -71,5 +71,6 @@ if __name__ == "__main__":
     parser.add_argument("seed", type=int, nargs="?", default=1)
     parser.add_argument("engines", nargs="*", default=["lammps", "liggghts"])
     parser.add_argument("--stress", type=float, default=1e6)
+    parser.add_argument("--tolerance", type=float, default=1e-9)
     args = parser.parse_args()
-    main(args.n, args.seed, args.engines, args.stress)
+    main(args.n, args.seed, args.engines, args.stress, args.tolerance)
