@@ -17,6 +17,11 @@ random:
     seeds: [2, 3]
     stresses: [1.0e+6, 1.0e+7, 1.0e+8]
     thermal_loads: [40.0]
+    # at 100 MPa a 1e-6 squeeze moves σ by 5e-5: the default 1e-9 left seed 2's stiffness
+    # 1.49e-4 from the network solver's (> rtol), 1e-10 leaves 2.3e-5 (bench_random_states.py)
+    tolerance: 1.0e-10
+    # seed 2 at 10 MPa is known to stop its job: the engine's own gap search reaches another
+    # heated state than the network solver's (β 5.05 % lower; docs/random-packings.md "n = 500")
   # the DEM-only friction study on the beds of benchmarks/bench_friction.py (n = 100)
   friction:
     sizes: [100]
