@@ -20,7 +20,8 @@ from analysis.materials import MATERIALS
 
 
 def config_schema(source: Path) -> dict[str, Any]:
-    """The schema at ``source`` with the engines, their laws and the materials filled in."""
+    """The schema at ``source`` with the engines (those that model friction for
+    ``random.friction.engine``), their laws and the materials filled in."""
     schema = yaml.safe_load(Path(source).read_text())
     schema["properties"]["material"]["enum"] = list(MATERIALS)
     dem = schema["properties"]["dem"]["properties"]
@@ -30,6 +31,8 @@ def config_schema(source: Path) -> dict[str, Any]:
     random_dem = schema["properties"]["random"]["properties"]["dem"]["properties"]
     random_dem["engines"]["items"]["enum"] = list(ENGINES)
     random_dem["engines"]["maxItems"] = len(ENGINES)
+    friction = schema["properties"]["random"]["properties"]["friction"]["properties"]
+    friction["engine"]["enum"] = [n for n, e in REGISTRY.items() if e.friction]
     dem["conductance"]["properties"] = {
         name: {
             "description": f"Conductance law of the {engine.label} cases.",

@@ -157,6 +157,7 @@ def test_schema_documents_every_key():
         ({"random": {"dem": {"engines": ["lammps", "fake"]}}}, "['random']['dem']['engines'][1]"),
         ({"random": {"heating_step": 0.0}}, "['random']['heating_step']"),
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
+        ({"random": {"friction": {"engine": "liggghts"}}}, "['random']['friction']['engine']"),
         (
             {"random": {"dem": {"thermal_loads": [500.0]}}},
             "random.dem.thermal_loads: 500.0 is not one of random.thermal_loads",

@@ -6,7 +6,7 @@ from pathlib import Path
 from snakemake.utils import min_version, validate
 
 from analysis.dem import budget
-from analysis.dem.api import check_engine, friction_engines, lattice_case
+from analysis.dem.api import check_engine, lattice_case
 from analysis.dem.cluster import batch_resources, mpi_resources
 from analysis.config import write_config_schema
 from analysis.dem.engines import ENGINES
@@ -373,8 +373,8 @@ def check_random():
 
 
 def check_random_friction(r):
-    """The friction study's states among the random section's, its engine one that models
-    friction and runs here."""
+    """The friction study's states among the random section's, its engine (one that models
+    friction: the schema) one that runs here."""
     f = r["friction"]
     if not f["enabled"]:
         return
@@ -384,11 +384,6 @@ def check_random_friction(r):
             raise ConfigError(
                 f"random.friction.{key}: {extra[0]} is not one of random.{key} {r[key]}"
             )
-    if f["engine"] not in friction_engines():
-        raise ConfigError(
-            f"random.friction.engine: {f['engine']} does not model Coulomb friction; "
-            f"allowed: {', '.join(friction_engines())}"
-        )
     try:
         check_engine(f["engine"])
     except EngineNotFoundError as exc:

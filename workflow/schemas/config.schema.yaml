@@ -616,8 +616,8 @@ properties:
             default: 0.3
           engine:
             description: >-
-              Engine of the runs; it must model friction (checked when the workflow loads
-              against analysis.dem.api.friction_engines).
+              Engine of the runs; one that models friction (the allowed names are filled in
+              from analysis.dem.engines.REGISTRY when the workflow loads).
             type: string
             default: lammps
           sizes:
