@@ -137,10 +137,11 @@ def friction_states(
         reference = _properties(network, packing.gap, squeezed.gap, thermal_load, t_ref)
         for mu in (0.0, friction):
             laws = Laws(material, "same", NETWORK_CONDUCTANCE, mu)
+            cases = Path(root) / f"sigma{stress:g}_mu{mu:g}"
             stresses, steps = {}, 0
             for name, t in temps.items():
                 case = DEMCase(PackingBed(beds_of[name]), Loads(t, t, t_ref=t_ref), laws, control)
-                result = simulate(case, engine, Path(root) / f"sigma{stress:g}_mu{mu:g}" / name)
+                result = simulate(case, engine, cases / name)
                 stresses[name], steps = result.force_N / area, steps + result.steps
             row = {
                 **base,
@@ -157,7 +158,7 @@ def friction_states(
                         f"{engine} without friction on the random packing n = {spec.n}, seed "
                         f"{spec.seed} at sigma = {stress:g} Pa: largest relative difference "
                         f"{deviation:.3g} from the network solver's states > {rtol:g} "
-                        f"(cases in {Path(root) / f'sigma{stress:g}_mu0'})"
+                        f"(cases in {cases})"
                     )
             rows.append(row)
     return rows

@@ -204,13 +204,18 @@ def random_dem_files():
     ]
 
 
-def random_dem_data(wildcards):
-    """The data files of the DEM states' wall stresses of one random packing."""
-    labels = [f"{s:g}" for s in config["random"]["dem"]["stresses"]]
-    return [
-        f"{RANDOM_DIR}/n{wildcards.n}_seed{wildcards.seed}/sigma{label}.data"
-        for label in labels
-    ]
+def random_subset_data(section):
+    """The input function of a job over one random packing's states of ``section``
+    (``dem`` or ``friction``): the data files of that section's wall stresses."""
+
+    def data(wildcards):
+        labels = [f"{s:g}" for s in config["random"][section]["stresses"]]
+        return [
+            f"{RANDOM_DIR}/n{wildcards.n}_seed{wildcards.seed}/sigma{label}.data"
+            for label in labels
+        ]
+
+    return data
 
 
 def random_dem_params(wildcards):
@@ -238,15 +243,6 @@ def random_friction_files():
         f"{RANDOM_DIR}/n{n}_seed{seed}/friction.json"
         for n in f["sizes"]
         for seed in f["seeds"]
-    ]
-
-
-def random_friction_data(wildcards):
-    """The data files of the friction states' wall stresses of one random packing."""
-    labels = [f"{s:g}" for s in config["random"]["friction"]["stresses"]]
-    return [
-        f"{RANDOM_DIR}/n{wildcards.n}_seed{wildcards.seed}/sigma{label}.data"
-        for label in labels
     ]
 
 
@@ -350,12 +346,7 @@ def check_random():
     d = r["dem"]
     if not d["engines"]:
         return
-    for key in ("sizes", "seeds", "stresses", "thermal_loads"):
-        extra = [v for v in d[key] if v not in r[key]]
-        if extra:
-            raise ConfigError(
-                f"random.dem.{key}: {extra[0]} is not one of random.{key} {r[key]}"
-            )
+    check_random_subset(r, "dem", ("sizes", "seeds", "stresses", "thermal_loads"))
     if not d["stress_rtol"] >= 10 * d["tolerance"]:
         raise ConfigError(
             f"random.dem.stress_rtol: {d['stress_rtol']:g} must be >= 10 x "
@@ -372,18 +363,23 @@ def check_random():
             ) from None
 
 
+def check_random_subset(r, section, keys):
+    """Every value of ``random.<section>.<key>`` one of ``random.<key>``'s."""
+    for key in keys:
+        extra = [v for v in r[section][key] if v not in r[key]]
+        if extra:
+            raise ConfigError(
+                f"random.{section}.{key}: {extra[0]} is not one of random.{key} {r[key]}"
+            )
+
+
 def check_random_friction(r):
     """The friction study's states among the random section's, its engine (one that models
     friction: the schema) one that runs here."""
     f = r["friction"]
     if not f["enabled"]:
         return
-    for key in ("sizes", "seeds", "stresses"):
-        extra = [v for v in f[key] if v not in r[key]]
-        if extra:
-            raise ConfigError(
-                f"random.friction.{key}: {extra[0]} is not one of random.{key} {r[key]}"
-            )
+    check_random_subset(r, "friction", ("sizes", "seeds", "stresses"))
     try:
         check_engine(f["engine"])
     except EngineNotFoundError as exc:

@@ -45,7 +45,7 @@ rule random_properties:
 
 rule random_dem:
     input:
-        data=random_dem_data,
+        data=random_subset_data("dem"),
     output:
         record=f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/{{engine}}.json",
         cases=directory(f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/{{engine}}"),
@@ -66,7 +66,7 @@ rule random_dem:
 
 rule random_friction:
     input:
-        data=random_friction_data,
+        data=random_subset_data("friction"),
     output:
         record=f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/friction.json",
         cases=directory(f"{RANDOM_DIR}/n{{n}}_seed{{seed}}/friction"),
