@@ -69,6 +69,7 @@ random:
     enabled: true
     coefficient: 0.3
     engine: lammps
+    path: quasi-static
     sizes: [30]
     seeds: [1]
     stresses: [1.0e+6]

@@ -13,6 +13,7 @@ from random_beds import jammed_bed
 
 from analysis.dem.api import check_case, friction_engines, simulate, write_case
 from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
+from analysis.dem.engines import REGISTRY
 from analysis.dem.reference import (
     NoReferenceError,
     case_record,
@@ -23,6 +24,8 @@ from analysis.dem.reference import (
 )
 from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.materials import STAINLESS_304
+from analysis.models.network import solve_network
+from analysis.models.sticking import tangent_response
 from analysis.report.claims import friction_claims
 from analysis.report.friction import COLUMNS as FRICTION_COLUMNS
 from analysis.report.friction import friction_states, friction_table
@@ -39,10 +42,10 @@ def bed() -> PackingBed:
     return PackingBed(jammed_bed(1))
 
 
-def frictional(mu: float, t: float = 340.0) -> DEMCase:
+def frictional(mu: float, t: float = 340.0, path: str | None = None) -> DEMCase:
     return DEMCase(
         bed(),
-        Loads(t, t, t_ref=T1),
+        Loads(t, t, t_ref=T1, path=path),
         Laws(STAINLESS_304, "same", "batchelor-obrien", mu),
         RunControl(TOL, max_steps=1_000_000),
     )
@@ -64,12 +67,30 @@ def test_frictionless_description_is_unchanged_and_friction_round_trips():
     assert DEMCase.from_dict(lattice.to_dict()).laws.friction == 0.0
 
 
-@pytest.mark.parametrize("engine", ["liggghts", "yade"])
-def test_engines_without_friction_refuse_it(engine, tmp_path):
-    assert friction_engines() == ("lammps",)
-    with pytest.raises(ParameterError, match=r"friction 0\.3.*frictionless.*lammps"):
-        write_case(frictional(0.3), tmp_path, engine)
+def test_engines_without_friction_refuse_it(tmp_path):
+    assert friction_engines() == ("lammps", "liggghts")
+    with pytest.raises(ParameterError, match=r"friction 0\.3.*frictionless.*lammps, liggghts"):
+        write_case(frictional(0.3), tmp_path, "yade")
     assert not any(tmp_path.iterdir())
+
+
+def test_liggghts_refuses_friction_on_its_staircase_ramp(tmp_path):
+    """Each increment of LIGGGHTS's staircase redefines the walls (erasing the wall
+    contacts' tangential history): a frictional case that ramps is refused before any
+    file; the sudden path and the isothermal state at T_ref are accepted."""
+    with pytest.raises(ParameterError, match=r"quasi-static path.*tangential history.*sudden"):
+        write_case(frictional(0.3).with_conductance("liggghts"), tmp_path / "ramp", "liggghts")
+    assert not (tmp_path / "ramp").exists()
+    sudden = frictional(0.3, path="sudden")
+    text = write_case(sudden.with_conductance("liggghts"), tmp_path / "sudden", "liggghts")
+    assert "coefficientFriction peratomtypepair 1 0.3" in text.read_text()
+    iso = frictional(0.3, t=T1).with_conductance("liggghts")
+    assert (
+        "coefficientFriction peratomtypepair 1 0.3"
+        in write_case(iso, tmp_path / "iso", "liggghts").read_text()
+    )
+    smooth = write_case(frictional(0.0).with_conductance("liggghts"), tmp_path / "s", "liggghts")
+    assert "coefficientFriction peratomtypepair 1 0.0" in smooth.read_text()
 
 
 def test_lammps_input_carries_the_typed_friction(tmp_path):
@@ -147,14 +168,17 @@ def test_friction_study_meets_the_network_without_friction_and_moves_with_it(tmp
     assert table["tangent_beta_ratio"].iloc[1] == pytest.approx(
         rough["tangent_beta_per_K"] / smooth["tangent_beta_per_K"], rel=1e-12
     )
+    assert table["sticking_deviation"].iloc[1] < 1e-2  # measured 1.5e-3: no contact slides
+    assert table["sticking_oedometric_beta_ratio"].iloc[1] < table["tangent_beta_ratio"].iloc[1]
 
 
-def _table(ratios: list[float], deviation: float = 1e-7) -> pd.DataFrame:
+def _table(ratios: list[float], deviation: float = 1e-7, slip: float = 0.0) -> pd.DataFrame:
     """A friction table of one bed per ratio: the frictionless row β = 4α, the frictional
-    one β = 4α × ratio (every other property scaled alike)."""
+    one β = 4α × ratio (every other property scaled alike), its sticking limit the same
+    ratio off by ``slip`` (its pushed-wall β the ratio squared)."""
     rows = []
     for seed, ratio in enumerate(ratios, start=1):
-        for mu, scale in ((0.0, 1.0), (0.3, ratio)):
+        for mu, scale, sticking in ((0.0, 1.0, 1.0), (0.3, ratio, ratio * (1.0 + slip))):
             rows.append(
                 {
                     "packing": "random",
@@ -169,6 +193,11 @@ def _table(ratios: list[float], deviation: float = 1e-7) -> pd.DataFrame:
                     "thermal_stress_coefficient_Pa_per_K": 4e4 * scale,
                     "stiffness_Pa": 1e9,
                     "tangent_beta_per_K": 4e-5 * scale,
+                    "sticking_thermal_stress_coefficient_Pa_per_K": 4e4 * sticking,
+                    "sticking_stiffness_Pa": 1e9,
+                    "sticking_tangent_beta_per_K": 4e-5 * sticking,
+                    "sticking_oedometric_stiffness_Pa": 1e9 / sticking,
+                    "sticking_oedometric_tangent_beta_per_K": 4e-5 * sticking**2,
                     "network_deviation": deviation if mu == 0.0 else float("nan"),
                 }
             )
@@ -177,7 +206,8 @@ def _table(ratios: list[float], deviation: float = 1e-7) -> pd.DataFrame:
 
 def test_friction_claims_follow_the_measured_ratios():
     """β_μ/β_0 = 0.7 ± 0.1 moves β (found −0.3), Eq 22 misses it; a ratio of 1.05 does not
-    move it; the frictionless rows' deviation is judged against rtol."""
+    move it; the frictionless rows' deviation is judged against rtol; rows at their sticking
+    limit hold that claim, a 2 % miss (a contact that slid) does not."""
     claims = friction_claims(_table([0.6, 0.7, 0.8]), 1e-4).set_index("claim")
     assert claims.loc["friction_moves_beta", "found"] == pytest.approx(-0.3, rel=1e-12)
     assert bool(claims.loc["friction_moves_beta", "holds"])
@@ -186,4 +216,49 @@ def test_friction_claims_follow_the_measured_ratios():
     small = friction_claims(_table([1.05], deviation=2e-4), 1e-4).set_index("claim")
     assert not bool(small.loc["friction_moves_thermal_stress", "holds"])
     assert not bool(small.loc["frictionless_lammps_equals_network", "holds"])
+    assert bool(claims.loc["frictional_lammps_is_sticking_limit", "holds"])
+    assert claims.loc["frictional_lammps_is_sticking_limit", "found"] < 1e-12
+    pushed = claims.loc["friction_moves_pushed_wall_beta", "found"]
+    assert pushed == pytest.approx(np.mean([0.36, 0.49, 0.64]) - 1.0, rel=1e-12)
+    slid = friction_claims(_table([0.7], slip=0.02), 1e-4).set_index("claim")
+    assert slid.loc["frictional_lammps_is_sticking_limit", "found"] == pytest.approx(
+        1 - 1 / 1.02, rel=1e-9
+    )
+    assert not bool(slid.loc["frictional_lammps_is_sticking_limit", "holds"])
     assert friction_claims(_table([1.0]).iloc[:1], 1e-4).empty  # no frictional row
+
+
+def test_small_frictional_heating_meets_the_sticking_limit_in_both_engines(tmp_path):
+    """Real runs of the generated n = 30 seed 1 bed (1 MPa) heated uniformly by 0.01 K at
+    its gap: with μ = 0.3 no contact slides, so LAMMPS on both heating paths and LIGGGHTS on
+    the sudden one end at the sticking limit's (∂σ/∂T)_L (measured within 8e-5: the
+    increment's curvature), 4 % below the frictionless tangent that the μ = 0 run meets."""
+    packing = generate_packing(PackingSpec(n=30, seed=1, stress=1e6)).packing
+    state = solve_network(packing, STAINLESS_304, T1, T1, t_ref=T1)
+    sticking = tangent_response(packing, state, STAINLESS_304, sticking=True)
+    smooth = tangent_response(packing, state, STAINLESS_304, sticking=False)
+    dt = 0.01
+    area = packing.cross_section
+
+    def coefficient(engine: str, mu: float, path: str) -> float:
+        laws = Laws(STAINLESS_304, "same", REGISTRY[engine].law, mu)
+        loads = Loads(T1 + dt, T1 + dt, t_ref=T1, path=path)
+        case = DEMCase(PackingBed(packing), loads, laws, RunControl(1e-9, max_steps=3_000_000))
+        result = simulate(case, engine, tmp_path / f"{engine}_{mu:g}_{path}")
+        return (result.force_N - state.force_N) / area / dt
+
+    expected = sticking.thermal_stress_coefficient_Pa_per_K
+    runs = {
+        (engine, path): coefficient(engine, 0.3, path)
+        for engine, path in (
+            ("lammps", "quasi-static"),
+            ("lammps", "sudden"),
+            ("liggghts", "sudden"),
+        )
+    }
+    for value in runs.values():
+        assert value == pytest.approx(expected, rel=1e-3)
+    assert runs["liggghts", "sudden"] == pytest.approx(runs["lammps", "sudden"], rel=1e-4)
+    free = coefficient("lammps", 0.0, "quasi-static")
+    assert free == pytest.approx(smooth.thermal_stress_coefficient_Pa_per_K, rel=1e-3)
+    assert expected < 0.97 * free

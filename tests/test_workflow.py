@@ -157,7 +157,12 @@ def test_schema_documents_every_key():
         ({"random": {"dem": {"engines": ["lammps", "fake"]}}}, "['random']['dem']['engines'][1]"),
         ({"random": {"heating_step": 0.0}}, "['random']['heating_step']"),
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
-        ({"random": {"friction": {"engine": "liggghts"}}}, "['random']['friction']['engine']"),
+        ({"random": {"friction": {"engine": "yade"}}}, "['random']['friction']['engine']"),
+        ({"random": {"friction": {"path": "slow"}}}, "['random']['friction']['path']"),
+        (
+            {"random": {"friction": {"engine": "liggghts"}}},
+            "random.friction.path: quasi-static is not a path liggghts follows with friction",
+        ),
         (
             {"random": {"dem": {"thermal_loads": [500.0]}}},
             "random.dem.thermal_loads: 500.0 is not one of random.thermal_loads",
@@ -517,6 +522,10 @@ def test_friction_study_runs_and_is_judged(full_run: Path):
     moved = claims.loc["friction_moves_beta"]
     assert moved["found"] == pytest.approx(f["tangent_beta_ratio"].iloc[1] - 1.0, rel=1e-9)
     assert moved["holds"] == (abs(moved["found"]) > 0.1)
+    assert f["sticking_deviation"].iloc[1] <= 1e-2  # 1.5e-3 measured: no contact slides
+    assert claims.loc["frictional_lammps_is_sticking_limit", "holds"]
+    pushed = claims.loc["friction_moves_pushed_wall_beta", "found"]
+    assert pushed == pytest.approx(f["sticking_oedometric_beta_ratio"].iloc[1] - 1.0, rel=1e-9)
 
 
 def test_same_seed_same_packing_and_rows(full_run: Path, tmp_path: Path):

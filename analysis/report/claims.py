@@ -848,6 +848,10 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
 
 #: How much Coulomb friction must move a property (relative) for the claim that it does.
 FRICTION_EFFECT = 0.10
+#: Largest miss of a frictional row's ratios from the sticking limit's: the study's finite
+#: increments (1 K, 1e-5) bend the response by ≈ 1e-3 (measured, docs/assumptions.md F5),
+#: one contact that slides moves it by more.
+STICKING_RTOL = 0.01
 
 
 def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame:
@@ -857,7 +861,10 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
     ``friction_moves_beta`` and ``friction_moves_thermal_stress``: the mean over the
     frictional rows of the tangent β's and of (∂σ/∂T)_L's ratio to the frictionless row, off 1
     by more than ``FRICTION_EFFECT`` (``found`` the signed mean ratio − 1, ``judged_on`` the
-    rows and their standard deviation); ``sc_alpha_tilde_predicts_frictional_beta``: the
+    rows and their standard deviation); ``friction_moves_pushed_wall_beta``: the same for the
+    sticking limit's β under a pushed wall (``analysis.models.sticking``);
+    ``frictional_<engine>_is_sticking_limit``: the frictional rows' largest
+    ``sticking_deviation`` within ``STICKING_RTOL``; ``sc_alpha_tilde_predicts_frictional_beta``: the
     largest miss of the frictional tangent β from Eq 22 within ``RANDOM_BETA_TOLERANCE``;
     ``frictionless_<engine>_equals_network``: the μ = 0 rows' largest ``network_deviation``
     within ``rtol``. Empty when the table has no frictional rows.
@@ -878,6 +885,11 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
     for claim, column, what in (
         ("friction_moves_beta", "tangent_beta_ratio", "tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T"),
         ("friction_moves_thermal_stress", "thermal_stress_ratio", "thermal stress (∂σ/∂T)_L"),
+        (
+            "friction_moves_pushed_wall_beta",
+            "sticking_oedometric_beta_ratio",
+            "tangent β under a pushed wall (sticking limit)",
+        ),
     ):
         ratios = frictional[column].to_numpy(dtype=float)
         spread = f"; ratio std {np.std(ratios, ddof=1):.3g}" if ratios.size > 1 else ""
@@ -910,6 +922,23 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
             where,
         )
     )
+    for engine, part in frictional.groupby("method"):
+        found = float(part["sticking_deviation"].max())
+        rows.append(
+            {
+                "claim": f"frictional_{engine}_is_sticking_limit",
+                "source": "issue 10; docs/assumptions.md F5",
+                "statement": f"{engine} with friction ends at the sticking limit's response "
+                "(no contact slides over the study's increments)",
+                "measure": "max over rows and properties of |ratio_DEM/ratio_sticking − 1|",
+                "found": found,
+                "compared_to": float("nan"),
+                "criterion": f"<= {STICKING_RTOL:g}",
+                "holds": bool(found <= STICKING_RTOL),
+                "n_particles": int(part["n"].max()),
+                "judged_on": f"{len(part)} state(s), μ = {mu}",
+            }
+        )
     frictionless = table[table["friction"].eq(0.0)]
     for engine, part in frictionless.groupby("method"):
         found = float(part["network_deviation"].max())

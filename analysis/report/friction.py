@@ -7,17 +7,26 @@ models friction (``analysis.dem.api.friction_engines``), walls and particles at 
 temperature:
 
 - ``ref``: T_ref at the packing's gap L;
-- ``hot``: T_ref + ΔT at L, on the engine's quasi-static path (hold, ramp, hold);
+- ``hot``: T_ref + ΔT at L, on the heating path ``path`` (``quasi-static``: hold, ramp,
+  hold; ``sudden``: the particles at T_ref + ΔT from the first step);
 - ``squeezed``: T_ref at L(1 − δ), x scaled affinely, then relaxed.
 
 (∂σ/∂T)_L = (σ_hot − σ_ref)/ΔT and (∂σ/∂ε)_T = −Δσ/(ΔL/L̄) (the random table's
 ``thermal_stress_coefficient`` and ``oedometric_stiffness``), and the tangent β their ratio:
 the thermal strain per kelvin of a bed whose wall gives way at the rate that holds σ, to
 first order. A frictional state depends on its loading history, so no exact reference
-exists for it (F2). The μ = 0 states are frictionless: the network solver's states of the
-same packing, gap and path are their exact reference, and a μ = 0 row whose largest relative
-difference from them (``network_deviation``) exceeds ``rtol`` stops the job
-(``FrictionlessMismatchError``).
+exists for it at finite loads (F2). The μ = 0 states are frictionless: the network solver's
+states of the same packing, gap and path are their exact reference, and a μ = 0 row whose
+largest relative difference from them (``network_deviation``) exceeds ``rtol`` stops the
+job (``FrictionlessMismatchError``).
+
+Beside every row, the sticking limit (``analysis.models.sticking``, F5): the linear
+response of the packing's network state with a Mindlin spring at every contact (μ > 0)
+or without (μ = 0), ``sticking_*`` columns. Its squeeze is the study's own (affine map,
+springs unstretched there); ``sticking_oedometric_*`` is the squeeze by a pushed wall,
+which the engines' cases do not run. ``sticking_deviation``: how far the row's ratios to
+the μ = 0 row are from the sticking limit's ratios (the increments' curvature cancels in
+part; a contact that slides shows here).
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ import pandas as pd
 
 from analysis.dem.api import simulate
 from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
+from analysis.dem.engines import REGISTRY
 from analysis.geometry.generate import PackingSpec
 from analysis.geometry.packing import Packing
 from analysis.models.effective_properties import (
@@ -39,11 +49,15 @@ from analysis.models.effective_properties import (
     with_gap,
 )
 from analysis.models.network import solve_network
-from analysis.report.random_beds import NETWORK_CONDUCTANCE, eq22
+from analysis.models.sticking import tangent_response
+from analysis.report.random_beds import eq22
 from analysis.validation import positive
 
 #: The three measured properties of a row, compared with the network's at μ = 0.
 MEASURED = ("thermal_stress_coefficient_Pa_per_K", "stiffness_Pa", "tangent_beta_per_K")
+#: The sticking limit's values beside them (same order), then its pushed-wall squeeze.
+STICKING = tuple(f"sticking_{c}" for c in MEASURED)
+OEDOMETRIC = ("sticking_oedometric_stiffness_Pa", "sticking_oedometric_tangent_beta_per_K")
 #: The friction table's columns (``friction_table``): one row per (n, seed, σ, μ), the
 #: ``*_ratio`` columns the row's property over the μ = 0 row's of the same bed and state.
 COLUMNS = (
@@ -57,6 +71,7 @@ COLUMNS = (
     "strain",
     "friction",
     "method",
+    "path",
     "conductance_law",
     "expansion_per_K",
     "alpha_tilde_eq22_per_K",
@@ -64,6 +79,10 @@ COLUMNS = (
     "thermal_stress_ratio",
     "stiffness_ratio",
     "tangent_beta_ratio",
+    *STICKING,
+    *OEDOMETRIC,
+    "sticking_oedometric_beta_ratio",
+    "sticking_deviation",
     "network_deviation",
     "steps",
 )
@@ -97,12 +116,14 @@ def friction_states(
     strain: float,
     control: RunControl,
     rtol: float,
+    path: str = "quasi-static",
 ) -> list[dict[str, Any]]:
     """Rows for μ = 0 and μ = ``friction`` of every (σ, packing) in ``beds`` (as
     ``random_beds.dem_states`` takes them), each state's case under
-    ``root``/``sigma<σ>_mu<μ>``/``<state>`` (every directory keeps the input that ran).
-    Raises ``FrictionlessMismatchError`` when a μ = 0 row's ``network_deviation`` exceeds
-    ``rtol``; engine failures propagate."""
+    ``root``/``sigma<σ>_mu<μ>``/``<state>`` (every directory keeps the input that ran), the
+    engine's own conductance law (the states are isothermal at the end), the hot state on
+    heating path ``path``. Raises ``FrictionlessMismatchError`` when a μ = 0 row's
+    ``network_deviation`` exceeds ``rtol``; engine failures propagate."""
     positive("friction", friction, "")
     positive("thermal_load", thermal_load, "K")
     positive("strain", strain, "")
@@ -123,30 +144,42 @@ def friction_states(
             "temperature_K": t_ref + thermal_load,
             "strain": strain,
             "method": engine,
-            "conductance_law": NETWORK_CONDUCTANCE,
+            "path": path,
+            "conductance_law": REGISTRY[engine].law,
             "expansion_per_K": material.expansion,
             "alpha_tilde_eq22_per_K": eq22(stress, t_ref + thermal_load, t_ref, material),
         }
-        network = {
-            name: solve_network(
-                beds_of[name], material, t, t, t_ref=t_ref, path="quasi-static"
-            ).force_N
-            / area
+        states = {
+            name: solve_network(beds_of[name], material, t, t, t_ref=t_ref, path=path)
             for name, t in temps.items()
         }
+        network = {name: state.force_N / area for name, state in states.items()}
         reference = _properties(network, packing.gap, squeezed.gap, thermal_load, t_ref)
+        limits = {
+            sticking: tangent_response(packing, states["ref"], material, sticking=sticking)
+            for sticking in (False, True)
+        }
         for mu in (0.0, friction):
-            laws = Laws(material, "same", NETWORK_CONDUCTANCE, mu)
+            laws = Laws(material, "same", REGISTRY[engine].law, mu)
             cases = Path(root) / f"sigma{stress:g}_mu{mu:g}"
             stresses, steps = {}, 0
             for name, t in temps.items():
-                case = DEMCase(PackingBed(beds_of[name]), Loads(t, t, t_ref=t_ref), laws, control)
+                loads = Loads(t, t, t_ref=t_ref, path=path)
+                case = DEMCase(PackingBed(beds_of[name]), loads, laws, control)
                 result = simulate(case, engine, cases / name)
                 stresses[name], steps = result.force_N / area, steps + result.steps
+            limit = limits[mu > 0.0]
             row = {
                 **base,
                 "friction": mu,
                 **_properties(stresses, packing.gap, squeezed.gap, thermal_load, t_ref),
+                "sticking_thermal_stress_coefficient_Pa_per_K": (
+                    limit.thermal_stress_coefficient_Pa_per_K
+                ),
+                "sticking_stiffness_Pa": limit.reset_stiffness_Pa,
+                "sticking_tangent_beta_per_K": limit.reset_tangent_beta_per_K,
+                "sticking_oedometric_stiffness_Pa": limit.stiffness_Pa,
+                "sticking_oedometric_tangent_beta_per_K": limit.tangent_beta_per_K,
                 "steps": steps,
                 "network_deviation": float("nan"),
             }
@@ -166,17 +199,29 @@ def friction_states(
 
 def friction_table(records: Iterable[Sequence[Mapping[str, Any]]]) -> pd.DataFrame:
     """The tidy table of the friction rows (``COLUMNS``), by (n, seed, σ, μ), each row's
-    properties also as ratios to the μ = 0 row of its bed and state."""
+    properties also as ratios to the μ = 0 row of its bed and state, and the largest miss
+    of those ratios from the sticking limit's (``sticking_deviation``, 0 at μ = 0)."""
     table = pd.DataFrame([dict(r) for rec in records for r in rec])
     table = table.sort_values(["n", "seed", "stress_Pa", "friction"], kind="stable")
     table = table.reset_index(drop=True)
     keys = ["n", "seed", "stress_Pa"]
     frictionless = table[table["friction"].eq(0.0)].set_index(keys)
-    for column, ratio in zip(
-        MEASURED, ("thermal_stress_ratio", "stiffness_ratio", "tangent_beta_ratio"), strict=True
+    rows = pd.MultiIndex.from_frame(table[keys])
+    misses = []
+    for column, limit, ratio in zip(
+        MEASURED,
+        STICKING,
+        ("thermal_stress_ratio", "stiffness_ratio", "tangent_beta_ratio"),
+        strict=True,
     ):
-        base = frictionless[column].reindex(pd.MultiIndex.from_frame(table[keys])).to_numpy()
-        table[ratio] = table[column].to_numpy() / base
+        table[ratio] = table[column].to_numpy() / frictionless[column].reindex(rows).to_numpy()
+        expected = table[limit].to_numpy() / frictionless[limit].reindex(rows).to_numpy()
+        misses.append(np.abs(table[ratio].to_numpy() / expected - 1.0))
+    table["sticking_deviation"] = np.max(misses, axis=0)
+    beta = OEDOMETRIC[1]
+    table["sticking_oedometric_beta_ratio"] = (
+        table[beta].to_numpy() / frictionless[beta].reindex(rows).to_numpy()
+    )
     return table.reindex(columns=list(COLUMNS))
 
 

@@ -9,7 +9,7 @@ from analysis.dem import budget
 from analysis.dem.api import check_engine, lattice_case
 from analysis.dem.cluster import batch_resources, mpi_resources
 from analysis.config import write_config_schema
-from analysis.dem.engines import ENGINES
+from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.dem.errors import EngineNotFoundError
 from analysis.geometry.generate import PackingSpec
 from analysis.materials import get_material
@@ -252,6 +252,7 @@ def random_friction_params():
     return {
         "stresses": [float(s) for s in f["stresses"]],
         "engine": str(f["engine"]),
+        "path": str(f["path"]),
         "coefficient": float(f["coefficient"]),
         "thermal_load": float(f["thermal_load"]),
         "strain": float(f["strain"]),
@@ -375,11 +376,19 @@ def check_random_subset(r, section, keys):
 
 def check_random_friction(r):
     """The friction study's states among the random section's, its engine (one that models
-    friction: the schema) one that runs here."""
+    friction: the schema) one that follows its heating path with friction and runs here.
+    """
     f = r["friction"]
     if not f["enabled"]:
         return
     check_random_subset(r, "friction", ("sizes", "seeds", "stresses"))
+    paths = REGISTRY[f["engine"]].friction_paths
+    if f["path"] not in paths:
+        raise ConfigError(
+            f"random.friction.path: {f['path']} is not a path {f['engine']} follows with "
+            f"friction (it keeps the contacts' tangential history on: {', '.join(paths)}); "
+            "set random.friction.path or random.friction.engine"
+        )
     try:
         check_engine(f["engine"])
     except EngineNotFoundError as exc:

@@ -620,6 +620,14 @@ properties:
               from analysis.dem.engines.REGISTRY when the workflow loads).
             type: string
             default: lammps
+          path:
+            description: >-
+              Heating path of the hot state: quasi-static (hold at T_ref, ramp, hold) or
+              sudden (the particles at T_ref + thermal_load from the first step); the engine
+              must keep the contacts' tangential history on it (LIGGGHTS: sudden only).
+            type: string
+            enum: [quasi-static, sudden]
+            default: quasi-static
           sizes:
             description: Sizes n of the friction states (each one of random.sizes).
             type: array

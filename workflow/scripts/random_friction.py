@@ -31,6 +31,7 @@ with logged(snakemake.log[0]):
         strain=f["strain"],
         control=RunControl(f["tolerance"], max_steps=f["max_steps"]),
         rtol=f["rtol"],
+        path=f["path"],
     )
     with open(snakemake.output.record, "w") as out:
         json.dump(rows, out, indent=1)

@@ -155,6 +155,9 @@ class Engine(Protocol):
     laws: tuple[str, ...]
     #: Whether its input models Coulomb friction (``Laws.friction`` > 0).
     friction: bool
+    #: The heating paths (``HEATING_PATHS``) on which it keeps every contact's tangential
+    #: history, so that a frictional case there is followed as defined.
+    friction_paths: tuple[str, ...]
 
     def find_executable(self) -> Path:
         """The engine executable, or ``EngineNotFoundError`` saying how to install it."""
@@ -439,6 +442,9 @@ class TemplateEngine:
     #: Whether the input models Coulomb friction (``Laws.friction`` > 0: a tangential
     #: force with history and rotations); engines without it refuse frictional cases.
     friction: ClassVar[bool] = False
+    #: The heating paths on which a frictional case keeps every contact's tangential
+    #: history (``refuse`` turns the others away).
+    friction_paths: ClassVar[tuple[str, ...]] = ()
 
     # -- hooks --------------------------------------------------------------------------
 

@@ -48,7 +48,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.contact import CONDUCTANCE_LAWS, conductance, contact_radius
-from analysis.dem.case import DEMCase
+from analysis.dem.case import HEATING_PATHS, DEMCase
 from analysis.dem.cluster import mpi_launcher, serial_environment
 from analysis.dem.engines.base import (
     CASE_FILE,
@@ -123,8 +123,10 @@ class LammpsEngine(TemplateEngine):
     ramp = "linear"
     holds_at_t_ref = True
     #: ``Laws.friction`` > 0: ``tangential mindlin`` (history, k_t from E, ν) on every pair
-    #: and wall contact, rotations integrated (``nve/sphere``) and damped (``viscous/sphere``).
+    #: and wall contact, rotations integrated (``nve/sphere``) and damped (``viscous/sphere``);
+    #: the continuous ramp keeps the wall fixes, so both heating paths keep their history.
     friction = True
+    friction_paths = HEATING_PATHS
 
     def find_executable(self) -> Path:
         """``lmp``: $ALPHATILDE_LMP, else next to this Python, else on PATH."""

@@ -104,6 +104,12 @@ class LiggghtsEngine(TemplateEngine):
     #: Quasi-static path: one wall-temperature increment per window (fix wall/gran takes a constant), after a hold at T_ref.
     ramp = "staircase"
     holds_at_t_ref = True
+    #: ``Laws.friction`` > 0: the ``tangential history`` spring (k_t = 8 G* √(R* δ)) of every
+    #: pair and wall contact with coefficientFriction μ. The staircase redefines the walls
+    #: at every increment, which erases the wall contacts' tangential history: frictional
+    #: cases that ramp are refused (``refuse``), the sudden path and isothermal states run.
+    friction = True
+    friction_paths = ("sudden",)
 
     def find_executable(self) -> Path:
         """``liggghts``: $ALPHATILDE_LIGGGHTS, else the one on PATH."""
@@ -131,7 +137,9 @@ class LiggghtsEngine(TemplateEngine):
         """LIGGGHTS has one conductance law, ``liggghts``; walls are bodies of the particles'
         own type (``same``: a wall's modulus and conductivity come from a finite per-type
         property, so the ``rigid`` wall is not represented); each particle stores one wall
-        conductance, so no particle may reach both walls (a lattice needs N ≥ 2)."""
+        conductance, so no particle may reach both walls (a lattice needs N ≥ 2); a frictional
+        case may not ramp the walls (each increment redefines them and so erases the wall
+        contacts' tangential history, docs/assumptions.md F5)."""
         if case.conductance != self.law:
             raise ParameterError(
                 f"LIGGGHTS computes only the {self.law!r} conductance law (fix "
@@ -141,6 +149,14 @@ class LiggghtsEngine(TemplateEngine):
             raise ParameterError(
                 f"LIGGGHTS walls are bodies of the particles' own type: wall {case.laws.wall!r} "
                 "is not supported, use 'same'"
+            )
+        loads = case.loads
+        ramps = case.path == "quasi-static" and not loads.t_cold == loads.t_hot == case.t_ref
+        if case.laws.friction > 0.0 and ramps:
+            raise ParameterError(
+                f"friction {case.laws.friction!r} on the quasi-static path: LIGGGHTS redefines "
+                "its walls at every wall-temperature increment, which erases the wall "
+                "contacts' tangential history; use path 'sudden' or the lammps engine"
             )
         lattice = case.lattice_geometry
         if lattice is not None and lattice.n < 2:
@@ -190,6 +206,7 @@ class LiggghtsEngine(TemplateEngine):
             "youngs_modulus": input_number(mat.youngs_modulus),
             "poisson_ratio": input_number(mat.poisson_ratio),
             "conductivity": input_number(mat.conductivity),
+            "friction": input_number(case.laws.friction),
             "heat_capacity": input_number(numerics.heat_capacity_J_kgK),
             "atoms": atoms,
         }
