@@ -344,15 +344,19 @@ def test_a_diverging_colour_bar_has_ticks_on_both_sides_of_one_inside_its_range(
 
 def test_random_beds_draws_the_friction_rows_as_stars(random_table):
     """The friction table's rows appear in (b), (d), (f): β/α = tangent β over α, the
-    stiffness in GPa, the thermal stress in kPa/K, hollow without friction, filled with it;
-    (a) names the contact mean."""
+    stiffness in GPa, the thermal stress in kPa/K, hollow without friction, filled with it,
+    the sticking limit's pushed-wall β and stiffness as triangles; (a) names the contact
+    mean."""
     from analysis.report.friction import friction_table
 
     base = {"packing": "random", "n": 30, "seed": 1, "stress_Pa": 1e6, "material": "304ss"}
     base |= {"method": "lammps", "expansion_per_K": 1.7e-5, "alpha_tilde_eq22_per_K": 1.0e-5}
     rows = [
         {**base, "friction": mu, "tangent_beta_per_K": beta, "stiffness_Pa": m,
-         "thermal_stress_coefficient_Pa_per_K": dsig}
+         "thermal_stress_coefficient_Pa_per_K": dsig,
+         "sticking_thermal_stress_coefficient_Pa_per_K": dsig, "sticking_stiffness_Pa": m,
+         "sticking_tangent_beta_per_K": beta, "sticking_oedometric_stiffness_Pa": 1.5 * m,
+         "sticking_oedometric_tangent_beta_per_K": beta / 1.5}
         for mu, beta, m, dsig in ((0.0, 3.4e-5, 1.2e9, 4.1e4), (0.3, 2.5e-5, 1.6e9, 3.9e4))
     ]  # fmt: skip
     fig = plots.fig_random_beds(random_table, friction_table([rows]), contact_mean="number")
@@ -363,3 +367,8 @@ def test_random_beds_draws_the_friction_rows_as_stars(random_table):
         assert stars[0].get_markerfacecolor() == "none"
         assert stars[1].get_markerfacecolor() == "darkorange"
         np.testing.assert_allclose([ln.get_ydata()[0] for ln in stars], want, rtol=1e-12)
+    # the frictional row's sticking limit under a pushed wall: triangles in (b), (d) only
+    for k, want in ((1, 2.5e-5 / 1.5 / 1.7e-5), (3, 1.5 * 1.6)):
+        (pushed,) = [ln for ln in ax[k].get_lines() if ln.get_marker() == "^"]
+        np.testing.assert_allclose(pushed.get_ydata(), [want], rtol=1e-12)
+    assert not [ln for ln in ax[5].get_lines() if ln.get_marker() == "^"]

@@ -8,6 +8,7 @@ import dataclasses
 from functools import cache
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -18,6 +19,8 @@ from analysis.materials import STAINLESS_304
 from analysis.models.effective_properties import with_gap
 from analysis.models.network import NetworkResult, solve_network
 from analysis.models.sticking import mindlin_modulus, tangent_response
+from analysis.report.claims import random_bed_claims
+from analysis.report.random_beds import COLUMNS, random_states
 from analysis.validation import ParameterError
 
 T_REF = 300.0
@@ -104,3 +107,22 @@ def test_a_gradient_state_is_refused():
     hot = solve_network(packing, STAINLESS_304, T_REF, T_REF + 5.0, t_ref=T_REF)
     with pytest.raises(ParameterError, match="uniform temperature"):
         tangent_response(packing, hot, STAINLESS_304, sticking=True)
+
+
+def test_random_rows_carry_the_sticking_limit_and_its_claim():
+    """The effective-properties rows of a random packing carry the sticking limit's ratios
+    at T_ref (the same at every T of the state), and the random claims judge them."""
+    packing, state = bed()
+    spec = PackingSpec(n=30, seed=1, stress=1e6)
+    rows = random_states({1e6: (packing, spec)}, [301.0, 340.0], T_REF)
+    smooth = tangent_response(packing, state, STAINLESS_304, sticking=False)
+    rough = tangent_response(packing, state, STAINLESS_304, sticking=True)
+    expected = rough.tangent_beta_per_K / smooth.tangent_beta_per_K
+    for row in rows:
+        assert row["sticking_beta_ratio"] == pytest.approx(expected, rel=1e-9)
+        assert row["sticking_stiffness_ratio"] == pytest.approx(1.6558, abs=1e-3)
+    table = pd.DataFrame(rows).reindex(columns=list(COLUMNS))
+    claims = random_bed_claims(table).set_index("claim")
+    claim = claims.loc["sticking_friction_moves_beta"]
+    assert claim["found"] == pytest.approx(expected - 1.0, rel=1e-9)
+    assert bool(claim["holds"])  # × 0.579: friction moves β by 42 %

@@ -752,7 +752,9 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
     the states beyond the elastic limit (the table's ``elastic``, ``max_pressure_to_yield_ratio``).
     These are judged on the network solver's rows; per DEM engine with rows,
     ``<engine>_equals_network`` (the largest ``network_deviation`` of its rows, within
-    ``dem_rtol``).
+    ``dem_rtol``). Per n, ``sticking_friction_moves_beta``: the mean over the (seed, σ)
+    packings of the sticking limit's pushed-wall β over the frictionless tangent β
+    (``sticking_beta_ratio``) off 1 by more than ``FRICTION_EFFECT``.
     """
     rows: list[dict[str, object]] = []
     dem = dem_rows(table)
@@ -818,6 +820,33 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
             measure = f"signed ⟨{column.removesuffix('_mean')}⟩/α̃_Eq22 − 1 of the largest miss"
             statement = f"{statement} within {tol:.0%} at every state"
             rows.append(_eq22_claim(claim, statement, measure, group, column, tol, int(n), where))
+        beds = table[(table["packing"] == "random") & (table["n"] == n)]
+        beds = beds.drop_duplicates(["seed", "stress_Pa"])
+        ratios = beds["sticking_beta_ratio"].to_numpy(dtype=float)
+        ratios = ratios[np.isfinite(ratios)]
+        if ratios.size:
+            per_stress = ", ".join(
+                f"{s / 1e6:g} MPa {v.mean():.3f} ± {v.std(ddof=1) if len(v) > 1 else 0.0:.3f}"
+                for s, v in beds.groupby("stress_Pa")["sticking_beta_ratio"]
+            )
+            found = float(np.mean(ratios)) - 1.0
+            rows.append(
+                {
+                    "claim": "sticking_friction_moves_beta",
+                    "source": "issue 10; docs/assumptions.md F5",
+                    "statement": "Sticking contacts (the small-increment limit of Coulomb "
+                    "friction) move the random bed's tangent β under a pushed wall by more "
+                    f"than {FRICTION_EFFECT:.0%}",
+                    "measure": "mean over (seed, σ) of β_sticking/β_frictionless − 1 at T_ref",
+                    "found": found,
+                    "compared_to": float("nan"),
+                    "criterion": f"|found| > {FRICTION_EFFECT:g}",
+                    "holds": bool(abs(found) > FRICTION_EFFECT),
+                    "n_particles": int(n),
+                    "judged_on": f"random beds n = {n}, {ratios.size} (seed, σ) states, exact "
+                    f"linear response of the network states; ratio per σ {per_stress}",
+                }
+            )
     for engine, part in dem.groupby("method"):
         ok = part[part["error"].fillna("") == ""]
         found = float(ok["network_deviation"].max()) if not ok.empty else float("nan")

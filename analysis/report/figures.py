@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.dem.engines import REGISTRY
 from analysis.models.validity import BIOT_LIMIT, SMALL_CONTACT_LIMIT
+from analysis.report.friction import OEDOMETRIC
 from analysis.report.random_beds import (
     NETWORK_CONDUCTANCE,
     converged,
@@ -873,7 +874,9 @@ _FRICTION_PANELS = (
 
 def _draw_friction(ax: np.ndarray, friction: pd.DataFrame) -> None:
     """The friction study's rows on panels (b), (d), (f): filled stars with friction, hollow
-    without (the same fixed-gap runs; in (b) their tangent β, not the secant one)."""
+    without (the same fixed-gap runs; in (b) their tangent β, not the secant one); for the
+    frictional rows also the sticking limit's pushed-wall β and stiffness in (b), (d)
+    (orange triangles, exact while no contact slides)."""
     for (mu, engine), part in friction.groupby(["friction", "method"]):
         for k, column, scale in _FRICTION_PANELS:
             y = part[column] / part["expansion_per_K"] if scale is None else part[column] * scale
@@ -888,6 +891,23 @@ def _draw_friction(ax: np.ndarray, friction: pd.DataFrame) -> None:
                 label=f"{engine} μ = {mu:g} ({_packings(part)}"
                 + (", tangent β, DEM only)" if scale is None else ", DEM only)"),
             )
+    rough = friction[friction["friction"] > 0.0]
+    if rough.empty:
+        return
+    beta, stiffness = OEDOMETRIC[1], OEDOMETRIC[0]
+    for k, y in (
+        (1, rough[beta] / rough["expansion_per_K"]),
+        (3, rough[stiffness] * 1e-9),
+    ):
+        ax[k].plot(
+            rough["stress_Pa"] / 1e6,
+            y,
+            "^",
+            color="darkorange",
+            markersize=8,
+            linestyle="none",
+            label=f"sticking limit, pushed wall ({_packings(rough)}, exact tangent)",
+        )
 
 
 def fig_random_beds(

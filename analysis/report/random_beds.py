@@ -61,9 +61,18 @@ from analysis.models.affine_emt import affine_medium
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import HEATING_STEP, measure, network_solver
 from analysis.models.network import solve_network
+from analysis.models.sticking import tangent_response
 from analysis.models.validity import network_validity
 from analysis.validation import ParameterError
 
+#: The sticking limit of the packing at T_ref (``analysis.models.sticking``, F5): with a
+#: Mindlin spring at every contact over without, the tangent β under a pushed wall,
+#: (∂σ/∂T)_L and the pushed-wall stiffness (random rows; the same at every T of a σ).
+STICKING_COLUMNS = (
+    "sticking_beta_ratio",
+    "sticking_thermal_stress_ratio",
+    "sticking_stiffness_ratio",
+)
 #: The table's columns, in order.
 COLUMNS = (
     "packing",
@@ -95,6 +104,7 @@ COLUMNS = (
     "biot_number",
     "stiffness_emt_Pa",
     "conductivity_emt_W_per_mK",
+    *STICKING_COLUMNS,
     "method",
     "conductance_law",
     "network_deviation",
@@ -104,7 +114,12 @@ COLUMNS = (
 #: this fraction of the reference state's closed pair contacts (docs/assumptions.md RB7).
 REARRANGED_FRACTION = 0.1
 #: Columns averaged over the seeds beside the properties (``random_summary``).
-SUMMARY_EXTRA = ("stiffness_emt_Pa", "conductivity_emt_W_per_mK", "max_pressure_to_yield_ratio")
+SUMMARY_EXTRA = (
+    "stiffness_emt_Pa",
+    "conductivity_emt_W_per_mK",
+    "max_pressure_to_yield_ratio",
+    *STICKING_COLUMNS,
+)
 #: The validity block's entries copied into every row (``network_validity``).
 VALIDITY_COLUMNS = (
     "max_pressure_to_yield_ratio",
@@ -350,8 +365,9 @@ def state_checks(
 ) -> dict[str, Any]:
     """The validity columns of ``packing``'s isothermal state at T_ref (one network solve)
     and, given its ``stats`` (``packing_statistics``), the affine EMT oedometric modulus and
-    k_eff at its mean stress p = tr σ/3 and its own φ, Z. Empty when the solve fails (the
-    row's measured columns then say why)."""
+    k_eff at its mean stress p = tr σ/3 and its own φ, Z, and the sticking limit's ratios
+    (``STICKING_COLUMNS``). Empty when the solve fails (the row's measured columns then say
+    why)."""
     try:
         state = solve_network(packing, material, t_ref, t_ref, lateral=lateral)
     except STATE_ERRORS:
@@ -365,6 +381,15 @@ def state_checks(
         )
         out["stiffness_emt_Pa"] = medium.oedometric_modulus
         out["conductivity_emt_W_per_mK"] = medium.conductivity
+        smooth, rough = (
+            tangent_response(packing, state, material, sticking=sticking)
+            for sticking in (False, True)
+        )
+        out["sticking_beta_ratio"] = rough.tangent_beta_per_K / smooth.tangent_beta_per_K
+        out["sticking_thermal_stress_ratio"] = (
+            rough.thermal_stress_coefficient_Pa_per_K / smooth.thermal_stress_coefficient_Pa_per_K
+        )
+        out["sticking_stiffness_ratio"] = rough.stiffness_Pa / smooth.stiffness_Pa
     return out
 
 

@@ -1,0 +1,82 @@
+"""The sticking limit of Coulomb friction over many random beds (``models.sticking``).
+
+``python benchmarks/bench_sticking.py --sizes 100 300 --seeds 1 2 3 4 5 --stresses 1e6 1e7 1e8``
+generates each bed (304SS, p = 0.1) at each σ, solves its network state at T_ref = 300 K
+and the linear response with and without a Mindlin spring at every contact. One JSON line
+per bed: the times of the generation, the network solve and the two linear responses
+(measured side by side in this process), and the ratios with springs to without of the
+tangent β under a pushed wall, of (∂σ/∂T)_L, of the pushed-wall stiffness and of the
+friction study's squeeze stiffness; then per (n, σ) their mean ± std over the seeds.
+"""
+
+import argparse
+import json
+import time
+from collections import defaultdict
+
+import numpy as np
+
+from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.materials import STAINLESS_304
+from analysis.models.network import solve_network
+from analysis.models.sticking import tangent_response
+
+RATIOS = ("beta", "thermal_stress", "stiffness", "reset_stiffness")
+
+
+def main(sizes: list[int], seeds: list[int], stresses: list[float]) -> None:
+    values: dict[tuple[int, float], dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
+    for n in sizes:
+        for stress in stresses:
+            for seed in seeds:
+                out: dict[str, object] = {"n": n, "seed": seed, "stress_Pa": stress}
+                t0 = time.perf_counter()
+                try:
+                    spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
+                    packing = generate_packing(spec).packing
+                    t1 = time.perf_counter()
+                    state = solve_network(packing, STAINLESS_304, 300.0, 300.0, t_ref=300.0)
+                    t2 = time.perf_counter()
+                    smooth = tangent_response(packing, state, STAINLESS_304, sticking=False)
+                    t3 = time.perf_counter()
+                    rough = tangent_response(packing, state, STAINLESS_304, sticking=True)
+                    t4 = time.perf_counter()
+                except (RuntimeError, ValueError) as exc:
+                    out["error"] = f"{type(exc).__name__}: {exc}"
+                    print(json.dumps(out), flush=True)
+                    continue
+                ratios = {
+                    "beta": rough.tangent_beta_per_K / smooth.tangent_beta_per_K,
+                    "thermal_stress": rough.thermal_stress_coefficient_Pa_per_K
+                    / smooth.thermal_stress_coefficient_Pa_per_K,
+                    "stiffness": rough.stiffness_Pa / smooth.stiffness_Pa,
+                    "reset_stiffness": rough.reset_stiffness_Pa / smooth.stiffness_Pa,
+                }
+                for key, value in ratios.items():
+                    values[n, stress][key].append(value)
+                out |= {f"{k}_ratio": round(v, 5) for k, v in ratios.items()}
+                out |= {
+                    "frictionless_beta_over_alpha": smooth.tangent_beta_per_K
+                    / STAINLESS_304.expansion,
+                    "generate_s": round(t1 - t0, 2),
+                    "network_s": round(t2 - t1, 3),
+                    "frictionless_linear_s": round(t3 - t2, 3),
+                    "sticking_linear_s": round(t4 - t3, 3),
+                }
+                print(json.dumps(out), flush=True)
+    for (n, stress), by in sorted(values.items()):
+        summary: dict[str, object] = {"n": n, "stress_Pa": stress, "seeds": len(by["beta"])}
+        for key in RATIOS:
+            v = np.array(by[key])
+            spread = v.std(ddof=1) if v.size > 1 else 0.0
+            summary[f"{key}_ratio"] = f"{v.mean():.3f} ± {spread:.3f}"
+        print(json.dumps(summary, ensure_ascii=False), flush=True)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[100])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+    parser.add_argument("--stresses", type=float, nargs="+", default=[1e6, 1e7, 1e8])
+    args = parser.parse_args()
+    main(args.sizes, args.seeds, args.stresses)
