@@ -142,7 +142,11 @@ def test_simulate_json_runs_lammps(tmp_path, capsys):
     ("extra", "message"),
     [
         (["--friction", "1.5"], "friction must"),
-        (["--friction", "0.3", "--engine", "liggghts"], "runs frictionless contacts only"),
+        (["--friction", "0.3", "--engine", "yade"], "runs frictionless contacts only"),
+        (
+            ["--friction", "0.3", "--engine", "liggghts", "--path", "quasi-static"],
+            "quasi-static path: LIGGGHTS redefines its walls",
+        ),
     ],
 )
 def test_simulate_refuses_bad_friction_in_one_line(extra, message, capsys):

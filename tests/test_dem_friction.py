@@ -13,7 +13,6 @@ from random_beds import jammed_bed
 
 from analysis.dem.api import check_case, friction_engines, simulate, write_case
 from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
-from analysis.dem.engines import REGISTRY
 from analysis.dem.reference import (
     NoReferenceError,
     case_record,
@@ -147,7 +146,7 @@ def test_friction_study_meets_the_network_without_friction_and_moves_with_it(tmp
         engine="lammps",
         root=tmp_path,
         friction=0.3,
-        thermal_load=40.0,
+        thermal_load=1.0,
         t_ref=T1,
         strain=1e-5,
         control=RunControl(1e-9, max_steps=3_000_000),
@@ -228,37 +227,20 @@ def test_friction_claims_follow_the_measured_ratios():
     assert friction_claims(_table([1.0]).iloc[:1], 1e-4).empty  # no frictional row
 
 
-def test_small_frictional_heating_meets_the_sticking_limit_in_both_engines(tmp_path):
-    """Real runs of the generated n = 30 seed 1 bed (1 MPa) heated uniformly by 0.01 K at
-    its gap: with μ = 0.3 no contact slides, so LAMMPS on both heating paths and LIGGGHTS on
-    the sudden one end at the sticking limit's (∂σ/∂T)_L (measured within 8e-5: the
-    increment's curvature), 4 % below the frictionless tangent that the μ = 0 run meets."""
+def test_frictionless_small_heating_meets_the_tangent_the_sticking_limit_lowers(tmp_path):
+    """The μ = 0 run of the generated n = 30 seed 1 bed (1 MPa) heated by 0.01 K at its gap
+    meets the frictionless tangent of ``analysis.models.sticking`` (measured 7.9e-5: the
+    increment's curvature); the sticking limit is 4 % below it (each friction engine meets
+    that limit in tests/test_engine_contract.py)."""
     packing = generate_packing(PackingSpec(n=30, seed=1, stress=1e6)).packing
     state = solve_network(packing, STAINLESS_304, T1, T1, t_ref=T1)
     sticking = tangent_response(packing, state, STAINLESS_304, sticking=True)
     smooth = tangent_response(packing, state, STAINLESS_304, sticking=False)
     dt = 0.01
-    area = packing.cross_section
-
-    def coefficient(engine: str, mu: float, path: str) -> float:
-        laws = Laws(STAINLESS_304, "same", REGISTRY[engine].law, mu)
-        loads = Loads(T1 + dt, T1 + dt, t_ref=T1, path=path)
-        case = DEMCase(PackingBed(packing), loads, laws, RunControl(1e-9, max_steps=3_000_000))
-        result = simulate(case, engine, tmp_path / f"{engine}_{mu:g}_{path}")
-        return (result.force_N - state.force_N) / area / dt
-
-    expected = sticking.thermal_stress_coefficient_Pa_per_K
-    runs = {
-        (engine, path): coefficient(engine, 0.3, path)
-        for engine, path in (
-            ("lammps", "quasi-static"),
-            ("lammps", "sudden"),
-            ("liggghts", "sudden"),
-        )
-    }
-    for value in runs.values():
-        assert value == pytest.approx(expected, rel=1e-3)
-    assert runs["liggghts", "sudden"] == pytest.approx(runs["lammps", "sudden"], rel=1e-4)
-    free = coefficient("lammps", 0.0, "quasi-static")
-    assert free == pytest.approx(smooth.thermal_stress_coefficient_Pa_per_K, rel=1e-3)
-    assert expected < 0.97 * free
+    laws = Laws(STAINLESS_304, "same", "batchelor-obrien", 0.0)
+    loads = Loads(T1 + dt, T1 + dt, t_ref=T1)
+    case = DEMCase(PackingBed(packing), loads, laws, RunControl(1e-9, max_steps=3_000_000))
+    result = simulate(case, "lammps", tmp_path)
+    free = (result.force_N - state.force_N) / packing.cross_section / dt
+    assert free == pytest.approx(smooth.thermal_stress_coefficient_Pa_per_K, rel=3e-4)
+    assert sticking.thermal_stress_coefficient_Pa_per_K < 0.97 * free

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from analysis.dem.api import check_case, parse_case, run_case, simulate, write_case
-from analysis.dem.case import DEMCase, Loads, PackingBed
+from analysis.dem.case import HEATING_PATHS, DEMCase, Laws, Loads, PackingBed, RunControl
 from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.dem.engines.base import CASE_FILE, common_values, render
 from analysis.dem.errors import EngineFailedError, EngineNotFoundError, UnconvergedError
@@ -25,9 +25,12 @@ from analysis.dem.numerics import choose_numerics
 from analysis.dem.output import read_result
 from analysis.dem.reference import reference
 from analysis.dem.result import lattice_view
+from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.geometry.io import read_data, write_data
 from analysis.geometry.lattice import SimpleCubic
-from analysis.materials import get_material
+from analysis.materials import STAINLESS_304, get_material
+from analysis.models.network import solve_network
+from analysis.models.sticking import tangent_response
 from analysis.validation import ParameterError
 
 pytestmark = pytest.mark.engine
@@ -232,3 +235,30 @@ def test_tabulated_thermal_strain_reaches_the_pma(engine, tmp_path):
 def test_temperature_dependent_moduli_are_refused(engine):
     with pytest.raises(ParameterError, match="carried by the PMA and the network solver only"):
         check_case(_case(0.005, 1000.0, material=get_material("304ss-t")), engine)
+
+
+def test_friction_meets_the_sticking_limit_or_is_refused(engine, tmp_path):
+    """μ = 0.3 on the generated n = 30 seed 1 bed (1 MPa) heated uniformly by 0.01 K at its
+    gap: on every heating path the engine keeps the tangential history on, no contact slides
+    and the run ends at the sticking limit's (∂σ/∂T)_L (measured 7.9e-5 from it in LAMMPS,
+    both paths, and LIGGGHTS, sudden: the increment's curvature; LIGGGHTS's staircase, which
+    erased the wall contacts' history, ended 2.3e-2 away); on the other paths, and in an
+    engine without friction, the case is refused before any file."""
+    packing = generate_packing(PackingSpec(n=30, seed=1, stress=1e6)).packing
+    state = solve_network(packing, STAINLESS_304, T_COLD, T_COLD, t_ref=T_COLD)
+    limit = tangent_response(packing, state, STAINLESS_304, sticking=True)
+    dt = 0.01
+    spec = REGISTRY[engine]
+    laws = Laws(STAINLESS_304, "same", spec.law, 0.3)
+    for path in HEATING_PATHS:
+        loads = Loads(T_COLD + dt, T_COLD + dt, t_ref=T_COLD, path=path)
+        case = DEMCase(PackingBed(packing), loads, laws, RunControl(1e-9, max_steps=3_000_000))
+        workdir = tmp_path / path
+        if not (spec.friction and path in spec.friction_paths):
+            with pytest.raises(ParameterError, match=r"friction 0\.3"):
+                simulate(case, engine, workdir)
+            assert not workdir.exists()
+            continue
+        result = simulate(case, engine, workdir)
+        coefficient = (result.force_N - state.force_N) / packing.cross_section / dt
+        assert coefficient == pytest.approx(limit.thermal_stress_coefficient_Pa_per_K, rel=3e-4)
