@@ -883,6 +883,32 @@ FRICTION_EFFECT = 0.10
 STICKING_RTOL = 0.01
 
 
+def _largest_within(
+    claim: str,
+    source: str,
+    statement: str,
+    measure: str,
+    part: pd.DataFrame,
+    column: str,
+    tol: float,
+    rows_are: str,
+) -> dict[str, object]:
+    """The claim that the largest ``column`` of ``part``'s rows is within ``tol``."""
+    found = float(part[column].max())
+    return {
+        "claim": claim,
+        "source": f"issue 10; {source}",
+        "statement": statement,
+        "measure": measure,
+        "found": found,
+        "compared_to": float("nan"),
+        "criterion": f"<= {tol:g}",
+        "holds": bool(found <= tol),
+        "n_particles": int(part["n"].max()),
+        "judged_on": f"{len(part)} state(s), {rows_are}",
+    }
+
+
 def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame:
     """How friction moves the random bed's response, from ``results/tables/friction_effect.csv``
     (``analysis.report.friction``; DEM only, no exact reference for μ > 0).
@@ -952,39 +978,33 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
         )
     )
     for engine, part in frictional.groupby("method"):
-        found = float(part["sticking_deviation"].max())
         rows.append(
-            {
-                "claim": f"frictional_{engine}_is_sticking_limit",
-                "source": "issue 10; docs/assumptions.md F5",
-                "statement": f"{engine} with friction ends at the sticking limit's response "
-                "(no contact slides over the study's increments)",
-                "measure": "max over rows and properties of |ratio_DEM/ratio_sticking − 1|",
-                "found": found,
-                "compared_to": float("nan"),
-                "criterion": f"<= {STICKING_RTOL:g}",
-                "holds": bool(found <= STICKING_RTOL),
-                "n_particles": int(part["n"].max()),
-                "judged_on": f"{len(part)} state(s), μ = {mu}",
-            }
+            _largest_within(
+                f"frictional_{engine}_is_sticking_limit",
+                "docs/assumptions.md F5",
+                f"{engine} with friction ends at the sticking limit's response (no contact "
+                "slides over the study's increments)",
+                "max over rows and properties of |ratio_DEM/ratio_sticking − 1|",
+                part,
+                "sticking_deviation",
+                STICKING_RTOL,
+                f"μ = {mu}",
+            )
         )
     frictionless = table[table["friction"].eq(0.0)]
     for engine, part in frictionless.groupby("method"):
-        found = float(part["network_deviation"].max())
         rows.append(
-            {
-                "claim": f"frictionless_{engine}_equals_network",
-                "source": "issue 10; docs/assumptions.md F4",
-                "statement": f"{engine} without friction reaches the network solver's fixed-gap "
-                "states of the friction study",
-                "measure": "max over rows of the three properties' |x_DEM/x_network − 1|",
-                "found": found,
-                "compared_to": float("nan"),
-                "criterion": f"<= {rtol:g}",
-                "holds": bool(found <= rtol),
-                "n_particles": int(part["n"].max()),
-                "judged_on": f"{len(part)} state(s), μ = 0",
-            }
+            _largest_within(
+                f"frictionless_{engine}_equals_network",
+                "docs/assumptions.md F4",
+                f"{engine} without friction reaches the network solver's fixed-gap states of "
+                "the friction study",
+                "max over rows of the three properties' |x_DEM/x_network − 1|",
+                part,
+                "network_deviation",
+                rtol,
+                "μ = 0",
+            )
         )
     out = pd.DataFrame(rows)
     out["wall"], out["readings"] = "same", "default"
