@@ -4,9 +4,11 @@
 generates each bed (304SS, p = 0.1) at each σ, solves its network state at T_ref = 300 K
 and the linear response with and without a Mindlin spring at every contact. One JSON line
 per bed: the times of the generation, the network solve and the two linear responses
-(measured side by side in this process), and the ratios with springs to without of the
+(measured side by side in this process), the state's smallest stiffness eigenvalue, and the
+ratios with springs to without of the
 tangent β under a pushed wall, of (∂σ/∂T)_L, of the pushed-wall stiffness and of the
-friction study's squeeze stiffness; then per (n, σ) their mean ± std over the seeds.
+friction study's squeeze stiffness (an error line for a bed whose frictionless state has a
+negative mode, and so no tangent); then per (n, σ) their mean ± std over the seeds.
 """
 
 import argparse
@@ -56,6 +58,7 @@ def main(sizes: list[int], seeds: list[int], stresses: list[float]) -> None:
                     values[n, stress][key].append(value)
                 out |= {f"{k}_ratio": round(v, 5) for k, v in ratios.items()}
                 out |= {
+                    "min_eigenvalue_N_m": state.min_eigenvalue_N_m,
                     "frictionless_beta_over_alpha": smooth.tangent_beta_per_K
                     / STAINLESS_304.expansion,
                     "generate_s": round(t1 - t0, 2),

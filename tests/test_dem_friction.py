@@ -217,13 +217,20 @@ def test_friction_claims_follow_the_measured_ratios():
     assert not bool(small.loc["frictionless_lammps_equals_network", "holds"])
     assert bool(claims.loc["frictional_lammps_is_sticking_limit", "holds"])
     assert claims.loc["frictional_lammps_is_sticking_limit", "found"] < 1e-12
-    pushed = claims.loc["friction_moves_pushed_wall_beta", "found"]
-    assert pushed == pytest.approx(np.mean([0.36, 0.49, 0.64]) - 1.0, rel=1e-12)
+    assert "friction_moves_pushed_wall_beta" not in claims.index  # the random claims judge it
     slid = friction_claims(_table([0.7], slip=0.02), 1e-4).set_index("claim")
     assert slid.loc["frictional_lammps_is_sticking_limit", "found"] == pytest.approx(
         1 - 1 / 1.02, rel=1e-9
     )
     assert not bool(slid.loc["frictional_lammps_is_sticking_limit", "holds"])
+    unknown = _table([0.7, 0.8])
+    unknown.loc[unknown["seed"].eq(2), "sticking_deviation"] = float("nan")
+    none = (
+        friction_claims(unknown, 1e-4).set_index("claim").loc["frictional_lammps_is_sticking_limit"]
+    )
+    assert none["found"] < 1e-12
+    assert bool(none["holds"])
+    assert "1 without a value" in none["judged_on"]
     assert friction_claims(_table([1.0]).iloc[:1], 1e-4).empty  # no frictional row
 
 

@@ -242,7 +242,7 @@ def test_friction_meets_the_sticking_limit_or_is_refused(engine, tmp_path):
     gap: on every heating path the engine keeps the tangential history on, no contact slides
     and the run ends at the sticking limit's (∂σ/∂T)_L (measured 7.9e-5 from it in LAMMPS,
     both paths, and LIGGGHTS, sudden: the increment's curvature; LIGGGHTS's staircase, which
-    erased the wall contacts' history, ended 2.3e-2 away); on the other paths, and in an
+    erased the wall contacts' history, ended 2.3 % above LAMMPS at 1 K); on the other paths, and in an
     engine without friction, the case is refused before any file."""
     packing = generate_packing(PackingSpec(n=30, seed=1, stress=1e6)).packing
     state = solve_network(packing, STAINLESS_304, T_COLD, T_COLD, t_ref=T_COLD)

@@ -126,3 +126,37 @@ def test_random_rows_carry_the_sticking_limit_and_its_claim():
     claim = claims.loc["sticking_friction_moves_beta"]
     assert claim["found"] == pytest.approx(expected - 1.0, rel=1e-9)
     assert bool(claim["holds"])  # × 0.579: friction moves β by 42 %
+
+
+def test_response_does_not_depend_on_the_size_of_the_spheres():
+    """A bed scaled by 10⁻³ (radii, positions, box: the same stresses and strains) has the
+    same tangents: translations and rotations (carried as R̄ θ) are regularised alike."""
+    packing, state = bed()
+    c = 1e-3
+    small = dataclasses.replace(
+        packing,
+        positions=np.asarray(packing.positions) * c,
+        radii_ref=np.asarray(packing.radii_ref) * c,
+        box_lo=tuple(np.asarray(packing.box_lo) * c),
+        box_hi=tuple(np.asarray(packing.box_hi) * c),
+    )
+    tiny = solve_network(small, STAINLESS_304, T_REF, T_REF, t_ref=T_REF)
+    for sticking in (False, True):
+        base = tangent_response(packing, state, STAINLESS_304, sticking=sticking)
+        scaled = tangent_response(small, tiny, STAINLESS_304, sticking=sticking)
+        for field in dataclasses.fields(base):
+            if field.name != "sticking":
+                assert getattr(scaled, field.name) == pytest.approx(getattr(base, field.name), 1e-6)
+
+
+def test_states_the_model_does_not_describe_are_refused():
+    """A frictionless state with a negative stiffness mode has no tangent (the springs'
+    response is still defined); forces of another material's Hertz law are refused."""
+    packing, state = bed()
+    unstable = dataclasses.replace(state, min_eigenvalue_N_m=-1.0)
+    with pytest.raises(ParameterError, match="not a stable minimum"):
+        tangent_response(packing, unstable, STAINLESS_304, sticking=False)
+    assert tangent_response(packing, unstable, STAINLESS_304, sticking=True).stiffness_Pa > 0
+    soft = dataclasses.replace(STAINLESS_304, youngs_modulus=0.5 * STAINLESS_304.youngs_modulus)
+    with pytest.raises(ParameterError, match="not Hertz forces"):
+        tangent_response(packing, state, soft, sticking=True)

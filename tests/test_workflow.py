@@ -524,8 +524,7 @@ def test_friction_study_runs_and_is_judged(full_run: Path):
     assert moved["holds"] == (abs(moved["found"]) > 0.1)
     assert f["sticking_deviation"].iloc[1] <= 1e-2  # 1.5e-3 measured: no contact slides
     assert claims.loc["frictional_lammps_is_sticking_limit", "holds"]
-    pushed = claims.loc["friction_moves_pushed_wall_beta", "found"]
-    assert pushed == pytest.approx(f["sticking_oedometric_beta_ratio"].iloc[1] - 1.0, rel=1e-9)
+    assert f["sticking_oedometric_beta_ratio"].iloc[1] < f["tangent_beta_ratio"].iloc[1]
 
 
 def test_same_seed_same_packing_and_rows(full_run: Path, tmp_path: Path):

@@ -23,8 +23,7 @@ particle. Stiffness (Eq 3 differentiated; a = √(R* γ), E*, R* as in Eqs 4–5
 
 Loads, each solved as K q = f:
 
-- heating by dT at the fixed gap: the radii grow by dR = R_ref dε_th/dT dT at fixed
-  centres, so each contact's force grows by dF = k_n dγ + F dR*/(2 R*) (both γ and the
+- heating by dT at the fixed gap: the radii grow by dR = α R_ref dT at fixed centres, so each contact's force grows by dF = k_n dγ + F dR*/(2 R*) (both γ and the
   prefactor √R* of Eq 3 grow): (∂σ/∂T)_L;
 - the oedometric squeeze: the hot wall moves by −ε L and every spring is loaded by the
   displacements it causes: the stiffness (∂σ/∂ε)_T of a bed whose wall is pushed;
@@ -38,6 +37,7 @@ the mean of the two walls' force changes over the cross-section.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 from analysis.contact import reduced_modulus
 from analysis.geometry.packing import Packing
-from analysis.materials import Material, material_radius
+from analysis.materials import Material
 from analysis.models.network import NetworkResult
 from analysis.validation import ParameterError
 
@@ -56,9 +56,11 @@ IntArray = NDArray[np.int64]
 
 #: Diagonal shift, relative to the mean diagonal, that removes the null modes (rattlers,
 #: free spins, the lateral translation of a frictionless bed); loads have no part in them.
+#: The rotations are carried as R̄ θ, so every diagonal entry is a stiffness in N/m.
 _SHIFT = 1e-12
-#: Temperature step [K] of the central difference of R_ref ε_th(T) (exact for constant α).
-_DT = 1e-3
+#: Largest relative difference of the state's contact forces from Hertz's with
+#: ``material`` (a state of another material, wall model or normal law is refused).
+_FORCE_RTOL = 1e-9
 
 
 def mindlin_modulus(e_m: float, nu_m: float, e_n: float, nu_n: float) -> float:
@@ -136,8 +138,12 @@ def tangent_response(
     """The tangent (∂σ/∂T)_L and both squeeze stiffnesses of ``state`` (module docstring).
 
     ``state`` is the network solver's state of ``packing`` (same particles, gap and walls)
-    at a uniform temperature; every particle and both walls are of ``material``. Raises
-    ``ParameterError`` for a state with a temperature gradient.
+    at a uniform temperature, Hertz contacts, every particle and both walls (``same``) of
+    ``material``, whose properties are constant. Raises ``ParameterError`` for a state with a
+    temperature gradient, a material with tables, contact forces that are not this
+    material's Hertz forces, and (``sticking=False``) a state that is not a stable minimum
+    (the network solver's ``min_eigenvalue_N_m`` < 0: a frictionless bed there has no
+    tangent; the springs may still hold it).
     """
     temps = np.asarray(state.temperatures_K, dtype=float)
     if not (state.t_cold_K == state.t_hot_K and np.all(temps == state.t_cold_K)):
@@ -145,17 +151,24 @@ def tangent_response(
             "tangent_response needs a state at one uniform temperature, got walls at "
             f"{state.t_cold_K!r} K and {state.t_hot_K!r} K"
         )
-    t = float(state.t_cold_K)
+    tables = [f for f in dataclasses.fields(material) if f.name.endswith("_table")]
+    if any(getattr(material, f.name) is not None for f in tables):
+        raise ParameterError(
+            f"tangent_response needs constant properties; material {material.name} has tables"
+        )
+    if not sticking and not state.min_eigenvalue_N_m >= 0.0:
+        raise ParameterError(
+            "the frictionless state is not a stable minimum (smallest stiffness eigenvalue "
+            f"{state.min_eigenvalue_N_m:.3g} N/m < 0): it has no tangent response"
+        )
     n = len(state.radii_m)
     dof = 6 if sticking else 3
     x, r = np.asarray(state.positions_m), np.asarray(state.radii_m)
     e, nu = material.youngs_modulus, material.poisson_ratio
     e_red = float(reduced_modulus(e, nu, e, nu))
     g_red = mindlin_modulus(e, nu, e, nu)
-    up, down = (
-        material_radius(material, packing.radii_ref, h, t, state.t_ref_K) for h in (_DT, -_DT)
-    )
-    dr = (up - down) / (2.0 * _DT)  # dR/dT per particle
+    dr = material.expansion * np.asarray(packing.radii_ref, dtype=float)  # dR/dT (R(T) law)
+    scale = float(np.mean(r))  # rotations carried as R̄ θ
 
     # pair contacts
     i, j = state.pairs[:, 0], state.pairs[:, 1]
@@ -175,6 +188,17 @@ def tangent_response(
     wk_n = 2.0 * e_red * wa
     wnormal = np.zeros((len(wp), 3))
     wnormal[:, 0] = np.where(side == 1, 1.0, -1.0)
+    for name, mine, theirs in (
+        ("pair", force, state.forces_N),
+        ("wall", wforce, state.wall_forces_N),
+    ):
+        miss = np.abs(mine - np.asarray(theirs, dtype=float))
+        if miss.size and not miss.max() <= _FORCE_RTOL * float(np.mean(force)):
+            raise ParameterError(
+                f"the state's {name} contact forces are not Hertz forces of {material.name} "
+                f"(largest difference {miss.max():.3g} N): tangent_response models Hertz "
+                "contacts, one material and walls of that material"
+            )
 
     eye = np.eye(3)
     proj = eye - _outer(normal)
@@ -189,14 +213,15 @@ def tangent_response(
         springs = _Blocks()
         k_t = 8.0 * g_red * a
         skew = _skew(normal)
-        arm_i, arm_j = r[i] - gamma / 2.0, r[j] - gamma / 2.0
+        arm_i, arm_j = (r[i] - gamma / 2.0) / scale, (r[j] - gamma / 2.0) / scale
         slip = np.concatenate(
             [-proj, proj, arm_i[:, None, None] * skew, arm_j[:, None, None] * skew], axis=2
         )
         index = np.hstack([iu, ju, _dofs(i, 3, dof), _dofs(j, 3, dof)])
         springs.add(k_t[:, None, None] * np.einsum("mki,mkj->mij", slip, slip), index)
         wslip = np.concatenate(
-            [-(eye - _outer(wnormal)), (r[wp] - wgamma)[:, None, None] * _skew(wnormal)], axis=2
+            [-(eye - _outer(wnormal)), ((r[wp] - wgamma) / scale)[:, None, None] * _skew(wnormal)],
+            axis=2,
         )
         wk_t = 8.0 * g_red * wa
         springs.add(

@@ -825,9 +825,10 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
         ratios = beds["sticking_beta_ratio"].to_numpy(dtype=float)
         ratios = ratios[np.isfinite(ratios)]
         if ratios.size:
+            known = beds.dropna(subset=["sticking_beta_ratio"])
             per_stress = ", ".join(
                 f"{s / 1e6:g} MPa {v.mean():.3f} ± {v.std(ddof=1) if len(v) > 1 else 0.0:.3f}"
-                for s, v in beds.groupby("stress_Pa")["sticking_beta_ratio"]
+                for s, v in known.groupby("stress_Pa")["sticking_beta_ratio"]
             )
             found = float(np.mean(ratios)) - 1.0
             rows.append(
@@ -843,8 +844,9 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
                     "criterion": f"|found| > {FRICTION_EFFECT:g}",
                     "holds": bool(abs(found) > FRICTION_EFFECT),
                     "n_particles": int(n),
-                    "judged_on": f"random beds n = {n}, {ratios.size} (seed, σ) states, exact "
-                    f"linear response of the network states; ratio per σ {per_stress}",
+                    "judged_on": f"random beds n = {n}, {ratios.size} of {len(beds)} (seed, σ) "
+                    "states (the others' frictionless state has no tangent), exact linear "
+                    f"response of the network states; ratio per σ {per_stress}",
                 }
             )
     for engine, part in dem.groupby("method"):
@@ -893,8 +895,13 @@ def _largest_within(
     tol: float,
     rows_are: str,
 ) -> dict[str, object]:
-    """The claim that the largest ``column`` of ``part``'s rows is within ``tol``."""
-    found = float(part[column].max())
+    """The claim that the largest ``column`` of ``part``'s rows is within ``tol``; rows
+    without a value are named in ``judged_on`` (none with one: ``found`` NaN, not held)."""
+    values = part[column].to_numpy(dtype=float)
+    known = values[np.isfinite(values)]
+    found = float(known.max()) if known.size else float("nan")
+    missing = values.size - known.size
+    note = f"; {missing} without a value" if missing else ""
     return {
         "claim": claim,
         "source": f"issue 10; {source}",
@@ -905,7 +912,7 @@ def _largest_within(
         "criterion": f"<= {tol:g}",
         "holds": bool(found <= tol),
         "n_particles": int(part["n"].max()),
-        "judged_on": f"{len(part)} state(s), {rows_are}",
+        "judged_on": f"{len(part)} state(s), {rows_are}{note}",
     }
 
 
@@ -916,10 +923,9 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
     ``friction_moves_beta`` and ``friction_moves_thermal_stress``: the mean over the
     frictional rows of the tangent β's and of (∂σ/∂T)_L's ratio to the frictionless row, off 1
     by more than ``FRICTION_EFFECT`` (``found`` the signed mean ratio − 1, ``judged_on`` the
-    rows and their standard deviation); ``friction_moves_pushed_wall_beta``: the same for the
-    sticking limit's β under a pushed wall (``analysis.models.sticking``);
-    ``frictional_<engine>_is_sticking_limit``: the frictional rows' largest
-    ``sticking_deviation`` within ``STICKING_RTOL``; ``sc_alpha_tilde_predicts_frictional_beta``: the
+    rows and their standard deviation); ``frictional_<engine>_is_sticking_limit``: the
+    frictional rows' largest ``sticking_deviation`` within ``STICKING_RTOL`` (rows without a
+    sticking limit counted apart); ``sc_alpha_tilde_predicts_frictional_beta``: the
     largest miss of the frictional tangent β from Eq 22 within ``RANDOM_BETA_TOLERANCE``;
     ``frictionless_<engine>_equals_network``: the μ = 0 rows' largest ``network_deviation``
     within ``rtol``. Empty when the table has no frictional rows.
@@ -940,11 +946,6 @@ def friction_claims(table: pd.DataFrame, rtol: float = DEM_RTOL) -> pd.DataFrame
     for claim, column, what in (
         ("friction_moves_beta", "tangent_beta_ratio", "tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T"),
         ("friction_moves_thermal_stress", "thermal_stress_ratio", "thermal stress (∂σ/∂T)_L"),
-        (
-            "friction_moves_pushed_wall_beta",
-            "sticking_oedometric_beta_ratio",
-            "tangent β under a pushed wall (sticking limit)",
-        ),
     ):
         ratios = frictional[column].to_numpy(dtype=float)
         spread = f"; ratio std {np.std(ratios, ddof=1):.3g}" if ratios.size > 1 else ""

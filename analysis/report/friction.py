@@ -22,7 +22,8 @@ job (``FrictionlessMismatchError``).
 
 Beside every row, the sticking limit (``analysis.models.sticking``, F5): the linear
 response of the packing's network state with a Mindlin spring at every contact (μ > 0)
-or without (μ = 0), ``sticking_*`` columns. Its squeeze is the study's own (affine map,
+or without (μ = 0; empty where the frictionless state has a negative stiffness mode and so
+no tangent), ``sticking_*`` columns. Its squeeze is the study's own (affine map,
 springs unstretched there); ``sticking_oedometric_*`` is the squeeze by a pushed wall,
 which the engines' cases do not run. ``sticking_deviation``: how far the row's ratios to
 the μ = 0 row are from the sticking limit's ratios (the increments' curvature cancels in
@@ -49,9 +50,9 @@ from analysis.models.effective_properties import (
     with_gap,
 )
 from analysis.models.network import solve_network
-from analysis.models.sticking import tangent_response
+from analysis.models.sticking import TangentResponse, tangent_response
 from analysis.report.random_beds import eq22
-from analysis.validation import positive
+from analysis.validation import ParameterError, positive
 
 #: The three measured properties of a row, compared with the network's at μ = 0.
 MEASURED = ("thermal_stress_coefficient_Pa_per_K", "stiffness_Pa", "tangent_beta_per_K")
@@ -105,6 +106,19 @@ def _properties(
     }
 
 
+def _limit_columns(limit: TangentResponse | None) -> dict[str, float]:
+    """The ``STICKING`` and ``OEDOMETRIC`` columns of a sticking limit (NaN without one)."""
+    if limit is None:
+        return dict.fromkeys((*STICKING, *OEDOMETRIC), float("nan"))
+    return {
+        "sticking_thermal_stress_coefficient_Pa_per_K": limit.thermal_stress_coefficient_Pa_per_K,
+        "sticking_stiffness_Pa": limit.reset_stiffness_Pa,
+        "sticking_tangent_beta_per_K": limit.reset_tangent_beta_per_K,
+        "sticking_oedometric_stiffness_Pa": limit.stiffness_Pa,
+        "sticking_oedometric_tangent_beta_per_K": limit.tangent_beta_per_K,
+    }
+
+
 def friction_states(
     beds: Mapping[float, tuple[Packing, PackingSpec]],
     *,
@@ -155,10 +169,11 @@ def friction_states(
         }
         network = {name: state.force_N / area for name, state in states.items()}
         reference = _properties(network, packing.gap, squeezed.gap, thermal_load, t_ref)
-        limits = {
-            sticking: tangent_response(packing, states["ref"], material, sticking=sticking)
-            for sticking in (False, True)
-        }
+        limits = {True: tangent_response(packing, states["ref"], material, sticking=True)}
+        try:
+            limits[False] = tangent_response(packing, states["ref"], material, sticking=False)
+        except ParameterError:  # an unstable frictionless state: no tangent, NaN columns
+            limits[False] = None
         for mu in (0.0, friction):
             laws = Laws(material, "same", REGISTRY[engine].law, mu)
             cases = Path(root) / f"sigma{stress:g}_mu{mu:g}"
@@ -168,18 +183,11 @@ def friction_states(
                 case = DEMCase(PackingBed(beds_of[name]), loads, laws, control)
                 result = simulate(case, engine, cases / name)
                 stresses[name], steps = result.force_N / area, steps + result.steps
-            limit = limits[mu > 0.0]
             row = {
                 **base,
                 "friction": mu,
                 **_properties(stresses, packing.gap, squeezed.gap, thermal_load, t_ref),
-                "sticking_thermal_stress_coefficient_Pa_per_K": (
-                    limit.thermal_stress_coefficient_Pa_per_K
-                ),
-                "sticking_stiffness_Pa": limit.reset_stiffness_Pa,
-                "sticking_tangent_beta_per_K": limit.reset_tangent_beta_per_K,
-                "sticking_oedometric_stiffness_Pa": limit.stiffness_Pa,
-                "sticking_oedometric_tangent_beta_per_K": limit.tangent_beta_per_K,
+                **_limit_columns(limits[mu > 0.0]),
                 "steps": steps,
                 "network_deviation": float("nan"),
             }

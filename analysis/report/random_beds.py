@@ -60,7 +60,7 @@ from analysis.materials import Material
 from analysis.models.affine_emt import affine_medium
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import HEATING_STEP, measure, network_solver
-from analysis.models.network import solve_network
+from analysis.models.network import NetworkResult, solve_network
 from analysis.models.sticking import tangent_response
 from analysis.models.validity import network_validity
 from analysis.validation import ParameterError
@@ -366,7 +366,7 @@ def state_checks(
     """The validity columns of ``packing``'s isothermal state at T_ref (one network solve)
     and, given its ``stats`` (``packing_statistics``), the affine EMT oedometric modulus and
     k_eff at its mean stress p = tr σ/3 and its own φ, Z, and the sticking limit's ratios
-    (``STICKING_COLUMNS``). Empty when the solve fails (the row's measured columns then say
+    (``sticking_ratios``). Empty when the solve fails (the row's measured columns then say
     why)."""
     try:
         state = solve_network(packing, material, t_ref, t_ref, lateral=lateral)
@@ -381,16 +381,25 @@ def state_checks(
         )
         out["stiffness_emt_Pa"] = medium.oedometric_modulus
         out["conductivity_emt_W_per_mK"] = medium.conductivity
-        smooth, rough = (
-            tangent_response(packing, state, material, sticking=sticking)
-            for sticking in (False, True)
-        )
-        out["sticking_beta_ratio"] = rough.tangent_beta_per_K / smooth.tangent_beta_per_K
-        out["sticking_thermal_stress_ratio"] = (
-            rough.thermal_stress_coefficient_Pa_per_K / smooth.thermal_stress_coefficient_Pa_per_K
-        )
-        out["sticking_stiffness_ratio"] = rough.stiffness_Pa / smooth.stiffness_Pa
+        out |= sticking_ratios(packing, state, material)
     return out
+
+
+def sticking_ratios(packing: Packing, state: NetworkResult, material: Material) -> dict[str, float]:
+    """``STICKING_COLUMNS`` of a network state: the sticking limit over the frictionless
+    tangent (NaN where the frictionless state has no tangent: a negative stiffness mode)."""
+    rough = tangent_response(packing, state, material, sticking=True)
+    try:
+        smooth = tangent_response(packing, state, material, sticking=False)
+    except ParameterError:
+        return dict.fromkeys(STICKING_COLUMNS, float("nan"))
+    return {
+        "sticking_beta_ratio": rough.tangent_beta_per_K / smooth.tangent_beta_per_K,
+        "sticking_thermal_stress_ratio": (
+            rough.thermal_stress_coefficient_Pa_per_K / smooth.thermal_stress_coefficient_Pa_per_K
+        ),
+        "sticking_stiffness_ratio": rough.stiffness_Pa / smooth.stiffness_Pa,
+    }
 
 
 def _measured(row: dict[str, Any], props: Any) -> dict[str, Any]:
