@@ -58,6 +58,10 @@ IntArray = NDArray[np.int64]
 #: free spins, the lateral translation of a frictionless bed); loads have no part in them.
 #: The rotations are carried as R̄ θ, so every diagonal entry is a stiffness in N/m.
 _SHIFT = 1e-12
+#: A smallest stiffness eigenvalue below −this × the mean normal contact stiffness marks an
+#: unstable state (above it, down to −1e-8 N/m at n = 300, is the eigensolver's round-off on
+#: the null modes).
+_UNSTABLE = 1e-9
 #: Largest relative difference of the state's contact forces from Hertz's with
 #: ``material`` (a state of another material, wall model or normal law is refused).
 _FORCE_RTOL = 1e-9
@@ -142,8 +146,8 @@ def tangent_response(
     ``material``, whose properties are constant. Raises ``ParameterError`` for a state with a
     temperature gradient, a material with tables, contact forces that are not this
     material's Hertz forces, and (``sticking=False``) a state that is not a stable minimum
-    (the network solver's ``min_eigenvalue_N_m`` < 0: a frictionless bed there has no
-    tangent; the springs may still hold it).
+    (the network solver's ``min_eigenvalue_N_m`` below −10⁻⁹ of the mean contact stiffness:
+    a frictionless bed there has no tangent; the springs may still hold it).
     """
     temps = np.asarray(state.temperatures_K, dtype=float)
     if not (state.t_cold_K == state.t_hot_K and np.all(temps == state.t_cold_K)):
@@ -155,11 +159,6 @@ def tangent_response(
     if any(getattr(material, f.name) is not None for f in tables):
         raise ParameterError(
             f"tangent_response needs constant properties; material {material.name} has tables"
-        )
-    if not sticking and not state.min_eigenvalue_N_m >= 0.0:
-        raise ParameterError(
-            "the frictionless state is not a stable minimum (smallest stiffness eigenvalue "
-            f"{state.min_eigenvalue_N_m:.3g} N/m < 0): it has no tangent response"
         )
     n = len(state.radii_m)
     dof = 6 if sticking else 3
@@ -188,6 +187,13 @@ def tangent_response(
     wk_n = 2.0 * e_red * wa
     wnormal = np.zeros((len(wp), 3))
     wnormal[:, 0] = np.where(side == 1, 1.0, -1.0)
+    floor = -_UNSTABLE * float(np.mean(k_n))
+    if not sticking and not state.min_eigenvalue_N_m >= floor:
+        raise ParameterError(
+            "the frictionless state is not a stable minimum (smallest stiffness eigenvalue "
+            f"{state.min_eigenvalue_N_m:.3g} N/m < {floor:.3g} N/m, {_UNSTABLE:g} of the mean "
+            "contact stiffness): it has no tangent response"
+        )
     for name, mine, theirs in (
         ("pair", force, state.forces_N),
         ("wall", wforce, state.wall_forces_N),
