@@ -101,6 +101,8 @@ rule readings_sensitivity:
 
 
 rule claims:
+    # the longest jobs without inputs: start them first (docs/pipeline.md)
+    priority: 10
     output:
         claims=report(
             f"{TABLES}/claims.csv",
@@ -126,6 +128,8 @@ rule claims:
 
 
 rule claims_tdep:
+    # the longest jobs without inputs: start them first (docs/pipeline.md)
+    priority: 10
     output:
         report(
             f"{TABLES}/claims_tdep.csv",
