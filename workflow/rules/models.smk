@@ -101,8 +101,6 @@ rule readings_sensitivity:
 
 
 rule claims:
-    # the longest jobs without inputs: start them first (docs/pipeline.md)
-    priority: 10
     output:
         claims=report(
             f"{TABLES}/claims.csv",
@@ -117,6 +115,8 @@ rule claims:
         markdown=f"{TABLES}/claims_by_readings.md",
     log:
         f"{LOGS}/claims.log",
+    # the longest jobs without inputs: start them first (docs/pipeline.md)
+    priority: 10
     conda:
         ENV
     params:
@@ -128,8 +128,6 @@ rule claims:
 
 
 rule claims_tdep:
-    # the longest jobs without inputs: start them first (docs/pipeline.md)
-    priority: 10
     output:
         report(
             f"{TABLES}/claims_tdep.csv",
@@ -138,6 +136,8 @@ rule claims_tdep:
         ),
     log:
         f"{LOGS}/claims_tdep.log",
+    # the longest jobs without inputs: start them first (docs/pipeline.md)
+    priority: 10
     conda:
         ENV
     params:
