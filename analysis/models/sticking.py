@@ -67,6 +67,10 @@ _UNSTABLE = 1e-9
 _FORCE_RTOL = 1e-9
 
 
+class UnstableStateError(ParameterError):
+    """The frictionless state has a negative stiffness mode: it has no tangent."""
+
+
 def mindlin_modulus(e_m: float, nu_m: float, e_n: float, nu_n: float) -> float:
     """G* = [(2 − ν_m)/G_m + (2 − ν_n)/G_n]⁻¹, G = E/(2(1 + ν)): Mindlin's k_t = 8 G* a."""
     g_m, g_n = e_m / (2.0 * (1.0 + nu_m)), e_n / (2.0 * (1.0 + nu_n))
@@ -145,7 +149,8 @@ def tangent_response(
     at a uniform temperature, Hertz contacts, every particle and both walls (``same``) of
     ``material``, whose properties are constant. Raises ``ParameterError`` for a state with a
     temperature gradient, a material with tables, contact forces that are not this
-    material's Hertz forces, and (``sticking=False``) a state that is not a stable minimum
+    material's Hertz forces, and (``sticking=False``, ``UnstableStateError``) a state that
+    is not a stable minimum
     (the network solver's ``min_eigenvalue_N_m`` below −10⁻⁹ of the mean contact stiffness:
     a frictionless bed there has no tangent; the springs may still hold it).
     """
@@ -189,7 +194,7 @@ def tangent_response(
     wnormal[:, 0] = np.where(side == 1, 1.0, -1.0)
     floor = -_UNSTABLE * float(np.mean(k_n))
     if not sticking and not state.min_eigenvalue_N_m >= floor:
-        raise ParameterError(
+        raise UnstableStateError(
             "the frictionless state is not a stable minimum (smallest stiffness eigenvalue "
             f"{state.min_eigenvalue_N_m:.3g} N/m < {floor:.3g} N/m, {_UNSTABLE:g} of the mean "
             "contact stiffness): it has no tangent response"
@@ -272,3 +277,16 @@ def tangent_response(
     q = affine.ravel() + lu.solve(imbalance)
     reset = wall_stress(q, np.zeros(len(wp)), move)
     return TangentResponse(sticking, thermal, oedometric, reset)
+
+
+def tangent_pair(
+    packing: Packing, state: NetworkResult, material: Material
+) -> tuple[TangentResponse | None, TangentResponse]:
+    """The frictionless and the sticking ``tangent_response`` of ``state``; the frictionless
+    one None where the state is unstable (``UnstableStateError``), the springs' still given."""
+    rough = tangent_response(packing, state, material, sticking=True)
+    try:
+        smooth = tangent_response(packing, state, material, sticking=False)
+    except UnstableStateError:
+        return None, rough
+    return smooth, rough

@@ -50,9 +50,9 @@ from analysis.models.effective_properties import (
     with_gap,
 )
 from analysis.models.network import solve_network
-from analysis.models.sticking import TangentResponse, tangent_response
+from analysis.models.sticking import TangentResponse, tangent_pair
 from analysis.report.random_beds import eq22
-from analysis.validation import ParameterError, positive
+from analysis.validation import positive
 
 #: The three measured properties of a row, compared with the network's at μ = 0.
 MEASURED = ("thermal_stress_coefficient_Pa_per_K", "stiffness_Pa", "tangent_beta_per_K")
@@ -169,11 +169,8 @@ def friction_states(
         }
         network = {name: state.force_N / area for name, state in states.items()}
         reference = _properties(network, packing.gap, squeezed.gap, thermal_load, t_ref)
-        limits = {True: tangent_response(packing, states["ref"], material, sticking=True)}
-        try:
-            limits[False] = tangent_response(packing, states["ref"], material, sticking=False)
-        except ParameterError:  # an unstable frictionless state: no tangent, NaN columns
-            limits[False] = None
+        smooth, rough = tangent_pair(packing, states["ref"], material)
+        limits = {False: smooth, True: rough}
         for mu in (0.0, friction):
             laws = Laws(material, "same", REGISTRY[engine].law, mu)
             cases = Path(root) / f"sigma{stress:g}_mu{mu:g}"

@@ -61,7 +61,7 @@ from analysis.models.affine_emt import affine_medium
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import HEATING_STEP, measure, network_solver
 from analysis.models.network import NetworkResult, solve_network
-from analysis.models.sticking import tangent_response
+from analysis.models.sticking import tangent_pair
 from analysis.models.validity import network_validity
 from analysis.validation import ParameterError
 
@@ -388,10 +388,8 @@ def state_checks(
 def sticking_ratios(packing: Packing, state: NetworkResult, material: Material) -> dict[str, float]:
     """``STICKING_COLUMNS`` of a network state: the sticking limit over the frictionless
     tangent (NaN where the frictionless state has no tangent: a negative stiffness mode)."""
-    rough = tangent_response(packing, state, material, sticking=True)
-    try:
-        smooth = tangent_response(packing, state, material, sticking=False)
-    except ParameterError:
+    smooth, rough = tangent_pair(packing, state, material)
+    if smooth is None:
         return dict.fromkeys(STICKING_COLUMNS, float("nan"))
     return {
         "sticking_beta_ratio": rough.tangent_beta_per_K / smooth.tangent_beta_per_K,

@@ -188,14 +188,21 @@ class Engine(Protocol):
         ...
 
 
+def ramps(case: DEMCase) -> bool:
+    """Whether the case ramps the wall temperatures: the quasi-static path, unless both walls
+    stay at T_ref."""
+    loads = case.loads
+    return case.path == "quasi-static" and not loads.t_cold == loads.t_hot == case.t_ref
+
+
 def ramp_windows(case: DEMCase, numerics: Numerics) -> int:
-    """Convergence windows of the quasi-static wall-temperature ramp (0 for ``sudden``).
+    """Convergence windows of the quasi-static wall-temperature ramp (0 without one,
+    ``ramps``).
 
     The ramp lasts ``control.ramp_times`` slowest relaxation times, max(τ_thermal, τ_mech),
-    rounded up to whole windows; no ramp when both walls stay at T_ref.
+    rounded up to whole windows.
     """
-    loads = case.loads
-    if case.path == "sudden" or loads.t_cold == loads.t_hot == case.t_ref:
+    if not ramps(case):
         return 0
     slowest = max(numerics.tau_thermal_s, numerics.tau_mechanical_s)
     steps = case.control.ramp_times * slowest / numerics.timestep_s

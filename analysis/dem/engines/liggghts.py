@@ -41,6 +41,7 @@ from analysis.dem.engines.base import (
     find_executable,
     input_count,
     input_number,
+    ramps,
 )
 from analysis.dem.errors import DEMError, EngineNotFoundError
 from analysis.dem.numerics import Numerics
@@ -150,9 +151,7 @@ class LiggghtsEngine(TemplateEngine):
                 f"LIGGGHTS walls are bodies of the particles' own type: wall {case.laws.wall!r} "
                 "is not supported, use 'same'"
             )
-        loads = case.loads
-        ramps = case.path == "quasi-static" and not loads.t_cold == loads.t_hot == case.t_ref
-        if case.laws.friction > 0.0 and ramps:
+        if case.laws.friction > 0.0 and ramps(case):
             raise ParameterError(
                 f"friction {case.laws.friction!r} on the quasi-static path: LIGGGHTS redefines "
                 "its walls at every wall-temperature increment, which erases the wall "
