@@ -9,6 +9,9 @@ ratios with springs to without of the
 tangent β under a pushed wall, of (∂σ/∂T)_L, of the pushed-wall stiffness and of the
 friction study's squeeze stiffness (an error line for a bed whose frictionless state has a
 negative mode, and so no tangent); then per (n, σ) their mean ± std over the seeds.
+Each line also carries the bed's φ, Z, rattler fraction and its frictionless tangents.
+``--jamming skip`` generates without the jamming gap (``PackingSpec.jamming``: the same
+packings, no ε), which is what makes n ≥ 3000 affordable.
 """
 
 import argparse
@@ -18,7 +21,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.geometry.generate import JAMMING_METHODS, PackingSpec, generate_packing
 from analysis.materials import STAINLESS_304
 from analysis.models.network import solve_network
 from analysis.models.sticking import tangent_response
@@ -26,7 +29,7 @@ from analysis.models.sticking import tangent_response
 RATIOS = ("beta", "thermal_stress", "stiffness", "reset_stiffness")
 
 
-def main(sizes: list[int], seeds: list[int], stresses: list[float]) -> None:
+def main(sizes: list[int], seeds: list[int], stresses: list[float], jamming: str) -> None:
     values: dict[tuple[int, float], dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
     for n in sizes:
         for stress in stresses:
@@ -34,8 +37,11 @@ def main(sizes: list[int], seeds: list[int], stresses: list[float]) -> None:
                 out: dict[str, object] = {"n": n, "seed": seed, "stress_Pa": stress}
                 t0 = time.perf_counter()
                 try:
-                    spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
-                    packing = generate_packing(spec).packing
+                    spec = PackingSpec(
+                        n=n, seed=seed, stress=stress, polydispersity=0.1, jamming=jamming
+                    )
+                    generated = generate_packing(spec)
+                    packing = generated.packing
                     t1 = time.perf_counter()
                     state = solve_network(packing, STAINLESS_304, 300.0, 300.0, t_ref=300.0)
                     t2 = time.perf_counter()
@@ -57,10 +63,17 @@ def main(sizes: list[int], seeds: list[int], stresses: list[float]) -> None:
                 for key, value in ratios.items():
                     values[n, stress][key].append(value)
                 out |= {f"{k}_ratio": round(v, 5) for k, v in ratios.items()}
+                stats = generated.stats
                 out |= {
+                    "packing_fraction": round(stats.packing_fraction, 5),
+                    "coordination": round(stats.coordination, 4),
+                    "rattler_fraction": round(stats.rattler_fraction, 4),
+                    "steps": generated.steps,
                     "min_eigenvalue_N_m": state.min_eigenvalue_N_m,
                     "frictionless_beta_over_alpha": smooth.tangent_beta_per_K
                     / STAINLESS_304.expansion,
+                    "frictionless_thermal_stress_Pa_per_K": smooth.thermal_stress_coefficient_Pa_per_K,
+                    "frictionless_stiffness_Pa": smooth.stiffness_Pa,
                     "generate_s": round(t1 - t0, 2),
                     "network_s": round(t2 - t1, 3),
                     "frictionless_linear_s": round(t3 - t2, 3),
@@ -81,5 +94,6 @@ if __name__ == "__main__":
     parser.add_argument("--sizes", type=int, nargs="+", default=[100])
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     parser.add_argument("--stresses", type=float, nargs="+", default=[1e6, 1e7, 1e8])
+    parser.add_argument("--jamming", choices=JAMMING_METHODS, default=JAMMING_METHODS[0])
     args = parser.parse_args()
-    main(args.sizes, args.seeds, args.stresses)
+    main(args.sizes, args.seeds, args.stresses, args.jamming)

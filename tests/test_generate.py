@@ -39,6 +39,19 @@ def test_same_seed_same_file_bit_for_bit(bed, tmp_path):
     assert a == b
 
 
+def test_skipping_the_jamming_gap_leaves_the_packing_bit_for_bit(bed, tmp_path):
+    """Under a stress target L_J comes from an unloaded copy: skipping it changes nothing else."""
+    skipped = generate_packing(PackingSpec(n=N, seed=1, stress=1e6, jamming="skip"))
+    a = write_packing(bed, tmp_path / "a.data").read_bytes()
+    b = write_packing(skipped, tmp_path / "b.data").read_bytes()
+    assert a == b
+    assert np.isnan(skipped.jamming_gap)
+    assert np.isnan(skipped.strain)
+    assert 0.0 < bed.strain < 0.1
+    assert skipped.steps[0] < bed.steps[0]
+    assert skipped.to_dict()["jamming"] == "skip"
+
+
 def test_force_balance_and_stress_target(bed):
     s = bed.stats
     assert s.force_residual <= bed.spec.force_tol
@@ -102,6 +115,8 @@ def test_bidisperse_radii(strained):
         ({"n": 100, "stress": 1e6, "aspect": 20.0}, "aspect"),
         ({"n": 100, "stress": 1e6, "force_tol": 1.0}, "force_tol"),
         ({"n": 100, "stress": 1e6, "radius": -1.0}, "radius"),
+        ({"n": 100, "stress": 1e6, "jamming": "extrapolate"}, "jamming must be one of"),
+        ({"n": 100, "strain": 0.01, "jamming": "skip"}, "strain target needs the jamming gap"),
     ],
 )
 def test_bad_input_is_refused(kwargs, match):

@@ -19,9 +19,10 @@ Protocol (every step is deterministic for a given seed):
 3. consolidation: the enthalpy H = U + σ A L (the hot wall a variable, A = W² fixed) at
    σ_c = 10⁻⁵ E* with Hertz contacts, by L-BFGS in the affine variables (x/L, y, z, L: a
    change of L moves every sphere with the wall) to residual 10⁻², then Newton;
-4. unload to σ_J = 10⁻⁷ E* in 10 geometric steps; the gap there, L_J, defines the strain of
-   the bed, ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the lattice's
-   strain);
+4. unload (under a stress target, a copy of the loaded bed) to σ_J = 10⁻⁷ E* in
+   ``UNLOAD_STEPS`` continuation step; the gap there, L_J, defines the strain of the bed,
+   ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the lattice's strain).
+   With ``jamming="skip"`` (stress targets only) there is no L_J and no ε;
 5. loading: geometric stress steps (ratio ≤ 1.6) to the target σ, or strain steps (each
    scaling x affinely to the new gap, U minimised at that fixed gap) to the target ε.
 
@@ -73,6 +74,8 @@ STRAIN_RANGE = (1e-5, 0.1)
 LOAD_BEARING = 1e-6
 #: Fewer load-bearing contacts than this (walls included) make a particle a rattler (d + 1).
 RATTLER_CONTACTS = 4
+#: How the jamming gap is found (``PackingSpec.jamming``; the first is the default).
+JAMMING_METHODS = ("unload", "skip")
 #: Edges of the P(f/⟨f⟩) histogram (the last bin also counts everything above it).
 FORCE_BINS = np.linspace(0.0, 4.0, 17)
 
@@ -105,6 +108,10 @@ class PackingSpec:
         aspect: L/W, gap over lateral width (estimated at jamming), in [0.25, 8].
         material: particle (and ``same`` wall) material.
         force_tol: force-balance tolerance, max_i |F_i|/⟨f⟩, in [1e-12, 1e-3].
+        jamming: how the jamming gap L_J is found, one of ``JAMMING_METHODS``: ``"unload"``
+            (a copy of the bed unloaded to σ_J; defines ε) or ``"skip"`` (no L_J: the
+            jamming gap and ε are NaN; stress targets only). The unloading creeps through
+            rearrangements and dominates large beds (n = 3000: 249 s of 409 s).
     """
 
     n: int
@@ -117,6 +124,7 @@ class PackingSpec:
     aspect: float = 1.0
     material: Material = STAINLESS_304
     force_tol: float = 1e-9
+    jamming: str = "unload"
 
     def __post_init__(self) -> None:
         n = integer_at_least("n", self.n, MIN_SPHERES)
@@ -141,6 +149,10 @@ class PackingSpec:
             _in_range("strain", self.strain, *STRAIN_RANGE)
         _in_range("aspect", self.aspect, 0.25, 8.0)
         _in_range("force_tol", self.force_tol, 1e-12, 1e-3)
+        if self.jamming not in JAMMING_METHODS:
+            raise ParameterError(f"jamming must be one of {JAMMING_METHODS}, got {self.jamming!r}")
+        if self.jamming == "skip" and self.strain is not None:
+            raise ParameterError("a strain target needs the jamming gap: jamming='unload'")
 
     @property
     def contact_modulus(self) -> float:
@@ -213,7 +225,7 @@ class GeneratedPacking:
         packing: the isothermal state at T_ref (positions in force balance, radii R_ref).
         stats: its ``PackingStats``.
         spec: the request.
-        jamming_gap: L_J [m], the gap at σ_J = 10⁻⁷ E*.
+        jamming_gap: L_J [m], the gap at σ_J = 10⁻⁷ E* (NaN if ``spec.jamming`` is "skip").
         steps: L-BFGS iterations and Newton steps used (jamming + loading).
     """
 
@@ -225,7 +237,7 @@ class GeneratedPacking:
 
     @property
     def strain(self) -> float:
-        """ε = 1 − L/L_J."""
+        """ε = 1 − L/L_J (NaN without L_J)."""
         return 1.0 - self.packing.gap / self.jamming_gap
 
     def to_dict(self) -> dict[str, Any]:
@@ -240,6 +252,7 @@ class GeneratedPacking:
             "target_stress_Pa": s.stress,
             "target_strain": s.strain,
             "material": s.material.name,
+            "jamming": s.jamming,
             "jamming_gap_m": self.jamming_gap,
             "strain": self.strain,
             "lbfgs_steps": self.steps[0],
@@ -890,10 +903,12 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
         state = _State(state.x.copy(), state.gap, state.width)
     else:
         m = consolidate
-    unload = np.geomspace(m.stress, sigma_j, UNLOAD_STEPS + 1)[1:]
-    _, k, j = _continue(m, state, unload, STEP_TOL, STEP_TOL)
-    steps, newton_steps = steps + k, newton_steps + j
-    jamming_gap = state.gap
+    jamming_gap = math.nan
+    if spec.jamming == "unload":
+        unload = np.geomspace(m.stress, sigma_j, UNLOAD_STEPS + 1)[1:]
+        _, k, j = _continue(m, state, unload, STEP_TOL, STEP_TOL)
+        steps, newton_steps = steps + k, newton_steps + j
+        jamming_gap = state.gap
     if spec.stress is None:
         low = min(spec.strain, 1e-4)
         count = 1 + math.ceil(1.5 * math.log(spec.strain / low) / math.log(CONTINUATION_FACTOR))
