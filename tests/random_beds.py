@@ -7,13 +7,29 @@ packing is the jammed isothermal state the heating path starts from.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
+from analysis.geometry.io import read_data
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
 from analysis.models.network import solve_network
 
 R = 1e-3
+
+#: The generator's ``PackingSpec(n=30, seed=1, stress=1e6)`` bed, as written on one machine
+#: (x86_64, AVX2, numpy 2.4.6, scipy 1.17.1). A seed gives the same packing bit for bit on
+#: one machine, but not on every machine: this file's bed has a gap of 6.91143 mm and
+#: (∂σ/∂T)_L = 41185 Pa/K, the bed of the same seed generated on an earlier machine had
+#: 40351 Pa/K (numpy 2.3.5 and 2.4.6, scipy 1.16.3, 1.17.0 and 1.17.1 all give this file's
+#: bed here). Tests that pin numbers of a generated bed read it from this file.
+GENERATED_BED = Path(__file__).parent / "data" / "generated_n30_seed1_1MPa.data"
+
+
+def generated_bed() -> Packing:
+    """The stored n = 30, seed 1, 1 MPa generated bed (``GENERATED_BED``)."""
+    return read_data(GENERATED_BED).packing
 
 
 def jittered_fcc(

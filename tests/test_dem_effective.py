@@ -9,10 +9,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from random_beds import generated_bed
 
 from analysis.dem.case import Laws, RunControl
 from analysis.dem.effective import EngineSolver
-from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.geometry.generate import PackingSpec
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
 from analysis.models.effective_properties import at_temperature, network_solver
@@ -36,7 +37,8 @@ def spec() -> PackingSpec:
 
 @cache
 def bed() -> Packing:
-    return generate_packing(spec()).packing
+    """``spec()``'s bed as stored (``random_beds.GENERATED_BED``: its numbers are pinned)."""
+    return generated_bed()
 
 
 def solver(engine: str, root: Path) -> EngineSolver:
@@ -74,7 +76,8 @@ def test_engine_state_is_the_network_state(engine, tmp_path):
 
 def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     """A LAMMPS measurement (n = 30, 1 MPa, ΔT = 40 K) beside the network row: within 1e-4
-    (measured 1.8e-5, the stiffness's finite difference), and refused at rtol 1e-6."""
+    (measured 2.6e-7 on the stored bed, 1.8e-5 on an earlier machine's bed of this seed: the
+    stiffness's finite difference), and refused at rtol 1e-8."""
     beds = {1e6: (bed(), spec())}
     kw = {
         "engine": "lammps",
@@ -85,7 +88,7 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     with pytest.raises(
         DEMMismatchError, match=r"lammps on the random packing n = 30, seed 1.* in "
     ):
-        dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-6, **kw)
+        dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-8, **kw)
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
 
 

@@ -12,8 +12,9 @@ import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_beds import generated_bed
 
-from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.geometry.generate import PackingSpec
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
 from analysis.models.effective_properties import with_gap
@@ -28,8 +29,8 @@ T_REF = 300.0
 
 @cache
 def bed() -> tuple[Packing, NetworkResult]:
-    """The n = 30, seed 1 bed at 1 MPa and its network state at T_ref."""
-    packing = generate_packing(PackingSpec(n=30, seed=1, stress=1e6)).packing
+    """The stored n = 30, seed 1 bed at 1 MPa and its network state at T_ref."""
+    packing = generated_bed()
     return packing, solve_network(packing, STAINLESS_304, T_REF, T_REF, t_ref=T_REF)
 
 
@@ -62,14 +63,14 @@ def test_frictionless_tangent_is_the_network_solvers():
 def test_springs_stiffen_the_bed_and_the_pushed_wall_most():
     """Sticking contacts resist the non-affine relaxation (reset squeeze) and, pushed by
     the wall, the affine shear as well: oedometric > reset > frictionless; the measured
-    values of this bed (1.656 and 1.339 times the frictionless stiffness)."""
+    values of this bed (1.600 and 1.292 times the frictionless stiffness)."""
     packing, state = bed()
     smooth = tangent_response(packing, state, STAINLESS_304, sticking=False)
     rough = tangent_response(packing, state, STAINLESS_304, sticking=True)
-    assert rough.stiffness_Pa / smooth.stiffness_Pa == pytest.approx(1.6558, abs=1e-3)
-    assert rough.reset_stiffness_Pa / smooth.stiffness_Pa == pytest.approx(1.3385, abs=1e-3)
+    assert rough.stiffness_Pa / smooth.stiffness_Pa == pytest.approx(1.5998, abs=1e-3)
+    assert rough.reset_stiffness_Pa / smooth.stiffness_Pa == pytest.approx(1.2920, abs=1e-3)
     ratio = rough.thermal_stress_coefficient_Pa_per_K / smooth.thermal_stress_coefficient_Pa_per_K
-    assert ratio == pytest.approx(0.9595, abs=1e-3)
+    assert ratio == pytest.approx(0.9348, abs=1e-3)
     assert rough.tangent_beta_per_K < rough.reset_tangent_beta_per_K < smooth.tangent_beta_per_K
 
 
@@ -120,12 +121,12 @@ def test_random_rows_carry_the_sticking_limit_and_its_claim():
     expected = rough.tangent_beta_per_K / smooth.tangent_beta_per_K
     for row in rows:
         assert row["sticking_beta_ratio"] == pytest.approx(expected, rel=1e-9)
-        assert row["sticking_stiffness_ratio"] == pytest.approx(1.6558, abs=1e-3)
+        assert row["sticking_stiffness_ratio"] == pytest.approx(1.5998, abs=1e-3)
     table = pd.DataFrame(rows).reindex(columns=list(COLUMNS))
     claims = random_bed_claims(table).set_index("claim")
     claim = claims.loc["sticking_friction_moves_beta"]
     assert claim["found"] == pytest.approx(expected - 1.0, rel=1e-9)
-    assert bool(claim["holds"])  # × 0.579: friction moves β by 42 %
+    assert bool(claim["holds"])  # × 0.584: friction moves β by 42 %
 
 
 def test_response_does_not_depend_on_the_size_of_the_spheres():
