@@ -9,7 +9,8 @@ ratios with springs to without of the
 tangent β under a pushed wall, of (∂σ/∂T)_L, of the pushed-wall stiffness and of the
 friction study's squeeze stiffness (an error line for a bed whose frictionless state has a
 negative mode, and so no tangent); then per (n, σ) their mean ± std over the seeds.
-Each line also carries the bed's φ, Z, rattler fraction and its frictionless tangents.
+Each line (and each summary) also carries the bed's φ, Z, rattler fraction and its
+frictionless tangents: β/α, (∂σ/∂T)_L and the pushed-wall stiffness.
 ``--jamming skip`` generates without the jamming gap (``PackingSpec.jamming``: the same
 packings, no ε), which is what makes n ≥ 3000 affordable.
 """
@@ -27,6 +28,22 @@ from analysis.models.network import solve_network
 from analysis.models.sticking import tangent_response
 
 RATIOS = ("beta", "thermal_stress", "stiffness", "reset_stiffness")
+#: The bed's own values, also summarised per (n, σ).
+BED = (
+    "packing_fraction",
+    "coordination",
+    "rattler_fraction",
+    "frictionless_beta_over_alpha",
+    "frictionless_thermal_stress_Pa_per_K",
+    "frictionless_stiffness_Pa",
+)
+
+
+def _mean_std(values: list[float], fmt: str) -> str:
+    """Mean ± sample standard deviation (0 for one value), both in format ``fmt``."""
+    v = np.array(values)
+    spread = v.std(ddof=1) if v.size > 1 else 0.0
+    return f"{v.mean():{fmt}} ± {spread:{fmt}}"
 
 
 def main(sizes: list[int], seeds: list[int], stresses: list[float], jamming: str) -> None:
@@ -64,16 +81,21 @@ def main(sizes: list[int], seeds: list[int], stresses: list[float], jamming: str
                     values[n, stress][key].append(value)
                 out |= {f"{k}_ratio": round(v, 5) for k, v in ratios.items()}
                 stats = generated.stats
-                out |= {
-                    "packing_fraction": round(stats.packing_fraction, 5),
-                    "coordination": round(stats.coordination, 4),
-                    "rattler_fraction": round(stats.rattler_fraction, 4),
-                    "steps": generated.steps,
-                    "min_eigenvalue_N_m": state.min_eigenvalue_N_m,
+                bed = {
+                    "packing_fraction": stats.packing_fraction,
+                    "coordination": stats.coordination,
+                    "rattler_fraction": stats.rattler_fraction,
                     "frictionless_beta_over_alpha": smooth.tangent_beta_per_K
                     / STAINLESS_304.expansion,
                     "frictionless_thermal_stress_Pa_per_K": smooth.thermal_stress_coefficient_Pa_per_K,
                     "frictionless_stiffness_Pa": smooth.stiffness_Pa,
+                }
+                for key, value in bed.items():
+                    values[n, stress][key].append(value)
+                out |= {
+                    **bed,
+                    "steps": generated.steps,
+                    "min_eigenvalue_N_m": state.min_eigenvalue_N_m,
                     "generate_s": round(t1 - t0, 2),
                     "network_s": round(t2 - t1, 3),
                     "frictionless_linear_s": round(t3 - t2, 3),
@@ -83,9 +105,9 @@ def main(sizes: list[int], seeds: list[int], stresses: list[float], jamming: str
     for (n, stress), by in sorted(values.items()):
         summary: dict[str, object] = {"n": n, "stress_Pa": stress, "seeds": len(by["beta"])}
         for key in RATIOS:
-            v = np.array(by[key])
-            spread = v.std(ddof=1) if v.size > 1 else 0.0
-            summary[f"{key}_ratio"] = f"{v.mean():.3f} ± {spread:.3f}"
+            summary[f"{key}_ratio"] = _mean_std(by[key], ".3f")
+        for key in BED:
+            summary[key] = _mean_std(by[key], ".4g")
         print(json.dumps(summary, ensure_ascii=False), flush=True)
 
 
