@@ -51,6 +51,7 @@ random:
   seeds: [1, 2, 3, 4, 5]
   polydispersity: 0.1
   size_ratio: null
+  jamming: unload
   stresses: [1.0e+6, 1.0e+7, 1.0e+8]
   thermal_loads: [40.0]
   heating_step: 50.0

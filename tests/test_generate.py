@@ -39,9 +39,14 @@ def test_same_seed_same_file_bit_for_bit(bed, tmp_path):
     assert a == b
 
 
-def test_skipping_the_jamming_gap_leaves_the_packing_bit_for_bit(bed, tmp_path):
+@pytest.fixture(scope="module")
+def skipped() -> GeneratedPacking:
+    """``bed``'s request without the jamming gap."""
+    return generate_packing(PackingSpec(n=N, seed=1, stress=1e6, jamming="skip"))
+
+
+def test_skipping_the_jamming_gap_leaves_the_packing_bit_for_bit(bed, skipped, tmp_path):
     """Under a stress target L_J comes from an unloaded copy: skipping it changes nothing else."""
-    skipped = generate_packing(PackingSpec(n=N, seed=1, stress=1e6, jamming="skip"))
     a = write_packing(bed, tmp_path / "a.data").read_bytes()
     b = write_packing(skipped, tmp_path / "b.data").read_bytes()
     assert a == b
@@ -146,13 +151,20 @@ def test_affine_enthalpy_gradient_matches_finite_differences(bed):
     assert g[-1] != pytest.approx(0.0, abs=1e-3 * np.abs(g).max())
 
 
-def test_packing_table_has_each_packing_and_its_force_distribution(bed, strained):
+def test_packing_table_has_each_packing_and_its_force_distribution(bed, strained, skipped):
     """One row per packing record (JSON round trip, as the pipeline reads them), sorted by
-    n, seed, σ; the P(f/⟨f⟩) columns integrate to 1; records with other bins are refused."""
+    n, seed, σ; the P(f/⟨f⟩) columns integrate to 1; records with other bins are refused;
+    a packing without the jamming gap has no strain."""
     records = [json.loads(json.dumps({label: g.to_dict()})) for label, g in
                (("1e6", bed), ("strained", strained))]  # fmt: skip
     table = packing_table(reversed(records))
     assert list(table["seed"]) == [1, 2]
+    assert list(table["jamming"]) == ["unload", "unload"]
+    alone = packing_table([json.loads(json.dumps({"1e6": skipped.to_dict()}))]).iloc[0]
+    assert alone["jamming"] == "skip"
+    assert np.isnan(alone["strain"])
+    assert np.isnan(alone["jamming_gap_m"])
+    assert alone["gap_m"] == table.iloc[0]["gap_m"]
     assert list(table.columns[1 : 1 + len(PACKING_COLUMNS)]) == list(PACKING_COLUMNS.values())
     pdf = table[force_bin_columns(bed.stats.force_bins)].to_numpy()
     assert pdf.sum(axis=1) * 0.25 == pytest.approx([1.0, 1.0])

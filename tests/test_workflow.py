@@ -157,6 +157,7 @@ def test_schema_documents_every_key():
         ({"random": {"dem": {"engines": ["lammps", "fake"]}}}, "['random']['dem']['engines'][1]"),
         ({"random": {"heating_step": 0.0}}, "['random']['heating_step']"),
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
+        ({"random": {"jamming": "extrapolate"}}, "['random']['jamming']"),
         ({"random": {"friction": {"engine": "yade"}}}, "['random']['friction']['engine']"),
         ({"random": {"friction": {"path": "slow"}}}, "['random']['friction']['path']"),
         (

@@ -48,6 +48,7 @@ import pandas as pd
 from analysis.dem.case import Laws, RunControl
 from analysis.dem.effective import EngineSolver
 from analysis.geometry.generate import (
+    JAMMING_METHODS,
     GeneratedPacking,
     PackingSpec,
     PackingStats,
@@ -224,7 +225,8 @@ def packing_spec(
     n: int, seed: int, stress: float, section: Mapping[str, Any], radius: float, material: Material
 ) -> PackingSpec:
     """The ``PackingSpec`` of the packing (n, seed) of the config's ``random`` section
-    consolidated to the wall stress σ = ``stress``."""
+    consolidated to the wall stress σ = ``stress`` (``jamming`` the generator's default
+    where the section has none)."""
     ratio = section.get("size_ratio")
     return PackingSpec(
         n=int(n),
@@ -234,6 +236,7 @@ def packing_spec(
         size_ratio=None if ratio is None else float(ratio),
         stress=float(stress),
         material=material,
+        jamming=str(section.get("jamming", JAMMING_METHODS[0])),
     )
 
 
@@ -270,6 +273,7 @@ PACKING_COLUMNS = {
     "seed": "seed",
     "target_stress_Pa": "stress_Pa",
     "strain": "strain",
+    "jamming": "jamming",
     "polydispersity": "polydispersity",
     "size_ratio": "size_ratio",
     "material": "material",

@@ -296,7 +296,7 @@ def random_bed_params():
     """What a random packing is made of (a params slice: the generation keys only)."""
     r = config["random"]
     return {
-        "section": {k: r[k] for k in ("polydispersity", "size_ratio")},
+        "section": {k: r[k] for k in ("polydispersity", "size_ratio", "jamming")},
         "radius": config["radius"],
         "material": config["material"],
     }
@@ -340,6 +340,7 @@ def check_random():
                 size_ratio=r["size_ratio"],
                 stress=float(stress),
                 material=material,
+                jamming=str(r["jamming"]),
             )
         except ParameterError as exc:
             raise ConfigError(f"random.stresses[{i}]: {exc}") from None

@@ -437,6 +437,15 @@ properties:
         exclusiveMinimum: 1
         maximum: 3
         default: null
+      jamming:
+        description: >-
+          How each packing's jamming gap L_J (and so its strain ε = 1 − L/L_J) is found:
+          unload (a copy of the loaded bed unloaded to 1e-7 E*) or skip (no L_J: the
+          jamming_gap_m and strain columns are empty; the packings are the same bit for
+          bit, and the unloading, the longest part of the generation at n ≥ 1000, is saved).
+        type: string
+        enum: ["unload", "skip"]
+        default: unload
       stresses:
         description: >-
           Wall stresses σ [Pa] of the states, each within 1e-7 to 1e-2 E* of the material
