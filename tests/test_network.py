@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -20,6 +21,7 @@ from analysis.models.network import (
     hertz_energy,
     hertz_energy_change,
     load_path,
+    lowest_eigenvalue,
     solve_network,
 )
 from analysis.models.pma import Chain, solve_pma
@@ -434,3 +436,17 @@ def test_malformed_data_file_is_refused_with_its_line(tmp_path):
     path.write_text("\n".join(lines[: atom + 1]) + "\n")  # the file ends after one atom
     with pytest.raises(ParameterError, match="truncated"):
         solve_data_file(path, STAINLESS_304, T1, T1 + 10.0)
+
+
+def test_lowest_eigenvalue_of_a_stiffness_with_a_zero_mode():
+    """A moving degree of freedom with no stiffness at all makes K exactly singular: the
+    shift-invert branch (600 < size ≤ 3000) finds the zero mode instead of failing on the
+    LU ("Factor is exactly singular", met measuring n = 1000 seed 2 at 340 K)."""
+    n = 900
+    main = np.full(n, 2.5)
+    k = sp.diags([main, -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1]).tolil()
+    k[5, :] = 0.0
+    k[:, 5] = 0.0
+    assert lowest_eigenvalue(k.tocsr()) == pytest.approx(0.0, abs=1e-12)
+    k[5, 5] = 0.1  # the same matrix made positive definite: its own λ_min, 0.1
+    assert lowest_eigenvalue(k.tocsr()) == pytest.approx(0.1, rel=1e-9)

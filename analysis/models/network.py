@@ -1480,19 +1480,31 @@ def solve_network(
 
 
 #: Stiffness sizes (degrees of freedom) up to which λ_min is computed densely, or by
-#: shift-invert Lanczos on a sparse LU (both exact); larger ones get a LOBPCG upper bound
-#: after ``LOBPCG_ITER`` iterations.
+#: shift-invert Lanczos on a sparse LU (exact: the eigenvalue nearest 0, which is λ_min of a
+#: stable state); larger ones get a LOBPCG upper bound after ``LOBPCG_ITER`` iterations.
 DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 3_000, 40
 
 
 def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts) -> float:
     """Smallest eigenvalue of the stiffness on the moving degrees of freedom [N/m]."""
     dof = _moving_dofs(bed, net, c)
-    kk = _stiffness(bed, net, c)[dof][:, dof].tocsr()
+    return lowest_eigenvalue(_stiffness(bed, net, c)[dof][:, dof].tocsr())
+
+
+def lowest_eigenvalue(kk: sp.csr_matrix) -> float:
+    """λ_min of a symmetric stiffness: dense up to ``DENSE_EIGEN`` rows; shift-invert
+    Lanczos about 0 up to ``SHIFT_INVERT_EIGEN`` (the eigenvalue nearest 0; an exactly
+    singular K, a zero mode, is shifted to −10⁻⁹ × its mean |diagonal| and gives the
+    eigenvalue nearest that: 0 or a negative one); above, a LOBPCG upper bound."""
     if kk.shape[0] <= DENSE_EIGEN:
         return float(np.linalg.eigvalsh(kk.toarray()).min())
     if kk.shape[0] <= SHIFT_INVERT_EIGEN:
-        return float(eigsh(kk.tocsc(), k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0])
+        a = kk.tocsc()
+        try:
+            return float(eigsh(a, k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0])
+        except RuntimeError:  # "Factor is exactly singular"
+            sigma = -1e-9 * float(np.abs(a.diagonal()).mean())
+            return float(eigsh(a, k=1, sigma=sigma, which="LM", return_eigenvectors=False)[0])
     # LOBPCG, Jacobi-preconditioned, from a seeded start: its Rayleigh quotient bounds
     # λ_min from above (a negative value proves an unstable state)
     block = np.random.default_rng(0).standard_normal((kk.shape[0], 3))
