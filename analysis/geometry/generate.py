@@ -124,7 +124,7 @@ class PackingSpec:
     aspect: float = 1.0
     material: Material = STAINLESS_304
     force_tol: float = 1e-9
-    jamming: str = "unload"
+    jamming: str = JAMMING_METHODS[0]
 
     def __post_init__(self) -> None:
         n = integer_at_least("n", self.n, MIN_SPHERES)
@@ -895,16 +895,18 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
     sigma_j = JAMMING_STRESS_RATIO * bed.e_red
     result = state
     if spec.stress is not None:
-        # from σ_c to the target stress; the jamming gap is that of a copy unloaded to σ_J
+        # from σ_c to the target stress (the jamming gap: a copy unloaded to σ_J, below)
         count = math.ceil(abs(math.log(spec.stress / sigma_c)) / math.log(CONTINUATION_FACTOR))
         loads = np.geomspace(sigma_c, spec.stress, max(count, 1) + 1)[1:]
         m, k, j = _continue(consolidate, state, loads, STEP_TOL, spec.force_tol)
         steps, newton_steps = steps + k, newton_steps + j
-        state = _State(state.x.copy(), state.gap, state.width)
     else:
         m = consolidate
     jamming_gap = math.nan
     if spec.jamming == "unload":
+        if spec.stress is not None:
+            # the loaded state is the result: the unloading works on a copy
+            state = _State(state.x.copy(), state.gap, state.width)
         unload = np.geomspace(m.stress, sigma_j, UNLOAD_STEPS + 1)[1:]
         _, k, j = _continue(m, state, unload, STEP_TOL, STEP_TOL)
         steps, newton_steps = steps + k, newton_steps + j

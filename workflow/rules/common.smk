@@ -11,11 +11,10 @@ from analysis.dem.cluster import batch_resources, mpi_resources
 from analysis.config import write_config_schema
 from analysis.dem.engines import ENGINES, REGISTRY
 from analysis.dem.errors import EngineNotFoundError
-from analysis.geometry.generate import PackingSpec
 from analysis.materials import get_material
 from analysis.models.solve import Setup, check_loads
 from analysis.report.claims import ClaimLoads
-from analysis.report.random_beds import job_resources
+from analysis.report.random_beds import job_resources, packing_spec
 from analysis.validation import ParameterError
 
 min_version("8.20")
@@ -332,15 +331,13 @@ def check_random():
         )
     for i, stress in enumerate(r["stresses"]):
         try:
-            PackingSpec(
-                n=min(r["sizes"]),
-                seed=r["seeds"][0],
-                radius=float(config["radius"]),
-                polydispersity=float(r["polydispersity"]),
-                size_ratio=r["size_ratio"],
-                stress=float(stress),
-                material=material,
-                jamming=str(r["jamming"]),
+            packing_spec(
+                min(r["sizes"]),
+                r["seeds"][0],
+                float(stress),
+                random_bed_params()["section"],
+                float(config["radius"]),
+                material,
             )
         except ParameterError as exc:
             raise ConfigError(f"random.stresses[{i}]: {exc}") from None
