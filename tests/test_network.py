@@ -450,3 +450,30 @@ def test_lowest_eigenvalue_of_a_stiffness_with_a_zero_mode():
     assert lowest_eigenvalue(k.tocsr()) == pytest.approx(0.0, abs=1e-12)
     k[5, 5] = 0.1  # the same matrix made positive definite: its own λ_min, 0.1
     assert lowest_eigenvalue(k.tocsr()) == pytest.approx(0.1, rel=1e-9)
+
+
+def test_lowest_eigenvalue_finds_a_negative_mode_beyond_a_soft_positive_one():
+    """An unstable K whose negative eigenvalue (−0.5) lies farther from 0 than a soft
+    positive one (10⁻³): the eigenvalue nearest 0 (what shift-invert about 0 gives) would
+    read the state as stable; the shift below the spectrum (Sylvester's law on the LU)
+    gives λ_min, as the dense eigensolver does."""
+    n = 900
+    rng = np.random.default_rng(3)
+    values = np.concatenate(([-0.5, 1e-3], rng.uniform(1.0, 10.0, n - 2)))
+    # a sparse orthogonal Q: disjoint Givens rotations of neighbouring pairs mix the modes
+    angle = rng.uniform(0.0, np.pi, n // 2)
+    i = np.arange(0, n, 2)
+    c, s = np.cos(angle), np.sin(angle)
+    q = sp.coo_matrix(
+        (
+            np.concatenate((c, -s, s, c)),
+            (np.concatenate((i, i, i + 1, i + 1)), np.concatenate((i, i + 1, i, i + 1))),
+        ),
+        shape=(n, n),
+    ).tocsr()
+    k = (q @ sp.diags(values) @ q.T).tocsr()
+    dense = float(np.linalg.eigvalsh(k.toarray()).min())
+    assert dense == pytest.approx(-0.5, rel=1e-12)
+    assert lowest_eigenvalue(k) == pytest.approx(dense, rel=1e-9)
+    k_stable = (q @ sp.diags(np.abs(values)) @ q.T).tocsr()
+    assert lowest_eigenvalue(k_stable) == pytest.approx(1e-3, rel=1e-9)

@@ -1480,8 +1480,8 @@ def solve_network(
 
 
 #: Stiffness sizes (degrees of freedom) up to which λ_min is computed densely, or by
-#: shift-invert Lanczos on a sparse LU (exact: the eigenvalue nearest 0, which is λ_min of a
-#: stable state); larger ones get a LOBPCG upper bound after ``LOBPCG_ITER`` iterations.
+#: shift-invert Lanczos about a shift that Sylvester's law puts below the spectrum (exact);
+#: larger ones get a LOBPCG upper bound after ``LOBPCG_ITER`` iterations.
 DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 3_000, 40
 
 
@@ -1491,20 +1491,37 @@ def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts) -> float:
     return lowest_eigenvalue(_stiffness(bed, net, c)[dof][:, dof].tocsr())
 
 
+def _shift_below_spectrum(a: sp.csc_matrix) -> float:
+    """A shift s ≤ 0 with no eigenvalue of K below it: 0 when the LU of K has no negative
+    pivot (Sylvester's law: K positive definite), else −10⁻⁹ × the mean |diagonal|
+    quadrupled until K − sI has none (an exactly singular or unknown-inertia factor counts
+    as not yet), at most the Gershgorin bound −max_i Σ_j |K_ij|, below every eigenvalue."""
+    floor = -float(np.abs(a).sum(axis=1).max())
+    eye = sp.identity(a.shape[0], format="csc")
+    shift = 0.0
+    while shift > floor:
+        try:
+            if _inertia((a - shift * eye).tocsc())[1] == 0:
+                return shift
+        except RuntimeError:  # exactly singular: an eigenvalue at the shift
+            pass
+        shift = max(
+            4.0 * shift if shift < 0.0 else -1e-9 * float(np.abs(a.diagonal()).mean()), floor
+        )
+    return floor
+
+
 def lowest_eigenvalue(kk: sp.csr_matrix) -> float:
-    """λ_min of a symmetric stiffness: dense up to ``DENSE_EIGEN`` rows; shift-invert
-    Lanczos about 0 up to ``SHIFT_INVERT_EIGEN`` (the eigenvalue nearest 0; an exactly
-    singular K, a zero mode, is shifted to −10⁻⁹ × its mean |diagonal| and gives the
-    eigenvalue nearest that: 0 or a negative one); above, a LOBPCG upper bound."""
+    """λ_min of a symmetric stiffness: dense up to ``DENSE_EIGEN`` rows; up to
+    ``SHIFT_INVERT_EIGEN`` shift-invert Lanczos about a shift s with no eigenvalue below it
+    (``_shift_below_spectrum``: s = 0 for a positive-definite K), so the eigenvalue nearest s
+    is λ_min, a zero mode or a negative one however far from 0; above, a LOBPCG upper bound."""
     if kk.shape[0] <= DENSE_EIGEN:
         return float(np.linalg.eigvalsh(kk.toarray()).min())
     if kk.shape[0] <= SHIFT_INVERT_EIGEN:
         a = kk.tocsc()
-        try:
-            return float(eigsh(a, k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0])
-        except RuntimeError:  # "Factor is exactly singular"
-            sigma = -1e-9 * float(np.abs(a.diagonal()).mean())
-            return float(eigsh(a, k=1, sigma=sigma, which="LM", return_eigenvectors=False)[0])
+        sigma = _shift_below_spectrum(a)
+        return float(eigsh(a, k=1, sigma=sigma, which="LM", return_eigenvectors=False)[0])
     # LOBPCG, Jacobi-preconditioned, from a seeded start: its Rayleigh quotient bounds
     # λ_min from above (a negative value proves an unstable state)
     block = np.random.default_rng(0).standard_normal((kk.shape[0], 3))
