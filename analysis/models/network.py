@@ -1481,8 +1481,9 @@ def solve_network(
 
 #: Stiffness sizes (degrees of freedom) up to which λ_min is computed densely, or by
 #: shift-invert Lanczos about a shift that Sylvester's law puts below the spectrum (exact);
-#: larger ones get a LOBPCG upper bound after ``LOBPCG_ITER`` iterations.
-DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 3_000, 40
+#: larger ones get a LOBPCG upper bound after ``LOBPCG_ITER`` iterations. At n = 3000
+#: (8881 dofs, LU fill 5.3·10⁶) the exact value costs 5 s beside a 215 s solve.
+DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 10_000, 40
 
 
 def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts) -> float:
