@@ -1,11 +1,12 @@
 """Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
 
-``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S] [--tolerance X]``
-generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
+``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S] [--tolerance X]
+[--heating-step D]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
 (T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
 per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
 tolerance X, default 1e-9, σ matched to 1e-5; the network reference under the engine's conductance
-law inside). One JSON line per method with its time, runs, engine steps, β/α and the DEM
+law inside), both along the constant-σ heating path in steps ≤ D K (default the
+pipeline's ``random.heating_step``, 50 K). One JSON line per method with its time, runs, engine steps, β/α and the DEM
 row's ``network_deviation``, then the times as ratios to the network solver's, all from this
 one run. Case directories go to a temporary directory.
 """
@@ -19,12 +20,15 @@ from pathlib import Path
 from analysis.dem.case import RunControl
 from analysis.dem.engines import REGISTRY
 from analysis.geometry.generate import PackingSpec, generate_packing
+from analysis.models.effective_properties import HEATING_STEP
 from analysis.report.random_beds import dem_states, random_states
 
 T_REF, T = 300.0, 340.0
 
 
-def main(n: int, seed: int, engines: list[str], stress: float, tolerance: float) -> None:
+def main(
+    n: int, seed: int, engines: list[str], stress: float, tolerance: float, heating_step: float
+) -> None:
     spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
     t0 = time.perf_counter()
     bed = generate_packing(spec).packing
@@ -32,7 +36,7 @@ def main(n: int, seed: int, engines: list[str], stress: float, tolerance: float)
                       "stress_Pa": stress}))  # fmt: skip
     beds = {stress: (bed, spec)}
     t0 = time.perf_counter()
-    (row,) = random_states(beds, [T], T_REF)
+    (row,) = random_states(beds, [T], T_REF, heating_step=heating_step)
     times = {"network": time.perf_counter() - t0}
     print(json.dumps({"method": "network", "time_s": round(times["network"], 2),
                       "beta/alpha": row["beta_per_K"] / row["expansion_per_K"],
@@ -50,6 +54,7 @@ def main(n: int, seed: int, engines: list[str], stress: float, tolerance: float)
                 control=RunControl(tolerance, max_steps=3_000_000),
                 rtol=1e-4,
                 stress_rtol=1e-5,
+                heating_step=heating_step,
             )
             times[engine] = time.perf_counter() - t0
         (dem,) = rows
@@ -72,5 +77,6 @@ if __name__ == "__main__":
     parser.add_argument("engines", nargs="*", default=["lammps", "liggghts"])
     parser.add_argument("--stress", type=float, default=1e6)
     parser.add_argument("--tolerance", type=float, default=1e-9)
+    parser.add_argument("--heating-step", type=float, default=HEATING_STEP)
     args = parser.parse_args()
-    main(args.n, args.seed, args.engines, args.stress, args.tolerance)
+    main(args.n, args.seed, args.engines, args.stress, args.tolerance, args.heating_step)
