@@ -440,7 +440,7 @@ def test_malformed_data_file_is_refused_with_its_line(tmp_path):
 
 def test_lowest_eigenvalue_of_a_stiffness_with_a_zero_mode():
     """A moving degree of freedom with no stiffness at all makes K exactly singular: the
-    shift-invert branch (600 < size ≤ 3000) finds the zero mode instead of failing on the
+    shift-invert branch (600 < size ≤ 10 000) finds the zero mode instead of failing on the
     LU ("Factor is exactly singular", met measuring n = 1000 seed 2 at 340 K)."""
     n = 900
     main = np.full(n, 2.5)
@@ -477,3 +477,23 @@ def test_lowest_eigenvalue_finds_a_negative_mode_beyond_a_soft_positive_one():
     assert lowest_eigenvalue(k) == pytest.approx(dense, rel=1e-9)
     k_stable = (q @ sp.diags(np.abs(values)) @ q.T).tocsr()
     assert lowest_eigenvalue(k_stable) == pytest.approx(1e-3, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kind",
+    ["tight Gershgorin bound", "zero diagonal"],
+)
+def test_lowest_eigenvalue_where_the_shift_reaches_its_floor(kind: str):
+    """The shift's floor lies strictly below Gershgorin's bound: diag(−0.5, 0.1 … 0.4) has
+    λ_min on the bound itself (a shift there made K − sI singular), and a K of 2 × 2 blocks
+    [[0, 1], [1, 0]] has no diagonal to scale the first step by (the loop did not end)."""
+    n = 700
+    if kind == "tight Gershgorin bound":
+        k = sp.diags(np.concatenate(([-0.5], np.linspace(0.1, 0.4, n - 1)))).tocsr()
+        expected = -0.5
+    else:
+        i = np.arange(0, n, 2)
+        rows, cols = np.concatenate((i, i + 1)), np.concatenate((i + 1, i))
+        k = sp.coo_matrix((np.ones(n), (rows, cols)), shape=(n, n)).tocsr()
+        expected = -1.0
+    assert lowest_eigenvalue(k) == pytest.approx(expected, rel=1e-9)

@@ -43,7 +43,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import eigsh, lobpcg, splu
+from scipy.sparse.linalg import LinearOperator, SuperLU, eigsh, lobpcg, splu
 
 from analysis.contact import (
     CONDUCTANCE_LAWS,
@@ -1482,7 +1482,7 @@ def solve_network(
 #: Stiffness sizes (degrees of freedom) up to which λ_min is computed densely, or by
 #: shift-invert Lanczos about a shift that Sylvester's law puts below the spectrum (exact);
 #: larger ones get a LOBPCG upper bound after ``LOBPCG_ITER`` iterations. At n = 3000
-#: (8881 dofs, LU fill 5.3·10⁶) the exact value costs 5 s beside a 215 s solve.
+#: (8881 dofs, LU fill 5.3·10⁶) the exact value costs 2.7 s beside a 215 s solve.
 DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 10_000, 40
 
 
@@ -1492,37 +1492,44 @@ def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts) -> float:
     return lowest_eigenvalue(_stiffness(bed, net, c)[dof][:, dof].tocsr())
 
 
-def _shift_below_spectrum(a: sp.csc_matrix) -> float:
-    """A shift s ≤ 0 with no eigenvalue of K below it: 0 when the LU of K has no negative
-    pivot (Sylvester's law: K positive definite), else −10⁻⁹ × the mean |diagonal|
-    quadrupled until K − sI has none (an exactly singular or unknown-inertia factor counts
-    as not yet), at most the Gershgorin bound −max_i Σ_j |K_ij|, below every eigenvalue."""
-    floor = -float(np.abs(a).sum(axis=1).max())
+def _shift_below_spectrum(a: sp.csc_matrix) -> tuple[float, SuperLU]:
+    """A shift s ≤ 0 with no eigenvalue of K below it, and the LU of K − sI: s = 0 when
+    that LU has no negative pivot (Sylvester's law: K positive definite), else
+    s = −10⁻⁹ × the mean |diagonal| quadrupled until K − sI has none (an exactly singular
+    or unknown-inertia factor counts as not yet), never below the floor
+    −(1 + 10⁻⁶) max_i Σ_j |K_ij| − ε, strictly below Gershgorin's bound on the spectrum."""
+    bound = float(np.abs(a).sum(axis=1).max())
+    floor = -(1.0 + 1e-6) * bound - np.finfo(float).tiny
+    first = -1e-9 * (float(np.abs(a.diagonal()).mean()) or bound)
     eye = sp.identity(a.shape[0], format="csc")
     shift = 0.0
-    while shift > floor:
+    while True:
         try:
-            if _inertia((a - shift * eye).tocsc())[1] == 0:
-                return shift
+            lu, negative = _inertia((a - shift * eye).tocsc())
+            if negative == 0 or shift == floor:
+                return shift, lu
         except RuntimeError:  # exactly singular: an eigenvalue at the shift
-            pass
-        shift = max(
-            4.0 * shift if shift < 0.0 else -1e-9 * float(np.abs(a.diagonal()).mean()), floor
-        )
-    return floor
+            if shift == floor:
+                raise
+        step = 4.0 * shift if shift < 0.0 else first
+        shift = step if floor < step < shift else floor
 
 
 def lowest_eigenvalue(kk: sp.csr_matrix) -> float:
     """λ_min of a symmetric stiffness: dense up to ``DENSE_EIGEN`` rows; up to
     ``SHIFT_INVERT_EIGEN`` shift-invert Lanczos about a shift s with no eigenvalue below it
-    (``_shift_below_spectrum``: s = 0 for a positive-definite K), so the eigenvalue nearest s
-    is λ_min, a zero mode or a negative one however far from 0; above, a LOBPCG upper bound."""
+    (``_shift_below_spectrum``, whose LU is the inverse operator: s = 0 for a
+    positive-definite K), so the eigenvalue nearest s is λ_min, a zero mode or a negative
+    one however far from 0; above, a LOBPCG upper bound."""
     if kk.shape[0] <= DENSE_EIGEN:
         return float(np.linalg.eigvalsh(kk.toarray()).min())
     if kk.shape[0] <= SHIFT_INVERT_EIGEN:
         a = kk.tocsc()
-        sigma = _shift_below_spectrum(a)
-        return float(eigsh(a, k=1, sigma=sigma, which="LM", return_eigenvectors=False)[0])
+        sigma, lu = _shift_below_spectrum(a)
+        inverse = LinearOperator(a.shape, matvec=lu.solve, dtype=np.float64)
+        return float(
+            eigsh(a, k=1, sigma=sigma, which="LM", OPinv=inverse, return_eigenvectors=False)[0]
+        )
     # LOBPCG, Jacobi-preconditioned, from a seeded start: its Rayleigh quotient bounds
     # λ_min from above (a negative value proves an unstable state)
     block = np.random.default_rng(0).standard_normal((kk.shape[0], 3))
