@@ -56,6 +56,7 @@ random:
   thermal_loads: [40.0]
   heating_step: 50.0
   contact_mean: force
+  tangents: reference
   dem:
     engines: ["lammps", "liggghts"]
     sizes: [30]

@@ -117,3 +117,8 @@ def test_job_resources_grow_with_size_heating_and_engine():
         > job_resources("lammps", 100, 3, [40.0], 50.0)["runtime"]
     )
     assert job_resources("packing", 10000, 3, [0.0], 50.0)["mem_mb"] > small["mem_mb"]
+    state = job_resources("properties", 1000, 3, [40.0], 50.0, "state")
+    assert state["runtime"] > job_resources("properties", 1000, 3, [40.0], 50.0)["runtime"]
+    assert job_resources("packing", 100, 3, [0.0], 50.0, "state") == job_resources(
+        "packing", 100, 3, [0.0], 50.0
+    )

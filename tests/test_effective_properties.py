@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_beds import generated_bed
 
 from analysis.geometry.generate import PackingSpec, generate_packing, packing_statistics
 from analysis.geometry.lattice import lone_column
@@ -190,3 +191,32 @@ def test_heated_random_bed_snaps_through_a_branch_end(monkeypatch):
     monkeypatch.setattr(effective_properties, "MAX_SNAPS", 0)
     with pytest.raises(RuntimeError, match="passed 0 branch ends in one heating step"):
         measure(bed, STAINLESS_304, 1e7, T_REF + 500.0, T_REF, **kw)
+
+
+def test_tangents_at_the_heated_state_are_that_state_measured_as_its_own_reference():
+    """``tangents="state"``: (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff at (σ, T) are those of the heated
+    constant-σ state measured as a bed of its own at T_ref' = T (radii R(T)). The squeeze and
+    the wall difference are the same solves; the fixed-gap heating grows the radii by
+    R_ref α dt in the one and R(T) α dt in the other, (1 + αΔT) apart (6.8e-4 at 40 K). β, α̃
+    do not depend on the choice; on this bed the choice moves the stiffness by 6.6 %
+    (docs/assumptions.md RB12)."""
+    bed = generated_bed()
+    stats = packing_statistics(bed, STAINLESS_304)
+    fabric = {"packing_fraction": stats.packing_fraction, "coordination": stats.coordination}
+    t = T_REF + 40.0
+    ref = measure(bed, STAINLESS_304, 1e6, t, T_REF, **fabric)
+    state = measure(bed, STAINLESS_304, 1e6, t, T_REF, tangents="state", **fabric)
+    assert (ref.tangent_temperature, state.tangent_temperature) == (T_REF, t)
+    assert (state.beta, state.alpha_tilde) == (ref.beta, ref.alpha_tilde)
+    assert abs(state.stiffness / ref.stiffness - 1.0) > 0.03
+    heated, _ = state_at_stress(bed, STAINLESS_304, 1e6, t, T_REF, rtol=1e-9)
+    own = measure(heated, STAINLESS_304, 1e6, t + 40.0, t, **fabric)
+    assert own.tangent_temperature == t
+    assert state.stiffness == pytest.approx(own.stiffness, rel=1e-8)  # measured 1.1e-10
+    assert state.conductivity == pytest.approx(own.conductivity, rel=1e-8)  # 4e-13
+    # the heating's ΔR ratio (1 + αΔT) to first order: measured 1.6e-5 beyond it
+    assert state.thermal_stress_coefficient * (1 + ALPHA * 40.0) == pytest.approx(
+        own.thermal_stress_coefficient, rel=5e-5
+    )
+    with pytest.raises(ParameterError, match="tangents"):
+        measure(bed, STAINLESS_304, 1e6, t, T_REF, tangents="heated", **fabric)

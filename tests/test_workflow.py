@@ -158,6 +158,7 @@ def test_schema_documents_every_key():
         ({"random": {"heating_step": 0.0}}, "['random']['heating_step']"),
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
         ({"random": {"jamming": "extrapolate"}}, "['random']['jamming']"),
+        ({"random": {"tangents": "heated"}}, "['random']['tangents']"),
         ({"random": {"friction": {"engine": "yade"}}}, "['random']['friction']['engine']"),
         ({"random": {"friction": {"path": "slow"}}}, "['random']['friction']['path']"),
         (

@@ -55,6 +55,10 @@ STRESS_PATHS = ("quasi-static", "direct")
 #: default: weighted by each contact's Hertz force, so a contact closing or opening at zero
 #: force does not move it) or ``number`` (the plain mean over the contacts).
 CONTACT_MEANS = ("force", "number")
+#: Which constant-σ state the tangents (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff of ``measure`` are
+#: taken at: ``reference`` (the default: the state at T_ref, whatever T) or ``state`` (the
+#: heated state at T itself; three more solves per state; docs/assumptions.md RB12).
+TANGENT_STATES = ("reference", "state")
 
 
 class SteadyState(Protocol):
@@ -427,13 +431,17 @@ class EffectiveProperties:
         beta: β(σ, T) [1/K], secant at constant σ from T_ref to T.
         alpha_tilde: α̃(σ, T) [1/K] by ``alpha_tilde_matched`` with the bed's φ_s, Z.
         contact_strain_ratio: ε_c(T)/ε_c(T_ref) at constant σ.
-        thermal_stress_coefficient: (∂σ/∂T)_L [Pa/K] at T_ref, fixed gap, +``dt_tangent``.
-        stiffness: (∂σ/∂ε)_T [Pa] at T_ref, gap reduced by ``strain_tangent``.
-        conductivity: k_eff [W/(m K)] at T_ref with T2 − T1 = ``dt_tangent``.
+        thermal_stress_coefficient: (∂σ/∂T)_L [Pa/K] at ``tangent_temperature``, fixed gap,
+            +``dt_tangent``.
+        stiffness: (∂σ/∂ε)_T [Pa] at ``tangent_temperature``, gap reduced by
+            ``strain_tangent``.
+        conductivity: k_eff [W/(m K)] at ``tangent_temperature`` with T2 − T1 = ``dt_tangent``.
+        tangent_temperature: the T [K] of the constant-σ state the three tangents are taken
+            at: T_ref (``tangents="reference"``) or T (``"state"``).
         contact_changes: pair contacts opened + closed by the tangent increments (the
-            heated, squeezed and gradient states against the T_ref state, ``pair_changes``;
-            0: no rearrangement) plus the two constant-σ states' difference in closed-pair
-            count.
+            heated, squeezed and gradient states against their constant-σ state,
+            ``pair_changes``; 0: no rearrangement) plus the two constant-σ states' difference
+            in closed-pair count.
         constant_stress_changes: closed pair contacts in one of the two constant-σ states
             (T_ref and T) but not the other, by particle pair (``pair_changes``): how far
             the heated state's contact network is from the reference one.
@@ -449,9 +457,52 @@ class EffectiveProperties:
     thermal_stress_coefficient: float
     stiffness: float
     conductivity: float
+    tangent_temperature: float
     contact_changes: int
     constant_stress_changes: int
     pair_contacts: int
+
+
+@dataclass(frozen=True)
+class _Tangents:
+    """(∂σ/∂T)_L [Pa/K], (∂σ/∂ε)_T [Pa], k_eff [W/(m K)] of one constant-σ state and the
+    pair contacts its three increments changed."""
+
+    thermal_stress_coefficient: float
+    stiffness: float
+    conductivity: float
+    changes: int
+
+
+def _tangents(
+    solver: StateSolver,
+    state: tuple[Packing, SteadyState],
+    packing: Packing,
+    material: Material,
+    temperature: float,
+    t_ref: float,
+    dt: float,
+    strain: float,
+    area: float,
+) -> _Tangents:
+    """The tangents at the constant-σ ``state`` (its packing isothermal at ``temperature``,
+    radii R(T)): a fixed-gap uniform heating to T + dt (radii R_ref[1 + α(T + dt − T_ref)]
+    from ``packing``'s R_ref), a fixed-T squeeze of the gap by ``strain`` and a wall
+    difference T → T + dt."""
+    p, r = state
+    t_up = temperature + dt
+    hot = dataclasses.replace(p, radii_ref=at_temperature(packing, material, t_up, t_ref).radii_ref)
+    heated = solver(hot, t_up, t_up, t_up)
+    squeezed_p = with_gap(p, p.gap * (1.0 - strain))
+    squeezed = solver(squeezed_p, temperature, temperature, temperature)
+    gradient = solver(p, temperature, t_up, temperature)
+    sigma = wall_stress(r, area)
+    return _Tangents(
+        thermal_stress_coefficient(sigma, wall_stress(heated, area), temperature, t_up),
+        oedometric_stiffness(sigma, wall_stress(squeezed, area), p.gap, squeezed_p.gap),
+        conductivity(gradient, area, p.gap),
+        sum(pair_changes(r, x) for x in (heated, squeezed, gradient)),
+    )
 
 
 def pair_changes(a: SteadyState, b: SteadyState) -> int:
@@ -481,15 +532,16 @@ def measure(
     solver: StateSolver | None = None,
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
+    tangents: str = TANGENT_STATES[0],
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
     Two constant-σ states (T_ref and T on one heating path of steps ≤ ``heating_step`` K,
     ``state_at_stress``) give β, ε_c(T)/ε_c(T_ref) and α̃
-    (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); from the T_ref state's positions, a
-    fixed-gap uniform heating by ``dt_tangent`` (radii R(T_ref + dt), ``at_temperature``),
-    a fixed-T squeeze by ``strain_tangent`` and a wall difference ``dt_tangent`` give
-    (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff. ``solver`` computes every state (default
+    (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); from a constant-σ state's positions
+    (``tangents``), a fixed-gap uniform heating by ``dt_tangent`` (radii R(T' + dt),
+    ``at_temperature``), a fixed-T' squeeze by ``strain_tangent`` and a wall difference
+    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff at that state's T' (``_tangents``). ``solver`` computes every state (default
     ``network_solver(material, lateral=…, rtol=solver_rtol, normal_law=…)``; a DEM engine
     through ``analysis.dem.effective.EngineSolver``). The wall stress is matched to
     ``stress_rtol`` (default max(10⁻¹⁰, 10 × solver_rtol)).
@@ -498,23 +550,19 @@ def measure(
     paper's α̃ with the bed's own contact strains).
     ``contact_mean``: how ε_c averages over the contacts (``contact_strain``'s ``mean``,
     ``CONTACT_MEANS``; docs/assumptions.md RB10).
+    ``tangents``: the constant-σ state (σ, T_ref) or (σ, T) the three tangents are taken at
+    (``TANGENT_STATES``; docs/assumptions.md RB12); β's guess always uses those at T_ref.
     """
     choice("contact_mean", contact_mean, CONTACT_MEANS)
+    choice("tangents", tangents, TANGENT_STATES)
     a = packing.cross_section if area is None else area
     if solver is None:
         solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
     rtol = max(1e-10, 10.0 * solver_rtol) if stress_rtol is None else stress_rtol
     kw = {"area": a, "rtol": rtol, "solver": solver, "heating_step": heating_step}
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
-    t_up = t_ref + dt_tangent
-    heated = solver(at_temperature(p_ref, material, t_up, t_ref), t_up, t_up, t_up)
-    squeezed_p = with_gap(p_ref, p_ref.gap * (1.0 - strain_tangent))
-    squeezed = solver(squeezed_p, t_ref, t_ref, t_ref)
-    gradient = solver(p_ref, t_ref, t_up, t_ref)
-    dsig_dt = thermal_stress_coefficient(wall_stress(r_ref, a), wall_stress(heated, a), t_ref, t_up)
-    modulus = oedometric_stiffness(
-        wall_stress(r_ref, a), wall_stress(squeezed, a), p_ref.gap, squeezed_p.gap
-    )
+    increments = (t_ref, dt_tangent, strain_tangent, a)
+    at_ref = _tangents(solver, (p_ref, r_ref), packing, material, t_ref, *increments)
     # the tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T guesses the heated gap; the search's Newton slope is M
     p_t, r_t = state_at_stress(
         packing,
@@ -523,10 +571,14 @@ def measure(
         temperature,
         t_ref,
         start=(p_ref, r_ref),
-        expansion=dsig_dt / modulus,
-        stiffness=modulus,
+        expansion=at_ref.thermal_stress_coefficient / at_ref.stiffness,
+        stiffness=at_ref.stiffness,
         **kw,
     )
+    tangent_t = temperature if tangents == "state" else t_ref
+    taken = at_ref
+    if tangent_t != t_ref:
+        taken = _tangents(solver, (p_t, r_t), packing, material, temperature, *increments)
     ratio = contact_strain(r_t, packing.radii_ref, contact_mean) / contact_strain(
         r_ref, packing.radii_ref, contact_mean
     )
@@ -534,7 +586,7 @@ def measure(
     alpha_t = alpha_tilde_matched(
         stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination
     )
-    changes = sum(pair_changes(r_ref, r) for r in (heated, squeezed, gradient))
+    changes = at_ref.changes + (taken.changes if taken is not at_ref else 0)
     changes += abs(int(r_t.pairs.shape[0]) - int(r_ref.pairs.shape[0]))
     return EffectiveProperties(
         stress=stress,
@@ -543,9 +595,10 @@ def measure(
         beta=secant_expansion(p_ref.gap, p_t.gap, t_ref, temperature),
         alpha_tilde=alpha_t,
         contact_strain_ratio=ratio,
-        thermal_stress_coefficient=dsig_dt,
-        stiffness=modulus,
-        conductivity=conductivity(gradient, a, p_ref.gap),
+        thermal_stress_coefficient=taken.thermal_stress_coefficient,
+        stiffness=taken.stiffness,
+        conductivity=taken.conductivity,
+        tangent_temperature=tangent_t,
         contact_changes=changes,
         constant_stress_changes=pair_changes(r_ref, r_t),
         pair_contacts=int(r_ref.pairs.shape[0]),

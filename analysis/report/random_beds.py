@@ -60,7 +60,12 @@ from analysis.geometry.packing import Packing
 from analysis.materials import Material
 from analysis.models.affine_emt import affine_medium
 from analysis.models.alpha_tilde import alpha_tilde_eq22
-from analysis.models.effective_properties import HEATING_STEP, measure, network_solver
+from analysis.models.effective_properties import (
+    HEATING_STEP,
+    TANGENT_STATES,
+    measure,
+    network_solver,
+)
 from analysis.models.network import NetworkResult, solve_network
 from analysis.models.sticking import tangent_pair
 from analysis.models.validity import network_validity
@@ -93,6 +98,7 @@ COLUMNS = (
     "thermal_stress_coefficient_Pa_per_K",
     "stiffness_Pa",
     "conductivity_W_per_mK",
+    "tangent_temperature_K",
     "coordination",
     "packing_fraction",
     "rattler_fraction",
@@ -157,16 +163,28 @@ JOB_SECONDS = {"packing": (2.6, 1.2), "properties": (10.0, 1.7)}
 DEM_STATE_SECONDS = 14.0
 DEM_POWER = 1.3
 RESOURCE_MARGIN = 3.0
+#: What ``tangents="state"`` adds to a state, in units of a 40 K state: the three tangent
+#: solves at T (measured +2–25 % of a state's time in the network solver at n = 30, 100;
+#: 3 more engine runs beside a 40 K state's 7 in a DEM, +43 %).
+TANGENT_STATE_COST = 0.5
 
 
 def job_resources(
-    kind: str, n: int, stresses: int, heatings: Sequence[float], heating_step: float
+    kind: str,
+    n: int,
+    stresses: int,
+    heatings: Sequence[float],
+    heating_step: float,
+    tangents: str = TANGENT_STATES[0],
 ) -> dict[str, int]:
     """``mem_mb`` and ``runtime`` [min] of one random-packing job: ``kind`` ``packing``
     (generating ``stresses`` packings), ``properties`` (the network measurement of
     ``stresses`` × ``heatings`` states) or an engine name (its DEM measurement of them), for
-    a packing of ``n`` spheres; ``heatings`` are the ΔT [K] of the states."""
+    a packing of ``n`` spheres; ``heatings`` are the ΔT [K] of the states, ``tangents``
+    ``measure``'s (``TANGENT_STATE_COST`` more per heated state under ``state``)."""
     steps = sum(1.0 + dt / heating_step for dt in heatings)
+    if tangents == "state":
+        steps += TANGENT_STATE_COST * sum(1 for dt in heatings if dt != 0.0)
     if kind in JOB_SECONDS:
         base, power = JOB_SECONDS[kind]
         per = base * max(n / 100.0, 0.3) ** power
@@ -349,6 +367,7 @@ def _row(
         "network_deviation": float("nan"),
         "error": "",
         **dict.fromkeys(PROPERTY_COLUMNS, float("nan")),
+        "tangent_temperature_K": float("nan"),
         "contact_changes": -1,
         "constant_stress_changes": -1,
         "rearranged": None,
@@ -413,6 +432,7 @@ def _measured(row: dict[str, Any], props: Any) -> dict[str, Any]:
         "thermal_stress_coefficient_Pa_per_K": props.thermal_stress_coefficient,
         "stiffness_Pa": props.stiffness,
         "conductivity_W_per_mK": props.conductivity,
+        "tangent_temperature_K": props.tangent_temperature,
         "contact_changes": props.contact_changes,
         "constant_stress_changes": props.constant_stress_changes,
         "rearranged": props.constant_stress_changes > REARRANGED_FRACTION * props.pair_contacts,
@@ -443,11 +463,12 @@ def random_states(
     t_ref: float,
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
+    tangents: str = TANGENT_STATES[0],
 ) -> list[dict[str, Any]]:
     """One row per state (σ, T) of a random packing: ``beds`` maps each σ to the packing
     generated at σ (isothermal at T_ref) and its spec; every T is measured from it, on the
-    constant-σ heating path of steps ≤ ``heating_step`` K, ε_c of α̃ by ``contact_mean``
-    (``measure``)."""
+    constant-σ heating path of steps ≤ ``heating_step`` K, ε_c of α̃ by ``contact_mean``,
+    the tangents at the state ``tangents`` names (``measure``)."""
     rows = []
     for stress, (packing, spec) in beds.items():
         stats = packing_statistics(packing, spec.material)
@@ -461,6 +482,7 @@ def random_states(
                     spec.material,
                     heating_step=heating_step,
                     contact_mean=contact_mean,
+                    tangents=tangents,
                     **_fabric(stats),
                 )
             )
@@ -514,6 +536,7 @@ def dem_states(
     stress_rtol: float,
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
+    tangents: str = TANGENT_STATES[0],
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """The rows of ``random_states`` measured in ``engine`` (``method`` the engine's name),
     each beside the network solver's measurement with the same ``conductance`` law.
@@ -531,7 +554,12 @@ def dem_states(
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         laws = Laws(spec.material, "same", conductance)
         net = network_solver(spec.material, conductance_law=conductance)
-        path = {"heating_step": heating_step, "contact_mean": contact_mean, **_fabric(stats)}
+        path = {
+            "heating_step": heating_step,
+            "contact_mean": contact_mean,
+            "tangents": tangents,
+            **_fabric(stats),
+        }
         for t in temperatures:
             row = {
                 **_random_row(stress, t, t_ref, spec, stats, checks),
@@ -578,10 +606,11 @@ def chain_states(
     t_ref: float,
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
+    tangents: str = TANGENT_STATES[0],
 ) -> list[dict[str, Any]]:
     """One row per state of the simple-cubic chain of n spheres, through ``measure`` (the
     constant-σ heating path of steps ≤ ``heating_step`` K, ε_c by ``contact_mean``: on the
-    chain both means are equal)."""
+    chain both means are equal; the tangents at the state ``tangents`` names)."""
     rows = []
     for stress in stresses:
         eps = chain_strain(stress, material)
@@ -607,6 +636,7 @@ def chain_states(
                     lateral="locked",
                     heating_step=heating_step,
                     contact_mean=contact_mean,
+                    tangents=tangents,
                 )
             )
     return rows

@@ -284,6 +284,7 @@ def random_resources(kind=None):
                 len(stresses),
                 [float(t) for t in heatings],
                 float(r["heating_step"]),
+                str(r["tangents"]),
             )[key]
 
         return get
@@ -310,6 +311,7 @@ def random_state_params():
         "t_ref": t_ref,
         "heating_step": float(r["heating_step"]),
         "contact_mean": str(r["contact_mean"]),
+        "tangents": str(r["tangents"]),
     }
 
 

@@ -493,6 +493,15 @@ properties:
         type: string
         enum: [force, number]
         default: force
+      tangents:
+        description: >-
+          Which constant-σ state the tangents (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff of a row (σ, T)
+          are taken at (docs/assumptions.md RB12; the column tangent_temperature_K says):
+          reference (the state at t_ref, the same for every T of a σ) or state (the heated
+          state at T itself: three more solves or engine runs per state).
+        type: string
+        enum: [reference, state]
+        default: reference
       dem:
         description: >-
           Random states measured again in DEM engines: every steady state of the

@@ -32,6 +32,7 @@ with logged(snakemake.log[0]):
         stress_rtol=d["stress_rtol"],
         heating_step=p.heating_step,
         contact_mean=p.contact_mean,
+        tangents=p.tangents,
     )
     with open(snakemake.output.record, "w") as f:
         json.dump({"rows": rows, "cases": cases}, f, indent=1)

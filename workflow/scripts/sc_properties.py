@@ -19,6 +19,7 @@ with logged(snakemake.log[0]):
         p.t_ref,
         p.heating_step,
         p.contact_mean,
+        p.tangents,
     )
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)
