@@ -23,6 +23,7 @@ from analysis.report.random_beds import (
     dem_states,
     job_resources,
     largest_deviation,
+    random_states,
 )
 
 T_REF = 300.0
@@ -90,6 +91,29 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     ):
         dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-8, **kw)
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
+
+
+def test_dem_row_with_tangents_at_the_heated_state(tmp_path):
+    """``tangents="state"`` in LAMMPS: the three tangents at 340 K run in the engine from
+    its own heated constant-σ state and meet the network solver's (measured 1.27e-5, 10
+    engine runs), which differ from the T_ref tangents (stiffness × 0.934 on this bed,
+    docs/assumptions.md RB12)."""
+    beds = {1e6: (bed(), spec())}
+    kw = {
+        "engine": "lammps",
+        "conductance": "batchelor-obrien",
+        "control": RunControl(1e-9, max_steps=3_000_000),
+        "stress_rtol": 1e-5,
+        "rtol": 1e-4,
+    }
+    (row,), cases = dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path, tangents="state", **kw)
+    assert row["tangent_temperature_K"] == T_REF + 40.0
+    assert row["network_deviation"] <= 1e-4
+    (records,) = cases.values()
+    assert len(records) == 10  # the two constant-σ states' runs and six tangent increments
+    reference = random_states(beds, [T_REF + 40.0], T_REF)[0]
+    assert reference["tangent_temperature_K"] == T_REF
+    assert abs(row["stiffness_Pa"] / reference["stiffness_Pa"] - 1.0) > 0.03
 
 
 def test_deviation_is_the_largest_relative_difference():
