@@ -342,6 +342,15 @@ def test_a_diverging_colour_bar_has_ticks_on_both_sides_of_one_inside_its_range(
     assert len(plots.colorbar_ticks(one_sided)) == 5
 
 
+def test_random_beds_title_names_the_state_of_the_tangents(random_table):
+    """The title says where (c), (d), (f)'s tangents were taken: T_ref (the default table),
+    or each state's T when the rows' tangent_temperature_K is their temperature."""
+    assert "tangents at T_ref" in plots.fig_random_beds(random_table)._suptitle.get_text()
+    heated = random_table.assign(tangent_temperature_K=random_table["temperature_K"])
+    title = plots.fig_random_beds(heated)._suptitle.get_text()
+    assert "tangents at each state's T" in title
+
+
 def test_random_beds_draws_the_friction_rows_as_stars(random_table):
     """The friction table's rows appear in (b), (d), (f): β/α = tangent β over α, the
     stiffness in GPa, the thermal stress in kPa/K, hollow without friction, filled with it,

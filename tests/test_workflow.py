@@ -378,7 +378,8 @@ def test_effective_properties_table(full_run: Path):
     columns = (
         "packing", "seed", "n", "stress_Pa", "temperature_K", "beta_per_K",
         "alpha_tilde_per_K", "alpha_tilde_eq22_per_K", "thermal_stress_coefficient_Pa_per_K",
-        "stiffness_Pa", "conductivity_W_per_mK", "coordination", "packing_fraction",
+        "stiffness_Pa", "conductivity_W_per_mK", "tangent_temperature_K", "coordination",
+        "packing_fraction",
         "rattler_fraction", "contact_changes", "method",
     )  # fmt: skip
     for column in columns:
@@ -392,6 +393,7 @@ def test_effective_properties_table(full_run: Path):
     assert sorted(set(rnd["seed"])) == config["seeds"]
     measured = [c for c in columns if c not in ("packing", "seed", "method")]
     assert np.isfinite(t[measured].to_numpy(dtype=float)).all()
+    assert (everything["tangent_temperature_K"] == everything["t_ref_K"]).all()  # the default
     m = get_material("304ss")
     for row in t.itertuples():
         eq22 = alpha_tilde_eq22(

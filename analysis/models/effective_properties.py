@@ -438,10 +438,10 @@ class EffectiveProperties:
         conductivity: k_eff [W/(m K)] at ``tangent_temperature`` with T2 − T1 = ``dt_tangent``.
         tangent_temperature: the T [K] of the constant-σ state the three tangents are taken
             at: T_ref (``tangents="reference"``) or T (``"state"``).
-        contact_changes: pair contacts opened + closed by the tangent increments (the
-            heated, squeezed and gradient states against their constant-σ state,
-            ``pair_changes``; 0: no rearrangement) plus the two constant-σ states' difference
-            in closed-pair count.
+        contact_changes: pair contacts opened + closed by the reported tangents' increments
+            (the heated, squeezed and gradient states against the constant-σ state at
+            ``tangent_temperature``, ``pair_changes``; 0: no rearrangement) plus the two
+            constant-σ states' difference in closed-pair count.
         constant_stress_changes: closed pair contacts in one of the two constant-σ states
             (T_ref and T) but not the other, by particle pair (``pair_changes``): how far
             the heated state's contact network is from the reference one.
@@ -541,9 +541,10 @@ def measure(
     (C_n = 2E/(1 − ν²), Eq 12; φ_s, Z the bed's); from a constant-σ state's positions
     (``tangents``), a fixed-gap uniform heating by ``dt_tangent`` (radii R(T' + dt),
     ``at_temperature``), a fixed-T' squeeze by ``strain_tangent`` and a wall difference
-    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff at that state's T' (``_tangents``). ``solver`` computes every state (default
-    ``network_solver(material, lateral=…, rtol=solver_rtol, normal_law=…)``; a DEM engine
-    through ``analysis.dem.effective.EngineSolver``). The wall stress is matched to
+    ``dt_tangent`` give (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff at that state's T' (``_tangents``).
+    ``solver`` computes every state (default ``network_solver(material, lateral=…,
+    rtol=solver_rtol, normal_law=…)``; a DEM engine through
+    ``analysis.dem.effective.EngineSolver``). The wall stress is matched to
     ``stress_rtol`` (default max(10⁻¹⁰, 10 × solver_rtol)).
     ``normal_law``: the network solver's contact law throughout (``state_at_stress``; α̃
     keeps the Eq 14 Hertz moduli of the construction, so under ``thornton`` it measures the
@@ -586,8 +587,7 @@ def measure(
     alpha_t = alpha_tilde_matched(
         stress, temperature, t_ref, material.expansion, ratio, c_n, packing_fraction, coordination
     )
-    changes = at_ref.changes + (taken.changes if taken is not at_ref else 0)
-    changes += abs(int(r_t.pairs.shape[0]) - int(r_ref.pairs.shape[0]))
+    changes = taken.changes + abs(int(r_t.pairs.shape[0]) - int(r_ref.pairs.shape[0]))
     return EffectiveProperties(
         stress=stress,
         temperature=temperature,

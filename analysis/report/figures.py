@@ -1081,8 +1081,11 @@ def fig_random_beds(
     net = network_rows(properties)
     failed = len(net) - len(converged(net))
     plastic = net[net["elastic"].eq(False)]
+    tangent_t = net["tangent_temperature_K"]  # NaN in a row that was not measured
+    at_ref = tangent_t.eq(net["t_ref_K"]) | tangent_t.isna()
     fig.suptitle(
-        "Random consolidated packings vs the simple-cubic chain (network solver; tangents at T_ref)"
+        "Random consolidated packings vs the simple-cubic chain (network solver; tangents at "
+        + ("T_ref)" if at_ref.all() else "each state's T)")
         + (f"; {failed} state(s) not reached or rearranged, left out" if failed else "")
         + (
             f"\n{len(plastic)} of {len(net)} states beyond the elastic limit of Hertz "

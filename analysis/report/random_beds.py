@@ -163,10 +163,11 @@ JOB_SECONDS = {"packing": (2.6, 1.2), "properties": (10.0, 1.7)}
 DEM_STATE_SECONDS = 14.0
 DEM_POWER = 1.3
 RESOURCE_MARGIN = 3.0
-#: What ``tangents="state"`` adds to a state, in units of a 40 K state: the three tangent
-#: solves at T (measured +2–25 % of a state's time in the network solver at n = 30, 100;
-#: 3 more engine runs beside a 40 K state's 7 in a DEM, +43 %).
-TANGENT_STATE_COST = 0.5
+#: What ``tangents="state"`` adds to a heated state in ``job_resources``'s step units (a
+#: 40 K state is 1 + 40/heating_step, 1.8 at 50 K): its three tangent solves at T, measured
+#: +2–69 % of a 40 K state's time in the network solver (n = 30, 100, ``bench_tangents.py``,
+#: beside 2–3 other processes) and 3 engine runs beside a 40 K state's 7 in a DEM (+43 %).
+TANGENT_STATE_COST = 0.8
 
 
 def job_resources(
