@@ -51,6 +51,7 @@ def seed_row(kind: str, spec: PackingSpec) -> dict[str, Any]:
         "alpha_tilde/alpha": row["alpha_tilde_per_K"] / alpha,
         "stiffness_GPa": row["stiffness_Pa"] / 1e9,
         "contact_changes": row["contact_changes"],
+        "constant_stress_changes": row["constant_stress_changes"],
         "rearranged": row["rearranged"],
         "error": row["error"],
         "generate_s": round(t1 - t0, 1),
