@@ -29,6 +29,13 @@ from analysis.report.random_beds import (
 T_REF = 300.0
 #: Engine → the conductance law both it and the network solver use.
 LAWS = {"lammps": "batchelor-obrien", "liggghts": "liggghts"}
+#: ``dem_states``'s engine keywords of the LAMMPS measurements below.
+IN_LAMMPS = {
+    "engine": "lammps",
+    "conductance": LAWS["lammps"],
+    "control": RunControl(1e-9, max_steps=3_000_000),
+    "stress_rtol": 1e-5,
+}
 
 
 @cache
@@ -80,16 +87,10 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     (measured 2.6e-7 on the stored bed, 1.8e-5 on an earlier machine's bed of this seed: the
     stiffness's finite difference), and refused at rtol 1e-8."""
     beds = {1e6: (bed(), spec())}
-    kw = {
-        "engine": "lammps",
-        "conductance": "batchelor-obrien",
-        "control": RunControl(1e-9, max_steps=3_000_000),
-        "stress_rtol": 1e-5,
-    }
     with pytest.raises(
         DEMMismatchError, match=r"lammps on the random packing n = 30, seed 1.* in "
     ):
-        dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-8, **kw)
+        dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-8, **IN_LAMMPS)
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
 
 
@@ -99,14 +100,9 @@ def test_dem_row_with_tangents_at_the_heated_state(tmp_path):
     engine runs), which differ from the T_ref tangents (stiffness × 0.934 on this bed,
     docs/assumptions.md RB12)."""
     beds = {1e6: (bed(), spec())}
-    kw = {
-        "engine": "lammps",
-        "conductance": "batchelor-obrien",
-        "control": RunControl(1e-9, max_steps=3_000_000),
-        "stress_rtol": 1e-5,
-        "rtol": 1e-4,
-    }
-    (row,), cases = dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path, tangents="state", **kw)
+    (row,), cases = dem_states(
+        beds, [T_REF + 40.0], T_REF, root=tmp_path, rtol=1e-4, tangents="state", **IN_LAMMPS
+    )
     assert row["tangent_temperature_K"] == T_REF + 40.0
     assert row["network_deviation"] <= 1e-4
     (records,) = cases.values()
