@@ -67,6 +67,7 @@ random:
     stress_rtol: 1.0e-5
     rtol: 1.0e-4
     max_steps: 3000000
+    heating_step: null
   friction:
     enabled: true
     coefficient: 0.3

@@ -20,8 +20,10 @@ random:
     # at 100 MPa a 1e-6 squeeze moves σ by 5e-5: the default 1e-9 left seed 2's stiffness
     # 1.49e-4 from the network solver's (> rtol), 1e-10 leaves 2.3e-5 (bench_random_states.py)
     tolerance: 1.0e-10
-    # seed 2 at 10 MPa is known to stop its job: the engine's own gap search reaches another
-    # heated state than the network solver's (β 5.05 % lower; docs/random-packings.md "n = 500")
+    # 10 K heating steps for the DEM states and their network reference: with the 50 K path
+    # LAMMPS ended seed 2 at 10 MPa in another heated state (β 5.05 % low), with 10 K steps
+    # within 4.4e-6 of the network solver (bench_random_states.py --heating-step 10)
+    heating_step: 10.0
   # the DEM-only friction study on the beds of benchmarks/bench_friction.py (n = 100)
   friction:
     sizes: [100]

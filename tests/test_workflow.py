@@ -159,6 +159,7 @@ def test_schema_documents_every_key():
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
         ({"random": {"jamming": "extrapolate"}}, "['random']['jamming']"),
         ({"random": {"tangents": "heated"}}, "['random']['tangents']"),
+        ({"random": {"dem": {"heating_step": 0.0}}}, "['random']['dem']['heating_step']"),
         ({"random": {"friction": {"engine": "yade"}}}, "['random']['friction']['engine']"),
         ({"random": {"friction": {"path": "slow"}}}, "['random']['friction']['path']"),
         (
@@ -378,8 +379,8 @@ def test_effective_properties_table(full_run: Path):
     columns = (
         "packing", "seed", "n", "stress_Pa", "temperature_K", "beta_per_K",
         "alpha_tilde_per_K", "alpha_tilde_eq22_per_K", "thermal_stress_coefficient_Pa_per_K",
-        "stiffness_Pa", "conductivity_W_per_mK", "tangent_temperature_K", "coordination",
-        "packing_fraction",
+        "stiffness_Pa", "conductivity_W_per_mK", "tangent_temperature_K", "heating_step_K",
+        "coordination", "packing_fraction",
         "rattler_fraction", "contact_changes", "method",
     )  # fmt: skip
     for column in columns:
@@ -394,6 +395,7 @@ def test_effective_properties_table(full_run: Path):
     measured = [c for c in columns if c not in ("packing", "seed", "method")]
     assert np.isfinite(t[measured].to_numpy(dtype=float)).all()
     assert (everything["tangent_temperature_K"] == everything["t_ref_K"]).all()  # the default
+    assert (everything["heating_step_K"] == config.get("heating_step", 50.0)).all()
     m = get_material("304ss")
     for row in t.itertuples():
         eq22 = alpha_tilde_eq22(

@@ -90,6 +90,7 @@ COLUMNS = (
     "stress_Pa",
     "temperature_K",
     "t_ref_K",
+    "heating_step_K",
     "expansion_per_K",
     "beta_per_K",
     "alpha_tilde_per_K",
@@ -361,6 +362,7 @@ def _row(
         "stress_Pa": stress,
         "temperature_K": temperature,
         "t_ref_K": t_ref,
+        "heating_step_K": float("nan"),
         "expansion_per_K": material.expansion,
         "alpha_tilde_eq22_per_K": eq22(stress, temperature, t_ref, material),
         "method": METHOD,
@@ -475,7 +477,10 @@ def random_states(
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = _random_row(stress, t, t_ref, spec, stats, checks)
+            row = {
+                **_random_row(stress, t, t_ref, spec, stats, checks),
+                "heating_step_K": heating_step,
+            }
             rows.append(
                 _measured_row(
                     row,
@@ -564,6 +569,7 @@ def dem_states(
         for t in temperatures:
             row = {
                 **_random_row(stress, t, t_ref, spec, stats, checks),
+                "heating_step_K": heating_step,
                 "method": engine,
                 "conductance_law": conductance,
             }
@@ -621,6 +627,7 @@ def chain_states(
         for t in temperatures:
             row = {
                 **_row("sc", None, n, stress, t, t_ref, material, None),
+                "heating_step_K": heating_step,
                 "coordination": 6.0,
                 "packing_fraction": phi,
                 "rattler_fraction": 0.0,

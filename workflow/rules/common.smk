@@ -229,7 +229,15 @@ def random_dem_params(wildcards):
         "stress_rtol": float(d["stress_rtol"]),
         "rtol": float(d["rtol"]),
         "max_steps": int(d["max_steps"]) or None,
+        "heating_step": dem_heating_step(),
     }
+
+
+def dem_heating_step():
+    """The DEM states' heating step [K]: random.dem.heating_step, else random.heating_step."""
+    r = config["random"]
+    step = r["dem"]["heating_step"]
+    return float(r["heating_step"] if step is None else step)
 
 
 def random_friction_files():
@@ -283,7 +291,11 @@ def random_resources(kind=None):
                 int(wildcards.n),
                 len(stresses),
                 [float(t) for t in heatings],
-                float(r["heating_step"]),
+                (
+                    float(r["heating_step"])
+                    if job in ("packing", "properties")
+                    else dem_heating_step()
+                ),
                 str(r["tangents"]),
             )[key]
 

@@ -610,6 +610,17 @@ properties:
             minimum: 0
             maximum: 1000000000
             default: 3000000
+          heating_step:
+            description: >-
+              Largest temperature step [K] of the DEM states' constant-σ heating path, in
+              the engines and in the network reference they are compared with, or null for
+              random.heating_step. A finer path keeps each engine relaxation near the
+              solver's branch: at n = 500, 10 MPa the engines ended 5.05 % low in β with
+              50 K steps and within 4.4e-6 with 10 K (docs/random-packings.md "n = 500").
+            type: ["number", "null"]
+            exclusiveMinimum: 0
+            maximum: 5000
+            default: null
       friction:
         description: >-
           DEM-only friction study (analysis.report.friction; no exact reference for μ > 0):

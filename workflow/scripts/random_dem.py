@@ -30,7 +30,7 @@ with logged(snakemake.log[0]):
         control=RunControl(d["tolerance"], max_steps=d["max_steps"]),
         rtol=d["rtol"],
         stress_rtol=d["stress_rtol"],
-        heating_step=p.heating_step,
+        heating_step=d["heating_step"],
         contact_mean=p.contact_mean,
         tangents=p.tangents,
     )
