@@ -21,8 +21,9 @@ random:
     # 1.49e-4 from the network solver's (> rtol), 1e-10 leaves 2.3e-5 (bench_random_states.py)
     tolerance: 1.0e-10
     # 10 K heating steps for the DEM states and their network reference: with the 50 K path
-    # LAMMPS ended seed 2 at 10 MPa in another heated state (β 5.05 % low), with 10 K steps
-    # within 4.4e-6 of the network solver (bench_random_states.py --heating-step 10)
+    # LAMMPS ended seed 2 at 10 MPa in another heated state (β 5.05 % low, an earlier
+    # machine's bed), with 10 K steps both engines within 4.4e-6 (seed 2) and 3.5e-5
+    # (seed 3) of the network solver (bench_random_states.py --heating-step 10)
     heating_step: 10.0
   # the DEM-only friction study on the beds of benchmarks/bench_friction.py (n = 100)
   friction:
