@@ -109,6 +109,7 @@ def test_dem_row_with_tangents_at_the_heated_state(tmp_path):
     assert len(records) == 10  # the two constant-σ states' runs and six tangent increments
     reference = random_states(beds, [T_REF + 40.0], T_REF)[0]
     assert reference["tangent_temperature_K"] == T_REF
+    assert row["heating_step_K"] == reference["heating_step_K"] == 50.0  # the default path
     assert abs(row["stiffness_Pa"] / reference["stiffness_Pa"] - 1.0) > 0.03
 
 
