@@ -395,7 +395,10 @@ def test_effective_properties_table(full_run: Path):
     measured = [c for c in columns if c not in ("packing", "seed", "method")]
     assert np.isfinite(t[measured].to_numpy(dtype=float)).all()
     assert (everything["tangent_temperature_K"] == everything["t_ref_K"]).all()  # the default
-    assert (everything["heating_step_K"] == config.get("heating_step", 50.0)).all()
+    step = config.get("heating_step", 50.0)
+    dem_step = config.get("dem", {}).get("heating_step") or step
+    assert (t["heating_step_K"] == step).all()
+    assert (everything.loc[everything["method"] != "network", "heating_step_K"] == dem_step).all()
     m = get_material("304ss")
     for row in t.itertuples():
         eq22 = alpha_tilde_eq22(
@@ -475,6 +478,7 @@ def test_dem_rows_equal_the_network_rows(full_run: Path):
     }
     lammps = dem[dem["method"] == "lammps"].iloc[0]
     net = t[(t["method"] == "network") & (t["seed"] == 1) & (t["stress_Pa"] == 1e6)].iloc[0]
+    assert lammps["heating_step_K"] == net["heating_step_K"]  # the same path: comparable
     for column in ("beta_per_K", "stiffness_Pa", "conductivity_W_per_mK", "coordination"):
         assert lammps[column] == pytest.approx(net[column], rel=1e-4), column
     for engine in ("lammps", "liggghts"):

@@ -858,8 +858,9 @@ def _packings(rows: pd.DataFrame) -> str:
 
 
 def _same_packings(network: pd.DataFrame, dem: pd.DataFrame) -> pd.DataFrame:
-    """The network rows of the packings and states ``dem`` has rows for."""
-    keys = ["n", "seed", "stress_Pa", "temperature_K"]
+    """The network rows of the packings and states ``dem`` has rows for, on the same heating
+    path (``heating_step_K``: with random.dem.heating_step the DEM rows may have their own)."""
+    keys = ["n", "seed", "stress_Pa", "temperature_K", "heating_step_K"]
     return network.merge(dem[keys].drop_duplicates(), on=keys)
 
 

@@ -26,8 +26,9 @@ the bed's φ, Z at the mean stress p = tr σ/3 of that state) of the oedometric 
 k_eff beside the measured ones (``stiffness_emt_Pa``, ``conductivity_emt_W_per_mK``).
 
 ``dem_states`` measures a subset of the random states again, every steady state run in a
-DEM engine (``analysis.dem.effective.EngineSolver``) along the same heating path, and puts
-the network solver's measurement of the same packing, state and conductance law beside it:
+DEM engine (``analysis.dem.effective.EngineSolver``) along the DEM states' heating path
+(``heating_step``), and puts the network solver's measurement of the same packing, state,
+path and conductance law beside it:
 each DEM row's ``network_deviation`` is its largest relative difference from that network
 row over ``DEM_COMPARED``, and a DEM row beyond the tolerance stops the job
 (``DEMMismatchError``). The seed means, claims and figure means are the network rows'

@@ -615,8 +615,9 @@ properties:
               Largest temperature step [K] of the DEM states' constant-σ heating path, in
               the engines and in the network reference they are compared with, or null for
               random.heating_step. A finer path keeps each engine relaxation near the
-              solver's branch: at n = 500, 10 MPa the engines ended 5.05 % low in β with
-              50 K steps and within 4.4e-6 with 10 K (docs/random-packings.md "n = 500").
+              solver's branch: at n = 500, 10 MPa one 50 K step failed in LAMMPS and 10 K
+              steps met the network solver to 4.4e-6 (seed 2) and 3.5e-5 (seed 3) in both
+              engines (docs/random-packings.md "n = 500").
             type: ["number", "null"]
             exclusiveMinimum: 0
             maximum: 5000
