@@ -62,9 +62,11 @@ def recorded_measure(packing: Packing, spec: PackingSpec, stats: Any, law: str) 
         packing_fraction=stats.packing_fraction,
         coordination=stats.coordination,
         solver=recording,
+        tangents="reference",
     )
     gradient = next(i for i, c in enumerate(calls) if c[1] != c[2])
-    # measure's order: T_ref search, heated tangent, squeeze, gradient, then the search at T
+    # measure's order with the tangents at T_ref: T_ref search, heated tangent, squeeze,
+    # gradient, then the search at T (its last call the heated state)
     states = {"ref": calls[gradient - 3], "heated": calls[-1], "gradient": calls[gradient]}
     return props, states
 

@@ -557,6 +557,20 @@ def test_same_seed_same_packing_and_rows(full_run: Path, tmp_path: Path):
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
+def test_dem_path_alone_decides_the_dem_jobs(full_run: Path, tmp_path: Path):
+    """With random.dem.heating_step holding the DEM path, a new random.heating_step re-runs
+    the network states and not the DEM jobs (their parameters do not hold it)."""
+    random = yaml.safe_load(SCHEMA.read_text())["properties"]["random"]["properties"]
+    default = random["heating_step"]["default"]
+    moved = tmp_path / "moved.yaml"
+    moved.write_text(
+        yaml.safe_dump({"random": {"heating_step": default / 2, "dem": {"heating_step": default}}})
+    )
+    dry = run_ok(full_run, "-n", "--configfile", str(TEST_CONFIG), str(moved))
+    assert "rule random_properties:" in dry.stdout
+    assert "rule random_dem:" not in dry.stdout
+
+
 def test_report_has_every_figure_and_table(full_run: Path):
     report = full_run / "report.html"
     run_ok(full_run, "--cores", "1", "--configfile", str(TEST_CONFIG), "--report", str(report))

@@ -311,6 +311,19 @@ def _gap_search(
     raise RuntimeError(f"no gap carrying {stress:.6g} Pa at {temperature} K")
 
 
+def _radii_at(
+    state: Packing,
+    packing: Packing,
+    materials: Material | Mapping[int, Material],
+    temperature: float,
+    t_ref: float,
+) -> Packing:
+    """``state`` (its positions and gap) with the radii R_ref[1 + α(T − T_ref)] of
+    ``packing``'s R_ref at ``temperature`` (``at_temperature``)."""
+    radii = at_temperature(packing, materials, temperature, t_ref).radii_ref
+    return dataclasses.replace(state, radii_ref=radii)
+
+
 def state_at_stress(
     packing: Packing,
     materials: Material | Mapping[int, Material],
@@ -402,9 +415,7 @@ def state_at_stress(
     t_prev = t_ref
     for k in range(1, steps + 1):
         t = t_ref + (temperature - t_ref) * k / steps
-        start = dataclasses.replace(
-            p, radii_ref=at_temperature(packing, materials, t, t_ref).radii_ref
-        )
+        start = _radii_at(p, packing, materials, t, t_ref)
         guess = p.gap * (1.0 + growth * (t - t_prev))
         for _ in range(MAX_SNAPS + 1):
             try:
@@ -491,7 +502,7 @@ def _tangents(
     difference T → T + dt."""
     p, r = state
     t_up = temperature + dt
-    hot = dataclasses.replace(p, radii_ref=at_temperature(packing, material, t_up, t_ref).radii_ref)
+    hot = _radii_at(p, packing, material, t_up, t_ref)
     heated = solver(hot, t_up, t_up, t_up)
     squeezed_p = with_gap(p, p.gap * (1.0 - strain))
     squeezed = solver(squeezed_p, temperature, temperature, temperature)

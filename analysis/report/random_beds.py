@@ -352,7 +352,10 @@ def _row(
     t_ref: float,
     material: Material,
     spec: PackingSpec | None,
+    heating_step: float,
 ) -> dict[str, Any]:
+    """The unmeasured row of a state (σ, T) on the heating path of steps ≤ ``heating_step``
+    K: its identity, Eq 22's α̃ and every measured column NaN (or -1, None)."""
     return {
         "packing": kind,
         "seed": seed,
@@ -363,7 +366,7 @@ def _row(
         "stress_Pa": stress,
         "temperature_K": temperature,
         "t_ref_K": t_ref,
-        "heating_step_K": float("nan"),
+        "heating_step_K": heating_step,
         "expansion_per_K": material.expansion,
         "alpha_tilde_eq22_per_K": eq22(stress, temperature, t_ref, material),
         "method": METHOD,
@@ -478,10 +481,7 @@ def random_states(
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = {
-                **_random_row(stress, t, t_ref, spec, stats, checks),
-                "heating_step_K": heating_step,
-            }
+            row = _random_row(stress, t, t_ref, heating_step, spec, stats, checks)
             rows.append(
                 _measured_row(
                     row,
@@ -500,13 +500,18 @@ def _random_row(
     stress: float,
     temperature: float,
     t_ref: float,
+    heating_step: float,
     spec: PackingSpec,
     stats: PackingStats,
     checks: Mapping[str, Any],
 ) -> dict[str, Any]:
-    """The unmeasured row of a random packing's state with its statistics and checks."""
+    """The unmeasured row of a random packing's state, on the heating path of steps
+    ≤ ``heating_step`` K, with its statistics and checks."""
+    row = _row(
+        "random", spec.seed, spec.n, stress, temperature, t_ref, spec.material, spec, heating_step
+    )
     return {
-        **_row("random", spec.seed, spec.n, stress, temperature, t_ref, spec.material, spec),
+        **row,
         "coordination": stats.coordination,
         "packing_fraction": stats.packing_fraction,
         "rattler_fraction": stats.rattler_fraction,
@@ -569,8 +574,7 @@ def dem_states(
         }
         for t in temperatures:
             row = {
-                **_random_row(stress, t, t_ref, spec, stats, checks),
-                "heating_step_K": heating_step,
+                **_random_row(stress, t, t_ref, heating_step, spec, stats, checks),
                 "method": engine,
                 "conductance_law": conductance,
             }
@@ -627,8 +631,7 @@ def chain_states(
         checks = state_checks(bed, material, t_ref, lateral="locked")
         for t in temperatures:
             row = {
-                **_row("sc", None, n, stress, t, t_ref, material, None),
-                "heating_step_K": heating_step,
+                **_row("sc", None, n, stress, t, t_ref, material, None, heating_step),
                 "coordination": 6.0,
                 "packing_fraction": phi,
                 "rattler_fraction": 0.0,

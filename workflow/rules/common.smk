@@ -315,13 +315,23 @@ def random_bed_params():
 
 
 def random_state_params():
-    """The states (σ, T) of the random section; T = t_ref + ΔT."""
+    """The network states (σ, T) of the random section (T = t_ref + ΔT), their heating
+    step and the measurement's choices (``random_measure_params``)."""
     r, t_ref = config["random"], float(config["t_ref"])
     return {
         "stresses": [float(s) for s in r["stresses"]],
         "temperatures": [t_ref + float(dt) for dt in r["thermal_loads"]],
-        "t_ref": t_ref,
         "heating_step": float(r["heating_step"]),
+        **random_measure_params(),
+    }
+
+
+def random_measure_params():
+    """T_ref and the measurement's choices shared by the network and DEM states (the DEM
+    states and their heating step are ``random_dem_params``)."""
+    r = config["random"]
+    return {
+        "t_ref": float(config["t_ref"]),
         "contact_mean": str(r["contact_mean"]),
         "tangents": str(r["tangents"]),
     }

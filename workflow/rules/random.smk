@@ -58,7 +58,7 @@ rule random_dem:
         **random_resources(),
     params:
         **random_bed_params(),
-        **random_state_params(),
+        **random_measure_params(),
         dem=random_dem_params,
     script:
         "../scripts/random_dem.py"
