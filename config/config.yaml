@@ -57,6 +57,7 @@ random:
   heating_step: 50.0
   contact_mean: force
   tangents: reference
+  box_expansion: 0.0
   dem:
     engines: ["lammps", "liggghts"]
     sizes: [30]

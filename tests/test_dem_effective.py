@@ -113,6 +113,21 @@ def test_dem_row_with_tangents_at_the_heated_state(tmp_path):
     assert abs(row["stiffness_Pa"] / reference["stiffness_Pa"] - 1.0) > 0.03
 
 
+def test_dem_row_in_a_box_growing_with_the_grains(tmp_path):
+    """``box_expansion = α`` in LAMMPS: the engine runs each state in the wider periodic
+    box the network solver uses and meets its row; the bed then expands as its grains do,
+    β = α within the σ matching (docs/assumptions.md RB13)."""
+    beds = {1e6: (bed(), spec())}
+    alpha = STAINLESS_304.expansion
+    (row,), _ = dem_states(
+        beds, [T_REF + 40.0], T_REF, root=tmp_path, rtol=1e-4, box_expansion=alpha, **IN_LAMMPS
+    )
+    assert row["box_expansion_per_K"] == alpha
+    assert row["network_deviation"] <= 1e-4
+    assert row["beta_per_K"] / alpha == pytest.approx(1.0, abs=2e-3)  # σ matched to 1e-5
+    assert row["constant_stress_changes"] == 0
+
+
 def test_deviation_is_the_largest_relative_difference():
     base = dict.fromkeys(DEM_COMPARED, 2.0)
     assert largest_deviation(base, base)[1] == 0.0

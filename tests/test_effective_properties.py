@@ -220,3 +220,55 @@ def test_tangents_at_the_heated_state_are_that_state_measured_as_its_own_referen
     )
     with pytest.raises(ParameterError, match="tangents"):
         measure(bed, STAINLESS_304, 1e6, t, T_REF, tangents="heated", **fabric)
+
+
+def test_a_box_growing_with_the_grains_scales_the_bed_and_gives_beta_alpha():
+    """α_box = α: the heated state is the T_ref state scaled by 1 + αΔT in x, y and z (Hertz
+    forces grow as s², the cross-section too, so σ is carried unchanged): β = α, every
+    contact strain grows by s (ε_c with R_ref) and no contact changes; the rigid box (the
+    default) gives β ≈ 2α on this bed (docs/assumptions.md RB13)."""
+    bed = generated_bed()
+    stats = packing_statistics(bed, STAINLESS_304)
+    fabric = {"packing_fraction": stats.packing_fraction, "coordination": stats.coordination}
+    dt = 40.0
+    grown = measure(bed, STAINLESS_304, 1e6, T_REF + dt, T_REF, box_expansion=ALPHA, **fabric)
+    assert grown.beta / ALPHA == pytest.approx(1.0, abs=1e-8)  # measured 3e-12
+    assert grown.contact_strain_ratio == pytest.approx(1 + ALPHA * dt, rel=1e-8)
+    assert grown.constant_stress_changes == 0
+    rigid = measure(bed, STAINLESS_304, 1e6, T_REF + dt, T_REF, **fabric)
+    assert rigid.beta > 1.5 * ALPHA
+    assert grown.stiffness == rigid.stiffness  # the tangents at T_ref: the same state
+    with pytest.raises(ParameterError, match=r"box_expansion must lie in \[-0.0001, 0.0001\]"):
+        measure(bed, STAINLESS_304, 1e6, T_REF + dt, T_REF, box_expansion=2e-4, **fabric)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.5, 2.0), st.floats(0.5, 2.0))
+def test_with_width_scales_the_lateral_coordinates_only(sy, sz):
+    """``with_width``: y, z of every centre scaled about box_lo by the new widths' ratio,
+    x and the gap unchanged, so fractional lateral coordinates are kept."""
+    bed = generated_bed()
+    widths = (float(bed.lengths[1] * sy), float(bed.lengths[2] * sz))
+    wide = effective_properties.with_width(bed, widths)
+    np.testing.assert_array_equal(wide.positions[:, 0], bed.positions[:, 0])
+    assert wide.gap == bed.gap
+    np.testing.assert_allclose(wide.lengths[1:], widths, rtol=1e-15)
+    lo = np.asarray(bed.box_lo)[1:]
+    before = (bed.positions[:, 1:] - lo) / bed.lengths[1:]
+    after = (wide.positions[:, 1:] - lo) / wide.lengths[1:]
+    np.testing.assert_allclose(after, before, rtol=1e-12, atol=1e-15)
+
+
+def test_the_gap_search_reads_an_unjammed_gap_as_zero_stress():
+    """A chain started at a gap where no contact is closed (the solver raises
+    ``UnjammedError``) has σ(L) = 0 there: the search brackets from it and finds the same
+    state as from a gap that carries load (docs/assumptions.md RB8)."""
+    kw = {"area": 4 * R**2, "lateral": "locked"}
+    loaded = lone_column(N, R, (6 * 1e6 / C_N) ** (2 / 3))
+    loose = effective_properties.with_gap(loaded, 2 * N * R * 1.001)  # nothing touches
+    with pytest.raises(effective_properties.UnjammedError):
+        solve_network(loose, STAINLESS_304, T_REF, T_REF, lateral="locked")
+    want, _ = state_at_stress(loaded, STAINLESS_304, 1e6, T_REF, T_REF, **kw)
+    got, state = state_at_stress(loose, STAINLESS_304, 1e6, T_REF, T_REF, **kw)
+    assert got.gap == pytest.approx(want.gap, rel=1e-12)
+    assert state.force_N / (4 * R**2) == pytest.approx(1e6, rel=1e-9)

@@ -159,6 +159,7 @@ def test_schema_documents_every_key():
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
         ({"random": {"jamming": "extrapolate"}}, "['random']['jamming']"),
         ({"random": {"tangents": "heated"}}, "['random']['tangents']"),
+        ({"random": {"box_expansion": 2e-4}}, "['random']['box_expansion']"),
         ({"random": {"dem": {"heating_step": 0.0}}}, "['random']['dem']['heating_step']"),
         ({"random": {"friction": {"engine": "yade"}}}, "['random']['friction']['engine']"),
         ({"random": {"friction": {"path": "slow"}}}, "['random']['friction']['path']"),
@@ -399,6 +400,9 @@ def test_effective_properties_table(full_run: Path):
     dem_step = config.get("dem", {}).get("heating_step") or step
     assert (t["heating_step_K"] == step).all()
     assert (everything.loc[everything["method"] != "network", "heating_step_K"] == dem_step).all()
+    boxed = everything["packing"] == "random"
+    assert (everything.loc[boxed, "box_expansion_per_K"] == config.get("box_expansion", 0.0)).all()
+    assert everything.loc[~boxed, "box_expansion_per_K"].isna().all()  # the chain has no box
     m = get_material("304ss")
     for row in t.itertuples():
         eq22 = alpha_tilde_eq22(

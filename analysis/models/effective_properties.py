@@ -41,8 +41,8 @@ from analysis.contact import YIELD_ONSET_FACTOR
 from analysis.geometry.packing import Packing
 from analysis.materials import Material, thermal_radius
 from analysis.models.effective_medium import thermal_modulus
-from analysis.models.network import NetworkResult, solve_network
-from analysis.validation import ParameterError, choice, positive
+from analysis.models.network import NetworkResult, UnjammedError, solve_network
+from analysis.validation import ParameterError, choice, finite, positive
 
 #: (λ̃ + 2μ̃)/(3λ̃ + 2μ̃) of Eqs 13–14, the 3/5 of Eq 22.
 STRAIN_RATIO = 0.6
@@ -59,6 +59,9 @@ CONTACT_MEANS = ("force", "number")
 #: taken at: ``reference`` (the default: the state at T_ref, whatever T) or ``state`` (the
 #: heated state at T itself; three more solves per state; docs/assumptions.md RB12).
 TANGENT_STATES = ("reference", "state")
+#: Largest |α_box| [1/K] of the lateral box's thermal expansion (``state_at_stress``): ten
+#: times a metal's α, far beyond any container's.
+MAX_BOX_EXPANSION = 1e-4
 
 
 class SteadyState(Protocol):
@@ -260,7 +263,7 @@ def _gap_search(
     solver: StateSolver,
     stress: float,
     temperature: float,
-    area: float,
+    area: float | None,
     rtol: float,
     max_iter: int,
     gap: float,
@@ -271,11 +274,21 @@ def _gap_search(
     the solver's earlier iterates). The second iterate is a Newton step with the slope
     (∂σ/∂L) = −M/L of ``stiffness`` M when given, else a 10⁻⁶ probe. Once gaps on both
     sides of the root are known, a secant step outside that bracket is replaced by
-    bisection (σ(L) is not smooth where contacts open or close)."""
+    bisection (σ(L) is not smooth where contacts open or close). A gap at which the bed
+    unjams (``UnjammedError``: no load path) has σ(L) = 0, the far side of a bracket
+    (docs/assumptions.md RB8), its relaxed state the solver's unjammed positions (a branch
+    end into it: the bed collapses, and the search goes on from there at smaller gaps);
+    without them such a branch end raises ``UnjammedError``. ``area`` None: σ = F/A with A the cross-section of ``base`` (its
+    lateral box)."""
+    area = base.cross_section if area is None else area
 
-    def solve(g: float) -> tuple[Packing, SteadyState, float, float]:
+    def solve(g: float) -> tuple[Packing | None, SteadyState | None, float, float]:
         p = with_gap(base, g)
-        r = solver(p, temperature, temperature, temperature)
+        try:
+            r = solver(p, temperature, temperature, temperature)
+        except UnjammedError as exc:  # no load path at this gap: the bed carries σ(L) = 0
+            loose = None if exc.positions is None else p.with_positions(p.wrap(exc.positions))
+            return loose, None, -(stress ** (2 / 3)), 0.0
         sigma = wall_stress(r, area)
         return relaxed(p, r), r, sigma ** (2 / 3) - stress ** (2 / 3), sigma
 
@@ -300,6 +313,11 @@ def _gap_search(
         elif high is None or gap1 < high:
             high, past = gap1, p1
         if low is not None and high is not None and high - low <= BRANCH_END_WIDTH * gap:
+            if past is None:
+                raise UnjammedError(
+                    f"no gap carrying {stress:.6g} Pa at {temperature} K: past a branch end "
+                    f"at L = {low:.9g} m the bed unjams (no load path between the walls)"
+                )
             raise _BranchEndError(past)
         step = gap1 - f1 * (gap1 - gap0) / (f1 - f0) if f1 != f0 else math.nan
         if low is not None and high is not None and not low < step < high:
@@ -311,17 +329,46 @@ def _gap_search(
     raise RuntimeError(f"no gap carrying {stress:.6g} Pa at {temperature} K")
 
 
+def _box_expansion(value: float) -> float:
+    """α_box [1/K], finite with |α_box| ≤ ``MAX_BOX_EXPANSION``."""
+    x = finite("box_expansion", value)
+    if abs(x) > MAX_BOX_EXPANSION:
+        raise ParameterError(
+            f"box_expansion must lie in [{-MAX_BOX_EXPANSION:g}, {MAX_BOX_EXPANSION:g}] 1/K, "
+            f"got {x!r}"
+        )
+    return x
+
+
+def with_width(packing: Packing, lengths: tuple[float, float]) -> Packing:
+    """The packing with its lateral box edges (L_y, L_z) = ``lengths`` and y, z scaled
+    affinely about ``box_lo`` (x, the gap, unchanged)."""
+    lo = np.asarray(packing.box_lo)
+    scale = np.asarray(lengths, dtype=float) / packing.lengths[1:]
+    pos = np.array(packing.positions)
+    pos[:, 1:] = lo[1:] + (pos[:, 1:] - lo[1:]) * scale
+    hi = (packing.box_hi[0], float(lo[1] + lengths[0]), float(lo[2] + lengths[1]))
+    return dataclasses.replace(packing, positions=pos, box_hi=hi)
+
+
 def _radii_at(
     state: Packing,
     packing: Packing,
     materials: Material | Mapping[int, Material],
     temperature: float,
     t_ref: float,
+    box_expansion: float,
 ) -> Packing:
     """``state`` (its positions and gap) with the radii R_ref[1 + α(T − T_ref)] of
-    ``packing``'s R_ref at ``temperature`` (``at_temperature``)."""
+    ``packing``'s R_ref at ``temperature`` (``at_temperature``) and, for a nonzero
+    ``box_expansion`` α_box, the lateral box of ``packing`` grown to
+    W_ref[1 + α_box(T − T_ref)] (``with_width``; docs/assumptions.md RB13)."""
     radii = at_temperature(packing, materials, temperature, t_ref).radii_ref
-    return dataclasses.replace(state, radii_ref=radii)
+    heated = dataclasses.replace(state, radii_ref=radii)
+    if box_expansion == 0.0:
+        return heated
+    grown = packing.lengths[1:] * (1.0 + box_expansion * (temperature - t_ref))
+    return with_width(heated, (float(grown[0]), float(grown[1])))
 
 
 def state_at_stress(
@@ -344,6 +391,7 @@ def state_at_stress(
     start: tuple[Packing, SteadyState] | None = None,
     expansion: float | None = None,
     stiffness: float | None = None,
+    box_expansion: float = 0.0,
 ) -> tuple[Packing, SteadyState]:
     """The bed at uniform T carrying wall stress σ, on the constant-σ heating path.
 
@@ -363,7 +411,12 @@ def state_at_stress(
     ``solver`` computes each state (default the network solver,
     ``network_solver(materials, lateral=…, rtol=solver_rtol, normal_law=…,
     yield_pressure_factor=…)``; keep rtol ≥ its precision).
-    ``area`` is the A of σ = F/A (default the box cross-section; 4R² for a chain, Eq 17).
+    ``area`` is the A of σ = F/A (default each state's box cross-section; 4R² for a chain,
+    Eq 17).
+    ``box_expansion``: α_box [1/K] of the lateral (periodic) box: each state at T has the
+    width W_ref[1 + α_box(T − T_ref)] of ``packing``'s, y and z scaled affinely (default 0:
+    the box of ``packing`` at every T, a laterally rigid container that does not expand;
+    α_box = α: one that grows with the grains; docs/assumptions.md RB13).
     ``normal_law``, ``yield_pressure_factor``: the network solver's contact law (for
     ``thornton`` each state is the loading curve at its T: a heated plastic contact's
     unloading is not modelled).
@@ -375,7 +428,6 @@ def state_at_stress(
     Returns the relaxed packing (its gap is L, its radii R(T), its positions the state's)
     and the steady state.
     """
-    area = packing.cross_section if area is None else area
     if solver is None:
         solver = network_solver(
             materials,
@@ -386,11 +438,12 @@ def state_at_stress(
         )
     positive("heating_step", heating_step, "K")
     choice("path", path, STRESS_PATHS)
+    box_expansion = _box_expansion(box_expansion)
     search = {"area": area, "rtol": rtol, "max_iter": max_iter, "stiffness": stiffness}
     if path == "direct":
         try:
             return _gap_search(
-                at_temperature(packing, materials, temperature, t_ref),
+                _radii_at(packing, packing, materials, temperature, t_ref, box_expansion),
                 solver,
                 stress,
                 temperature,
@@ -415,7 +468,7 @@ def state_at_stress(
     t_prev = t_ref
     for k in range(1, steps + 1):
         t = t_ref + (temperature - t_ref) * k / steps
-        start = _radii_at(p, packing, materials, t, t_ref)
+        start = _radii_at(p, packing, materials, t, t_ref, box_expansion)
         guess = p.gap * (1.0 + growth * (t - t_prev))
         for _ in range(MAX_SNAPS + 1):
             try:
@@ -494,24 +547,27 @@ def _tangents(
     t_ref: float,
     dt: float,
     strain: float,
-    area: float,
+    area: float | None,
+    box_expansion: float,
 ) -> _Tangents:
     """The tangents at the constant-σ ``state`` (its packing isothermal at ``temperature``,
     radii R(T)): a fixed-gap uniform heating to T + dt (radii R_ref[1 + α(T + dt − T_ref)]
-    from ``packing``'s R_ref), a fixed-T squeeze of the gap by ``strain`` and a wall
-    difference T → T + dt."""
+    from ``packing``'s R_ref, the lateral box grown by ``box_expansion``), a fixed-T squeeze
+    of the gap by ``strain`` and a wall difference T → T + dt. σ = F/``area``, or F over
+    each state's cross-section when None."""
     p, r = state
     t_up = temperature + dt
-    hot = _radii_at(p, packing, material, t_up, t_ref)
+    hot = _radii_at(p, packing, material, t_up, t_ref, box_expansion)
     heated = solver(hot, t_up, t_up, t_up)
     squeezed_p = with_gap(p, p.gap * (1.0 - strain))
     squeezed = solver(squeezed_p, temperature, temperature, temperature)
     gradient = solver(p, temperature, t_up, temperature)
-    sigma = wall_stress(r, area)
+    a, a_hot = (p.cross_section, hot.cross_section) if area is None else (area, area)
+    sigma = wall_stress(r, a)
     return _Tangents(
-        thermal_stress_coefficient(sigma, wall_stress(heated, area), temperature, t_up),
-        oedometric_stiffness(sigma, wall_stress(squeezed, area), p.gap, squeezed_p.gap),
-        conductivity(gradient, area, p.gap),
+        thermal_stress_coefficient(sigma, wall_stress(heated, a_hot), temperature, t_up),
+        oedometric_stiffness(sigma, wall_stress(squeezed, a), p.gap, squeezed_p.gap),
+        conductivity(gradient, a, p.gap),
         sum(pair_changes(r, x) for x in (heated, squeezed, gradient)),
     )
 
@@ -544,6 +600,7 @@ def measure(
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
+    box_expansion: float = 0.0,
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
@@ -564,16 +621,20 @@ def measure(
     ``CONTACT_MEANS``; docs/assumptions.md RB10).
     ``tangents``: the constant-σ state (σ, T_ref) or (σ, T) the three tangents are taken at
     (``TANGENT_STATES``; docs/assumptions.md RB12); β's guess always uses those at T_ref.
+    ``box_expansion``: α_box of the lateral box on the heating path and in the fixed-gap
+    heating tangent (``state_at_stress``; docs/assumptions.md RB13). ``area`` None: each
+    state's σ is F over its own box cross-section.
     """
     choice("contact_mean", contact_mean, CONTACT_MEANS)
     choice("tangents", tangents, TANGENT_STATES)
-    a = packing.cross_section if area is None else area
+    box_expansion = _box_expansion(box_expansion)
     if solver is None:
         solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
     rtol = max(1e-10, 10.0 * solver_rtol) if stress_rtol is None else stress_rtol
-    kw = {"area": a, "rtol": rtol, "solver": solver, "heating_step": heating_step}
+    kw = {"area": area, "rtol": rtol, "solver": solver, "heating_step": heating_step}
+    kw["box_expansion"] = box_expansion
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
-    increments = (t_ref, dt_tangent, strain_tangent, a)
+    increments = (t_ref, dt_tangent, strain_tangent, area, box_expansion)
     at_ref = _tangents(solver, (p_ref, r_ref), packing, material, t_ref, *increments)
     # the tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T guesses the heated gap; the search's Newton slope is M
     p_t, r_t = state_at_stress(

@@ -97,7 +97,15 @@ class WallOverlapError(ParameterError):
 
 
 class UnjammedError(RuntimeError):
-    """No load path joins the walls: the packing carries no force between them."""
+    """No load path joins the walls: the packing carries no force between them.
+
+    ``positions``: the centres [m] (n, 3) at which that was found (a relaxation's last
+    iterate, or the packing as given), or None.
+    """
+
+    def __init__(self, message: str, positions: FloatArray | None = None) -> None:
+        super().__init__(message)
+        self.positions = None if positions is None else np.array(positions, dtype=float)
 
 
 class NetworkConvergenceError(RuntimeError):
@@ -542,7 +550,8 @@ def load_path(packing: Packing) -> BoolArray:
             f"no cluster of touching particles joins the cold and the hot wall "
             f"({int(np.count_nonzero(joined))} of {packing.n} particles touch a wall through "
             "closed contacts): the packing has no load path between the walls (unjammed); "
-            "compress it or enlarge the particles"
+            "compress it or enlarge the particles",
+            packing.positions,
         )
     return joined
 
@@ -902,14 +911,16 @@ def _relax(
         if scale == 0.0:
             raise UnjammedError(
                 "no contact carries a force: the packing has no load path between the walls "
-                "(unjammed); compress it or enlarge the particles"
+                "(unjammed); compress it or enlarge the particles",
+                state.x,
             )
         state.peak_force = max(state.peak_force, scale)
         if scale <= UNLOADED * state.peak_force:
             raise UnjammedError(
                 f"the bed unloaded as it relaxed: the mean contact force fell to {scale:.3g} N "
                 f"from {state.peak_force:.3g} N (the energy descends to open contacts: no load "
-                "path between the walls, unjammed)"
+                "path between the walls, unjammed)",
+                state.x,
             )
         dof = _moving_dofs(bed, net, c)
         fd = f[dof]
@@ -1137,7 +1148,8 @@ def _solve_state(
                 f"no cluster of load-bearing particles (each with at least "
                 f"{bed.dims.size + 1} closed contacts) joins the cold and the hot wall at wall "
                 f"temperatures {shown[0]:.6g} K, {shown[1]:.6g} K: the packing has no load "
-                "path between the walls (unjammed)"
+                "path between the walls (unjammed)",
+                state.x,
             )
         _check_overlaps(bed, net, c, r)
         heated = _heat(bed, net, c, r, state.theta, t_walls, core)

@@ -92,6 +92,7 @@ COLUMNS = (
     "temperature_K",
     "t_ref_K",
     "heating_step_K",
+    "box_expansion_per_K",
     "expansion_per_K",
     "beta_per_K",
     "alpha_tilde_per_K",
@@ -367,6 +368,7 @@ def _row(
         "temperature_K": temperature,
         "t_ref_K": t_ref,
         "heating_step_K": heating_step,
+        "box_expansion_per_K": float("nan"),
         "expansion_per_K": material.expansion,
         "alpha_tilde_eq22_per_K": eq22(stress, temperature, t_ref, material),
         "method": METHOD,
@@ -471,17 +473,22 @@ def random_states(
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
+    box_expansion: float = 0.0,
 ) -> list[dict[str, Any]]:
     """One row per state (σ, T) of a random packing: ``beds`` maps each σ to the packing
     generated at σ (isothermal at T_ref) and its spec; every T is measured from it, on the
-    constant-σ heating path of steps ≤ ``heating_step`` K, ε_c of α̃ by ``contact_mean``,
-    the tangents at the state ``tangents`` names (``measure``)."""
+    constant-σ heating path of steps ≤ ``heating_step`` K with the lateral box expanding by
+    ``box_expansion`` [1/K], ε_c of α̃ by ``contact_mean``, the tangents at the state
+    ``tangents`` names (``measure``)."""
     rows = []
     for stress, (packing, spec) in beds.items():
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = _random_row(stress, t, t_ref, heating_step, spec, stats, checks)
+            row = {
+                **_random_row(stress, t, t_ref, heating_step, spec, stats, checks),
+                "box_expansion_per_K": box_expansion,
+            }
             rows.append(
                 _measured_row(
                     row,
@@ -490,6 +497,7 @@ def random_states(
                     heating_step=heating_step,
                     contact_mean=contact_mean,
                     tangents=tangents,
+                    box_expansion=box_expansion,
                     **_fabric(stats),
                 )
             )
@@ -549,6 +557,7 @@ def dem_states(
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
+    box_expansion: float = 0.0,
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """The rows of ``random_states`` measured in ``engine`` (``method`` the engine's name),
     each beside the network solver's measurement with the same ``conductance`` law.
@@ -570,11 +579,13 @@ def dem_states(
             "heating_step": heating_step,
             "contact_mean": contact_mean,
             "tangents": tangents,
+            "box_expansion": box_expansion,
             **_fabric(stats),
         }
         for t in temperatures:
             row = {
                 **_random_row(stress, t, t_ref, heating_step, spec, stats, checks),
+                "box_expansion_per_K": box_expansion,
                 "method": engine,
                 "conductance_law": conductance,
             }

@@ -337,6 +337,11 @@ def random_measure_params():
     }
 
 
+def random_box_expansion():
+    """α_box [1/K] of the random beds' lateral box (the chain rows have no such box)."""
+    return float(config["random"]["box_expansion"])
+
+
 def check_random():
     """The random section's packings through the generator's own refusals (the stress
     range in units of the material's E*), one material with constant properties."""

@@ -39,6 +39,7 @@ rule random_properties:
     params:
         **random_bed_params(),
         **random_state_params(),
+        box_expansion=random_box_expansion(),
     script:
         "../scripts/random_properties.py"
 
@@ -59,6 +60,7 @@ rule random_dem:
     params:
         **random_bed_params(),
         **random_measure_params(),
+        box_expansion=random_box_expansion(),
         dem=random_dem_params,
     script:
         "../scripts/random_dem.py"

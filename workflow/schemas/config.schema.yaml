@@ -502,6 +502,17 @@ properties:
         type: string
         enum: [reference, state]
         default: reference
+      box_expansion:
+        description: >-
+          Thermal expansion coefficient α_box [1/K] of the random beds' lateral (periodic)
+          box on the heating path (docs/assumptions.md RB13; the column
+          box_expansion_per_K): each state at T has the width W_ref[1 + α_box(T − t_ref)],
+          its σ the wall force over that cross-section. 0: a laterally rigid container that
+          does not expand; the material's α: one that grows with the grains (β = α then).
+        type: number
+        minimum: -1.0e-4
+        maximum: 1.0e-4
+        default: 0.0
       dem:
         description: >-
           Random states measured again in DEM engines: every steady state of the

@@ -33,6 +33,7 @@ with logged(snakemake.log[0]):
         heating_step=d["heating_step"],
         contact_mean=p.contact_mean,
         tangents=p.tangents,
+        box_expansion=p.box_expansion,
     )
     with open(snakemake.output.record, "w") as f:
         json.dump({"rows": rows, "cases": cases}, f, indent=1)

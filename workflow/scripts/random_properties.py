@@ -18,6 +18,14 @@ with logged(snakemake.log[0]):
         p.radius,
         get_material(p.material),
     )
-    rows = random_states(beds, p.temperatures, p.t_ref, p.heating_step, p.contact_mean, p.tangents)
+    rows = random_states(
+        beds,
+        p.temperatures,
+        p.t_ref,
+        p.heating_step,
+        p.contact_mean,
+        p.tangents,
+        p.box_expansion,
+    )
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)
