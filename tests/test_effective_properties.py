@@ -235,6 +235,10 @@ def test_a_box_growing_with_the_grains_scales_the_bed_and_gives_beta_alpha():
     assert grown.beta / ALPHA == pytest.approx(1.0, abs=1e-8)  # measured 3e-12
     assert grown.contact_strain_ratio == pytest.approx(1 + ALPHA * dt, rel=1e-8)
     assert grown.constant_stress_changes == 0
+    # K = σ_lat/σ of a scaled state is the T_ref state's, which is the stored packing's own
+    assert grown.lateral_stress_ratio == pytest.approx(grown.lateral_stress_ratio_ref, rel=1e-8)
+    own = stats.lateral_stress / stats.wall_stress
+    assert grown.lateral_stress_ratio_ref == pytest.approx(own, rel=1e-8)
     rigid = measure(bed, STAINLESS_304, 1e6, T_REF + dt, T_REF, **fabric)
     assert rigid.beta > 1.5 * ALPHA
     assert grown.stiffness == rigid.stiffness  # the tangents at T_ref: the same state
@@ -272,3 +276,4 @@ def test_the_gap_search_reads_an_unjammed_gap_as_zero_stress():
     got, state = state_at_stress(loose, STAINLESS_304, 1e6, T_REF, T_REF, **kw)
     assert got.gap == pytest.approx(want.gap, rel=1e-12)
     assert state.force_N / (4 * R**2) == pytest.approx(1e6, rel=1e-9)
+    assert np.isnan(effective_properties.lateral_ratio(got, STAINLESS_304))  # not periodic

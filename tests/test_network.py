@@ -265,8 +265,10 @@ def test_unjammed_packing_is_refused():
         (p.gap * 1.2, *p.box_hi[1:]),
         p.periodic,
     )
-    with pytest.raises(UnjammedError, match="no load path between the walls"):
+    with pytest.raises(UnjammedError, match="no load path between the walls") as refused:
         solve_network(loose, STAINLESS_304, T1, T1 + 10, lateral="locked")
+    assert refused.value.positions.shape == loose.positions.shape  # where it was found
+    assert np.isfinite(refused.value.positions).all()
 
 
 def test_particle_on_a_wall_is_refused():

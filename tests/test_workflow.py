@@ -403,6 +403,9 @@ def test_effective_properties_table(full_run: Path):
     boxed = everything["packing"] == "random"
     assert (everything.loc[boxed, "box_expansion_per_K"] == config.get("box_expansion", 0.0)).all()
     assert everything.loc[~boxed, "box_expansion_per_K"].isna().all()  # the chain has no box
+    lateral = everything.loc[boxed, ["lateral_stress_ratio_ref", "lateral_stress_ratio"]]
+    assert ((lateral > 0.0) & (lateral < 3.0)).all().all(), lateral.describe()
+    assert everything.loc[~boxed, "lateral_stress_ratio"].isna().all()
     m = get_material("304ss")
     for row in t.itertuples():
         eq22 = alpha_tilde_eq22(

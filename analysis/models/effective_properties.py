@@ -38,6 +38,7 @@ from typing import Protocol
 import numpy as np
 
 from analysis.contact import YIELD_ONSET_FACTOR
+from analysis.geometry.generate import packing_statistics
 from analysis.geometry.packing import Packing
 from analysis.materials import Material, thermal_radius
 from analysis.models.effective_medium import thermal_modulus
@@ -510,6 +511,11 @@ class EffectiveProperties:
             (T_ref and T) but not the other, by particle pair (``pair_changes``): how far
             the heated state's contact network is from the reference one.
         pair_contacts: closed pair contacts of the constant-σ state at T_ref.
+        lateral_stress_ratio_ref, lateral_stress_ratio: K = σ_lat/σ_wall of the constant-σ
+            states at T_ref and at T, σ_lat = (σ_yy + σ_zz)/2 from the contact virial and
+            σ_wall the walls' mean force over the cross-section, both of the state's own
+            positions and radii (``lateral_ratio``); NaN for a bed not periodic in y, z
+            (the chain).
     """
 
     stress: float
@@ -525,6 +531,19 @@ class EffectiveProperties:
     contact_changes: int
     constant_stress_changes: int
     pair_contacts: int
+    lateral_stress_ratio_ref: float
+    lateral_stress_ratio: float
+
+
+def lateral_ratio(state: Packing, material: Material) -> float:
+    """K = σ_lat/σ_wall of a relaxed state (its positions, radii R(T) and box): σ_lat =
+    (σ_yy + σ_zz)/2 = Σ f r n_y n_y + f r n_z n_z over the pair contacts/(2V), σ_wall the
+    walls' mean Hertz force over L_y L_z (``packing_statistics``, frictionless Hertz
+    contacts of ``material``); NaN unless y and z are periodic of equal width."""
+    if state.periodic != (False, True, True) or state.lengths[1] != state.lengths[2]:
+        return math.nan
+    stats = packing_statistics(state, material)
+    return stats.lateral_stress / stats.wall_stress
 
 
 @dataclass(frozen=True)
@@ -674,4 +693,6 @@ def measure(
         contact_changes=changes,
         constant_stress_changes=pair_changes(r_ref, r_t),
         pair_contacts=int(r_ref.pairs.shape[0]),
+        lateral_stress_ratio_ref=lateral_ratio(p_ref, material),
+        lateral_stress_ratio=lateral_ratio(p_t, material),
     )

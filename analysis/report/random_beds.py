@@ -108,6 +108,8 @@ COLUMNS = (
     "contact_changes",
     "constant_stress_changes",
     "rearranged",
+    "lateral_stress_ratio_ref",
+    "lateral_stress_ratio",
     "max_pressure_to_yield_ratio",
     "elastic",
     "max_contact_radius_ratio",
@@ -380,6 +382,8 @@ def _row(
         "contact_changes": -1,
         "constant_stress_changes": -1,
         "rearranged": None,
+        "lateral_stress_ratio_ref": float("nan"),
+        "lateral_stress_ratio": float("nan"),
         **dict.fromkeys(VALIDITY_COLUMNS, float("nan")),
         "elastic": None,
         "stiffness_emt_Pa": float("nan"),
@@ -445,6 +449,8 @@ def _measured(row: dict[str, Any], props: Any) -> dict[str, Any]:
         "contact_changes": props.contact_changes,
         "constant_stress_changes": props.constant_stress_changes,
         "rearranged": props.constant_stress_changes > REARRANGED_FRACTION * props.pair_contacts,
+        "lateral_stress_ratio_ref": props.lateral_stress_ratio_ref,
+        "lateral_stress_ratio": props.lateral_stress_ratio,
     }
 
 
