@@ -279,8 +279,8 @@ def _gap_search(
     unjams (``UnjammedError``: no load path) has σ(L) = 0, the far side of a bracket
     (docs/assumptions.md RB8), its relaxed state the solver's unjammed positions (a branch
     end into it: the bed collapses, and the search goes on from there at smaller gaps);
-    without them such a branch end raises ``UnjammedError``. ``area`` None: σ = F/A with A the cross-section of ``base`` (its
-    lateral box)."""
+    without them such a branch end raises ``UnjammedError``. ``area`` None: σ = F/A with
+    A the cross-section of ``base`` (its lateral box)."""
     area = base.cross_section if area is None else area
 
     def solve(g: float) -> tuple[Packing | None, SteadyState | None, float, float]:
@@ -650,8 +650,13 @@ def measure(
     if solver is None:
         solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
     rtol = max(1e-10, 10.0 * solver_rtol) if stress_rtol is None else stress_rtol
-    kw = {"area": area, "rtol": rtol, "solver": solver, "heating_step": heating_step}
-    kw["box_expansion"] = box_expansion
+    kw = {
+        "area": area,
+        "rtol": rtol,
+        "solver": solver,
+        "heating_step": heating_step,
+        "box_expansion": box_expansion,
+    }
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
     increments = (t_ref, dt_tangent, strain_tangent, area, box_expansion)
     at_ref = _tangents(solver, (p_ref, r_ref), packing, material, t_ref, *increments)
