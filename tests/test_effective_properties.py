@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -27,6 +28,7 @@ from analysis.models.effective_properties import (
     thermal_stress_coefficient,
 )
 from analysis.models.network import solve_network
+from analysis.report.random_beds import random_states, rearrangement_table
 from analysis.validation import ParameterError
 
 R, N, T_REF = 1e-3, 6, 300.0
@@ -277,3 +279,35 @@ def test_the_gap_search_reads_an_unjammed_gap_as_zero_stress():
     assert got.gap == pytest.approx(want.gap, rel=1e-12)
     assert state.force_N / (4 * R**2) == pytest.approx(1e6, rel=1e-9)
     assert np.isnan(effective_properties.lateral_ratio(got, STAINLESS_304))  # not periodic
+
+
+def test_rearrangement_table_counts_each_path_and_names_its_failures():
+    """One group per (method, n, σ, T, heating step, box): reached, rearranged, shortened
+    (β < 0) and failed rows add up to the states, each failure by its reason; the changed
+    fraction and K are over the reached rows."""
+    bed = generated_bed()
+    spec = PackingSpec(n=30, seed=1, stress=1e6)
+    (row,) = random_states({1e6: (bed, spec)}, [T_REF + 40.0], T_REF)
+    collapsed = {**row, "seed": 2, "beta_per_K": -0.4 * ALPHA, "rearranged": True}
+    collapsed["constant_stress_changes"] = row["pair_contacts"] // 2
+    failures = [
+        {**row, "seed": 3, "error": "UnjammedError: the bed unloaded as it relaxed"},
+        {
+            **row,
+            "seed": 4,
+            "error": "RuntimeError: the bed passed 5 branch ends in one heating step",
+        },
+        {**row, "seed": 5, "error": "UnjammedError: no cluster of load-bearing particles"},
+    ]
+    other = {**row, "stress_Pa": 1e7}  # another group
+    table = pd.DataFrame([row, collapsed, *failures, other])
+    got = rearrangement_table(table)
+    assert len(got) == 2
+    first = got.iloc[0]
+    assert (first["states"], first["reached"], first["failed"]) == (5, 2, 3)
+    assert (first["rearranged"], first["shortened"]) == (1, 1)
+    assert first["failure_reasons"] == "snaps 1; unjams 2"
+    fractions = [row["constant_stress_changes"] / row["pair_contacts"], 0.5]
+    assert first["changed_fraction_max"] == pytest.approx(max(fractions), rel=0.02)
+    assert first["lateral_stress_ratio_mean"] == pytest.approx(row["lateral_stress_ratio"])
+    assert (got.iloc[1]["states"], got.iloc[1]["failure_reasons"]) == (1, "")

@@ -49,6 +49,7 @@ TABLES = (
     "cross_engine",
     "random_packings",
     "effective_properties",
+    "rearrangements",
     "claims_random",
     "friction_effect",
 )
@@ -465,6 +466,20 @@ def test_effective_properties_table(full_run: Path):
                 assert (
                     full_run / "results" / "random" / f"n{n}_seed{seed}" / f"sigma{s:g}.data"
                 ).exists()
+
+
+def test_rearrangements_table_counts_every_path(full_run: Path):
+    """One row per (method, n, σ, T, path) of the random beds: every seed's state counted
+    once, reached or failed; none of the test config's 40 K states rearranged."""
+    config = yaml.safe_load(TEST_CONFIG.read_text())["random"]
+    t = tables(full_run)["rearrangements"]
+    network = t[t["method"] == "network"]
+    assert len(network) == len(config["stresses"]) * len(config.get("thermal_loads", [40.0]))
+    assert (network["states"] == len(config["seeds"])).all()
+    assert (t["reached"] + t["failed"] == t["states"]).all()
+    assert (t["rearranged"] == 0).all()
+    assert (t["shortened"] == 0).all()
+    assert ((t["lateral_stress_ratio_mean"] > 0.0) & (t["lateral_stress_ratio_mean"] < 3.0)).all()
 
 
 def test_dem_rows_equal_the_network_rows(full_run: Path):

@@ -108,6 +108,7 @@ COLUMNS = (
     "contact_changes",
     "constant_stress_changes",
     "rearranged",
+    "pair_contacts",
     "lateral_stress_ratio_ref",
     "lateral_stress_ratio",
     "max_pressure_to_yield_ratio",
@@ -382,6 +383,7 @@ def _row(
         "contact_changes": -1,
         "constant_stress_changes": -1,
         "rearranged": None,
+        "pair_contacts": -1,
         "lateral_stress_ratio_ref": float("nan"),
         "lateral_stress_ratio": float("nan"),
         **dict.fromkeys(VALIDITY_COLUMNS, float("nan")),
@@ -449,6 +451,7 @@ def _measured(row: dict[str, Any], props: Any) -> dict[str, Any]:
         "contact_changes": props.contact_changes,
         "constant_stress_changes": props.constant_stress_changes,
         "rearranged": props.constant_stress_changes > REARRANGED_FRACTION * props.pair_contacts,
+        "pair_contacts": props.pair_contacts,
         "lateral_stress_ratio_ref": props.lateral_stress_ratio_ref,
         "lateral_stress_ratio": props.lateral_stress_ratio,
     }
@@ -711,6 +714,68 @@ def network_rows(table: pd.DataFrame) -> pd.DataFrame:
 def dem_rows(table: pd.DataFrame) -> pd.DataFrame:
     """The DEM engines' rows of ``table`` (``method`` an engine's name)."""
     return table[table["method"] != METHOD]
+
+
+#: The groups of ``rearrangement_table``: one row per heating path of one bed size and σ.
+REARRANGEMENT_KEYS = (
+    "method",
+    "n",
+    "stress_Pa",
+    "temperature_K",
+    "heating_step_K",
+    "box_expansion_per_K",
+)
+#: How ``rearrangement_table`` names why a state was not reached: the first of these
+#: phrases its ``error`` holds (else ``other``).
+FAILURE_REASONS = {
+    "unjams": ("UnjammedError",),
+    "snaps": ("branch ends in one heating step",),
+    "not converged": ("did not converge",),
+    "no gap": ("no gap carrying",),
+}
+
+
+def failure_reason(error: str) -> str:
+    """The ``FAILURE_REASONS`` name of a row's ``error`` (``other`` if none matches)."""
+    for name, phrases in FAILURE_REASONS.items():
+        if any(phrase in error for phrase in phrases):
+            return name
+    return "other"
+
+
+def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
+    """How the random beds' heating paths went, per ``REARRANGEMENT_KEYS`` group of the
+    effective-properties ``table``'s random rows: ``states`` (seeds), ``reached``,
+    ``rearranged`` (more than ``REARRANGED_FRACTION`` of the pair contacts changed between
+    the two constant-σ states), ``shortened`` (reached with β < 0: the bed held at σ
+    settled as it heated, a collapse on the path), ``failed`` with ``failure_reasons``
+    (``failure_reason`` counts, e.g. ``unjams 2; snaps 1``), the median and largest
+    fraction of pair contacts changed over the reached states and their mean lateral
+    stress ratio K at T_ref and at T."""
+    rows = table[table["packing"] == "random"].copy()
+    rows["_error"] = rows["error"].fillna("").astype(str)
+    out = []
+    for key, part in rows.groupby(list(REARRANGEMENT_KEYS), dropna=False, sort=True):
+        reached = part[part["_error"] == ""]
+        failed = part.loc[part["_error"] != "", "_error"].map(failure_reason)
+        changed = reached["constant_stress_changes"] / reached["pair_contacts"]
+        counts = failed.value_counts()
+        out.append(
+            {
+                **dict(zip(REARRANGEMENT_KEYS, key, strict=True)),
+                "states": len(part),
+                "reached": len(reached),
+                "rearranged": int(reached["rearranged"].eq(True).sum()),
+                "shortened": int((reached["beta_per_K"] < 0.0).sum()),
+                "failed": len(failed),
+                "failure_reasons": "; ".join(f"{k} {v}" for k, v in sorted(counts.items())),
+                "changed_fraction_median": float(changed.median()) if len(changed) else np.nan,
+                "changed_fraction_max": float(changed.max()) if len(changed) else np.nan,
+                "lateral_stress_ratio_ref_mean": float(reached["lateral_stress_ratio_ref"].mean()),
+                "lateral_stress_ratio_mean": float(reached["lateral_stress_ratio"].mean()),
+            }
+        )
+    return pd.DataFrame(out)
 
 
 def random_summary(table: pd.DataFrame) -> pd.DataFrame:

@@ -611,7 +611,13 @@ def table_names():
     compared = ENGINES[0] in engines and len(engines) > 1
     names = (*TABLE_NAMES, "cross_engine") if compared else TABLE_NAMES
     if config["random"]["enabled"]:
-        names = (*names, "random_packings", "effective_properties", "claims_random")
+        names = (
+            *names,
+            "random_packings",
+            "effective_properties",
+            "rearrangements",
+            "claims_random",
+        )
         if config["random"]["friction"]["enabled"]:
             names = (*names, "friction_effect")
     return names

@@ -175,3 +175,20 @@ rule claims_random:
         friction_rtol=float(config["random"]["friction"]["rtol"]),
     script:
         "../scripts/claims_random.py"
+
+
+rule rearrangements_table:
+    input:
+        f"{TABLES}/effective_properties.csv",
+    output:
+        report(
+            f"{TABLES}/rearrangements.csv",
+            caption="../report/table_rearrangements.rst",
+            category="Random packings",
+        ),
+    log:
+        f"{LOGS}/rearrangements_table.log",
+    conda:
+        ENV
+    script:
+        "../scripts/rearrangements_table.py"
