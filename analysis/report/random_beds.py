@@ -725,6 +725,19 @@ REARRANGEMENT_KEYS = (
     "heating_step_K",
     "box_expansion_per_K",
 )
+#: The counts and statistics of each ``rearrangement_table`` group.
+REARRANGEMENT_COLUMNS = (
+    "states",
+    "reached",
+    "rearranged",
+    "shortened",
+    "failed",
+    "failure_reasons",
+    "changed_fraction_median",
+    "changed_fraction_max",
+    "lateral_stress_ratio_ref_mean",
+    "lateral_stress_ratio_mean",
+)
 #: How ``rearrangement_table`` names why a state was not reached: the first of these
 #: phrases its ``error`` holds (else ``other``).
 FAILURE_REASONS = {
@@ -775,7 +788,12 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
                 "lateral_stress_ratio_mean": float(reached["lateral_stress_ratio"].mean()),
             }
         )
-    return pd.DataFrame(out)
+    result = pd.DataFrame(out, columns=[*REARRANGEMENT_KEYS, *REARRANGEMENT_COLUMNS])
+    engine_rows = result["method"] != METHOD  # the network solver's rows first
+    order = result.assign(_dem=engine_rows).sort_values(
+        ["_dem", *REARRANGEMENT_KEYS[1:]], kind="stable"
+    )
+    return order.drop(columns="_dem").reset_index(drop=True)
 
 
 def random_summary(table: pd.DataFrame) -> pd.DataFrame:
