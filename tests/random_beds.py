@@ -25,6 +25,9 @@ R = 1e-3
 #: 40351 Pa/K (numpy 2.3.5 and 2.4.6, scipy 1.16.3, 1.17.0 and 1.17.1 all give this file's
 #: bed here). Tests that pin numbers of a generated bed read it from this file.
 GENERATED_BED = Path(__file__).parent / "data" / "generated_n30_seed1_1MPa.data"
+#: ``PackingSpec(n=100, seed=3, stress=1e6)`` as written on one machine (x86_64, AVX2):
+#: heated at 1 MPa from 300 to 350 K it collapses (docs/assumptions.md RB8).
+COLLAPSING_BED = Path(__file__).parent / "data" / "generated_n100_seed3_1MPa.data"
 
 
 def generated_bed() -> Packing:

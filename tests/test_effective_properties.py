@@ -9,9 +9,10 @@ import pandas as pd
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from random_beds import generated_bed
+from random_beds import COLLAPSING_BED, generated_bed
 
 from analysis.geometry.generate import PackingSpec, generate_packing, packing_statistics
+from analysis.geometry.io import read_data
 from analysis.geometry.lattice import lone_column
 from analysis.materials import STAINLESS_304
 from analysis.models import effective_properties
@@ -190,6 +191,7 @@ def test_heated_random_bed_snaps_through_a_branch_end(monkeypatch):
     props = measure(bed, STAINLESS_304, 1e7, T_REF + 500.0, T_REF, **kw)
     assert props.beta > ALPHA
     assert props.constant_stress_changes > 0.1 * props.pair_contacts  # a rearranged state
+    assert props.snaps >= 1
     monkeypatch.setattr(effective_properties, "MAX_SNAPS", 0)
     with pytest.raises(RuntimeError, match="passed 0 branch ends in one heating step"):
         measure(bed, STAINLESS_304, 1e7, T_REF + 500.0, T_REF, **kw)
@@ -288,7 +290,9 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     bed = generated_bed()
     spec = PackingSpec(n=30, seed=1, stress=1e6)
     (row,) = random_states({1e6: (bed, spec)}, [T_REF + 40.0], T_REF)
+    assert (row["path_snaps"], row["path_collapses"]) == (0, 0)
     collapsed = {**row, "seed": 2, "beta_per_K": -0.4 * ALPHA, "rearranged": True}
+    collapsed["path_collapses"] = 1
     collapsed["constant_stress_changes"] = row["pair_contacts"] // 2
     failures = [
         {**row, "seed": 3, "error": "UnjammedError: the bed unloaded as it relaxed"},
@@ -305,9 +309,24 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     assert len(got) == 2
     first = got.iloc[0]
     assert (first["states"], first["reached"], first["failed"]) == (5, 2, 3)
-    assert (first["rearranged"], first["shortened"]) == (1, 1)
+    assert (first["rearranged"], first["shortened"], first["collapsed"]) == (1, 1, 1)
+    assert first["snapped"] == 0
     assert first["failure_reasons"] == "snaps 1; unjams 2"
     fractions = [row["constant_stress_changes"] / row["pair_contacts"], 0.5]
     assert first["changed_fraction_max"] == pytest.approx(max(fractions), rel=0.02)
     assert first["lateral_stress_ratio_mean"] == pytest.approx(row["lateral_stress_ratio"])
     assert (got.iloc[1]["states"], got.iloc[1]["failure_reasons"]) == (1, "")
+
+
+def test_a_heated_bed_that_collapses_settles_and_carries_its_stress_again():
+    """The stored n = 100 bed at 1 MPa heated to 350 K in one step: σ(L) falls from
+    1.10 MPa to 0 across a branch end (the gap beyond it unjams the bed), the bed held at σ
+    collapses, and the search goes on from the solver's unjammed positions to a smaller gap
+    that carries σ: shorter than at 300 K (measured L/L_ref − 1 = −2.9e-4), one collapse
+    in ``events``. Before, the state ended in ``UnjammedError``."""
+    bed = read_data(COLLAPSING_BED).packing
+    events: list[tuple[float, str]] = []
+    p, state = state_at_stress(bed, STAINLESS_304, 1e6, 350.0, T_REF, events=events)
+    assert events == [(350.0, "collapse")]
+    assert p.gap < bed.gap
+    assert state.force_N / bed.cross_section == pytest.approx(1e6, rel=1e-9)

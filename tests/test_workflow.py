@@ -479,6 +479,7 @@ def test_rearrangements_table_counts_every_path(full_run: Path):
     assert (t["reached"] + t["failed"] == t["states"]).all()
     assert (t["rearranged"] == 0).all()
     assert (t["shortened"] == 0).all()
+    assert (t["collapsed"] == 0).all()
     assert ((t["lateral_stress_ratio_mean"] > 0.0) & (t["lateral_stress_ratio_mean"] < 3.0)).all()
 
 

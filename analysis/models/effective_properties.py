@@ -252,11 +252,13 @@ BRANCH_END_WIDTH = 1e-10
 
 class _BranchEndError(Exception):
     """σ(L) jumps across σ inside a collapsed bracket: the state past the jump (the
-    low-stress side) is where a bed held at σ goes."""
+    low-stress side) is where a bed held at σ goes; ``unjammed`` when that side carries
+    nothing (a collapse)."""
 
-    def __init__(self, packing: Packing) -> None:
+    def __init__(self, packing: Packing, unjammed: bool = False) -> None:
         super().__init__("branch end")
         self.packing = packing
+        self.unjammed = unjammed
 
 
 def _gap_search(
@@ -305,6 +307,7 @@ def _gap_search(
     # the bracket [L with f > 0, L with f < 0] once both signs are seen: σ(L) falls with L
     low, high = (gap0, None) if f0 > 0.0 else (None, gap0)
     past = None if f0 > 0.0 else p1  # the relaxed state at ``high``
+    past_unjammed = f0 <= 0.0 and r1 is None
     p1, r1, f1, s1 = solve(gap1)
     for _ in range(max_iter):
         if abs(s1 - stress) <= rtol * stress:
@@ -312,14 +315,14 @@ def _gap_search(
         if f1 > 0.0:
             low = gap1 if low is None else max(low, gap1)
         elif high is None or gap1 < high:
-            high, past = gap1, p1
+            high, past, past_unjammed = gap1, p1, r1 is None
         if low is not None and high is not None and high - low <= BRANCH_END_WIDTH * gap:
             if past is None:
                 raise UnjammedError(
                     f"no gap carrying {stress:.6g} Pa at {temperature} K: past a branch end "
                     f"at L = {low:.9g} m the bed unjams (no load path between the walls)"
                 )
-            raise _BranchEndError(past)
+            raise _BranchEndError(past, past_unjammed)
         step = gap1 - f1 * (gap1 - gap0) / (f1 - f0) if f1 != f0 else math.nan
         if low is not None and high is not None and not low < step < high:
             step = 0.5 * (low + high)  # the secant left the bracket: bisect
@@ -393,6 +396,7 @@ def state_at_stress(
     expansion: float | None = None,
     stiffness: float | None = None,
     box_expansion: float = 0.0,
+    events: list[tuple[float, str]] | None = None,
 ) -> tuple[Packing, SteadyState]:
     """The bed at uniform T carrying wall stress σ, on the constant-σ heating path.
 
@@ -426,6 +430,9 @@ def state_at_stress(
     unused): for beds that do not rearrange, such as the chain, the same state.
     ``start``: this path's state at T_ref (an earlier return value at T = T_ref), to go on
     from it instead of searching it again.
+    ``events``: a list to which each branch end the path passes is appended as (T, kind),
+    kind ``snap`` (the state past the jump carries load) or ``collapse`` (it is unjammed:
+    the search goes on from the solver's unjammed positions).
     Returns the relaxed packing (its gap is L, its radii R(T), its positions the state's)
     and the steady state.
     """
@@ -477,6 +484,8 @@ def state_at_stress(
                 break
             except _BranchEndError as end:  # the bed snaps: go on from the state past the jump
                 start, guess = end.packing, end.packing.gap
+                if events is not None:
+                    events.append((t, "collapse" if end.unjammed else "snap"))
         else:
             raise RuntimeError(
                 f"no gap carrying {stress:.6g} Pa at {t} K: the bed passed {MAX_SNAPS} "
@@ -516,6 +525,9 @@ class EffectiveProperties:
             σ_wall the walls' mean force over the cross-section, both of the state's own
             positions and radii (``lateral_ratio``); NaN for a bed not periodic in y, z
             (the chain).
+        snaps, collapses: the branch ends the constant-σ heating path from T_ref to T
+            passed (``state_at_stress``'s ``events``): past a snap the bed carries σ on
+            another branch, past a collapse it had unjammed and settled.
     """
 
     stress: float
@@ -533,6 +545,8 @@ class EffectiveProperties:
     pair_contacts: int
     lateral_stress_ratio_ref: float
     lateral_stress_ratio: float
+    snaps: int
+    collapses: int
 
 
 def lateral_ratio(state: Packing, material: Material) -> float:
@@ -661,6 +675,7 @@ def measure(
     increments = (t_ref, dt_tangent, strain_tangent, area, box_expansion)
     at_ref = _tangents(solver, (p_ref, r_ref), packing, material, t_ref, *increments)
     # the tangent β = (∂σ/∂T)_L/(∂σ/∂ε)_T guesses the heated gap; the search's Newton slope is M
+    events: list[tuple[float, str]] = []
     p_t, r_t = state_at_stress(
         packing,
         material,
@@ -670,8 +685,10 @@ def measure(
         start=(p_ref, r_ref),
         expansion=at_ref.thermal_stress_coefficient / at_ref.stiffness,
         stiffness=at_ref.stiffness,
+        events=events,
         **kw,
     )
+    kinds = [kind for _, kind in events]
     tangent_t = temperature if tangents == "state" else t_ref
     taken = at_ref
     if tangent_t != t_ref:
@@ -700,4 +717,6 @@ def measure(
         pair_contacts=int(r_ref.pairs.shape[0]),
         lateral_stress_ratio_ref=lateral_ratio(p_ref, material),
         lateral_stress_ratio=lateral_ratio(p_t, material),
+        snaps=kinds.count("snap"),
+        collapses=kinds.count("collapse"),
     )

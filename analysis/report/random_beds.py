@@ -109,6 +109,8 @@ COLUMNS = (
     "constant_stress_changes",
     "rearranged",
     "pair_contacts",
+    "path_snaps",
+    "path_collapses",
     "lateral_stress_ratio_ref",
     "lateral_stress_ratio",
     "max_pressure_to_yield_ratio",
@@ -384,6 +386,8 @@ def _row(
         "constant_stress_changes": -1,
         "rearranged": None,
         "pair_contacts": -1,
+        "path_snaps": -1,
+        "path_collapses": -1,
         "lateral_stress_ratio_ref": float("nan"),
         "lateral_stress_ratio": float("nan"),
         **dict.fromkeys(VALIDITY_COLUMNS, float("nan")),
@@ -452,6 +456,8 @@ def _measured(row: dict[str, Any], props: Any) -> dict[str, Any]:
         "constant_stress_changes": props.constant_stress_changes,
         "rearranged": props.constant_stress_changes > REARRANGED_FRACTION * props.pair_contacts,
         "pair_contacts": props.pair_contacts,
+        "path_snaps": props.snaps,
+        "path_collapses": props.collapses,
         "lateral_stress_ratio_ref": props.lateral_stress_ratio_ref,
         "lateral_stress_ratio": props.lateral_stress_ratio,
     }
@@ -731,6 +737,8 @@ REARRANGEMENT_COLUMNS = (
     "reached",
     "rearranged",
     "shortened",
+    "snapped",
+    "collapsed",
     "failed",
     "failure_reasons",
     "changed_fraction_median",
@@ -760,8 +768,9 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
     """How the random beds' heating paths went, per ``REARRANGEMENT_KEYS`` group of the
     effective-properties ``table``'s random rows: ``states`` (seeds), ``reached``,
     ``rearranged`` (more than ``REARRANGED_FRACTION`` of the pair contacts changed between
-    the two constant-σ states), ``shortened`` (reached with β < 0: the bed held at σ
-    settled as it heated, a collapse on the path), ``failed`` with ``failure_reasons``
+    the two constant-σ states), ``shortened`` (reached with β < 0: shorter than at T_ref),
+    ``snapped`` and ``collapsed`` (reached past at least one snap, or collapse, on the
+    path: ``path_snaps``, ``path_collapses``), ``failed`` with ``failure_reasons``
     (``failure_reason`` counts, e.g. ``unjams 2; snaps 1``), the median and largest
     fraction of pair contacts changed over the reached states and their mean lateral
     stress ratio K at T_ref and at T."""
@@ -780,6 +789,8 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
                 "reached": len(reached),
                 "rearranged": int(reached["rearranged"].eq(True).sum()),
                 "shortened": int((reached["beta_per_K"] < 0.0).sum()),
+                "snapped": int((reached["path_snaps"] > 0).sum()),
+                "collapsed": int((reached["path_collapses"] > 0).sum()),
                 "failed": len(failed),
                 "failure_reasons": "; ".join(f"{k} {v}" for k, v in sorted(counts.items())),
                 "changed_fraction_median": float(changed.median()) if len(changed) else np.nan,
