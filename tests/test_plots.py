@@ -349,6 +349,9 @@ def test_random_beds_title_names_the_state_of_the_tangents(random_table):
     heated = random_table.assign(tangent_temperature_K=random_table["temperature_K"])
     title = plots.fig_random_beds(heated)._suptitle.get_text()
     assert "tangents at each state's T" in title
+    assert "lateral box rigid" in title  # random.box_expansion 0
+    grown = random_table.assign(box_expansion_per_K=random_table["box_expansion_per_K"] + 1.73e-5)
+    assert "box α_box = 1.73e-05/K" in plots.fig_random_beds(grown)._suptitle.get_text()
 
 
 def test_random_beds_draws_the_friction_rows_as_stars(random_table):

@@ -1084,9 +1084,11 @@ def fig_random_beds(
     plastic = net[net["elastic"].eq(False)]
     tangent_t = net["tangent_temperature_K"]  # NaN in a row that was not measured
     at_ref = tangent_t.eq(net["t_ref_K"]) | tangent_t.isna()
+    boxes = sorted(set(net.loc[net["packing"] == "random", "box_expansion_per_K"].dropna()))
     fig.suptitle(
         "Random consolidated packings vs the simple-cubic chain (network solver; tangents at "
-        + ("T_ref)" if at_ref.all() else "each state's T)")
+        + ("T_ref" if at_ref.all() else "each state's T")
+        + ("; lateral box rigid)" if boxes in ([], [0.0]) else f"; box α_box = {boxes[0]:.3g}/K)")
         + (f"; {failed} state(s) not reached or rearranged, left out" if failed else "")
         + (
             f"\n{len(plastic)} of {len(net)} states beyond the elastic limit of Hertz "
