@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from random_beds import COLLAPSING_BED, generated_bed
@@ -18,6 +20,7 @@ from analysis.materials import STAINLESS_304
 from analysis.models import effective_properties
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import (
+    MAX_BOX_EXPANSION,
     alpha_tilde_matched,
     conductivity,
     contact_strain,
@@ -33,6 +36,7 @@ from analysis.report.random_beds import random_states, rearrangement_table
 from analysis.validation import ParameterError
 
 R, N, T_REF = 1e-3, 6, 300.0
+SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 E, NU, ALPHA = STAINLESS_304.youngs_modulus, STAINLESS_304.poisson_ratio, STAINLESS_304.expansion
 C_N = 2.0 * E / (1.0 - NU**2)
 
@@ -239,6 +243,10 @@ def test_a_box_growing_with_the_grains_scales_the_bed_and_gives_beta_alpha():
     assert grown.beta / ALPHA == pytest.approx(1.0, abs=1e-8)  # measured 3e-12
     assert grown.contact_strain_ratio == pytest.approx(1 + ALPHA * dt, rel=1e-8)
     assert grown.constant_stress_changes == 0
+    # the fixed-gap heating in the grown box, σ over its own cross-section (over the unheated
+    # one it would read 2α σ = 35 Pa/K, 0.16 %, higher): measured 1.00358
+    tangent = grown.thermal_stress_coefficient / grown.stiffness / ALPHA
+    assert tangent == pytest.approx(1.0035766, rel=2e-4)
     # K = σ_lat/σ of a scaled state is the T_ref state's, which is the stored packing's own
     assert grown.lateral_stress_ratio == pytest.approx(grown.lateral_stress_ratio_ref, rel=1e-8)
     own = stats.lateral_stress / stats.wall_stress
@@ -246,6 +254,9 @@ def test_a_box_growing_with_the_grains_scales_the_bed_and_gives_beta_alpha():
     rigid = measure(bed, STAINLESS_304, 1e6, T_REF + dt, T_REF, **fabric)
     assert rigid.beta > 1.5 * ALPHA
     assert grown.stiffness == rigid.stiffness  # the tangents at T_ref: the same state
+    schema = yaml.safe_load(SCHEMA.read_text())["properties"]["random"]["properties"]
+    box = schema["box_expansion"]
+    assert (box["minimum"], box["maximum"]) == (-MAX_BOX_EXPANSION, MAX_BOX_EXPANSION)
     with pytest.raises(ParameterError, match=r"box_expansion must lie in \[-0.0001, 0.0001\]"):
         measure(bed, STAINLESS_304, 1e6, T_REF + dt, T_REF, box_expansion=2e-4, **fabric)
 
@@ -294,15 +305,15 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     collapsed = {**row, "seed": 2, "beta_per_K": -0.4 * ALPHA, "rearranged": True}
     collapsed["path_collapses"] = 1
     collapsed["constant_stress_changes"] = row["pair_contacts"] // 2
-    failures = [
-        {**row, "seed": 3, "error": "UnjammedError: the bed unloaded as it relaxed"},
-        {
-            **row,
-            "seed": 4,
-            "error": "RuntimeError: the bed passed 5 branch ends in one heating step",
-        },
-        {**row, "seed": 5, "error": "UnjammedError: no cluster of load-bearing particles"},
-    ]
+    # a failed row as _row leaves it: NaN numbers, −1 counts (its K far off, to be seen)
+    unmeasured = {"beta_per_K": np.nan, "pair_contacts": -1, "constant_stress_changes": -1}
+    unmeasured |= {"lateral_stress_ratio": 50.0, "rearranged": None, "path_collapses": -1}
+    errors = {
+        3: "UnjammedError: the bed unloaded as it relaxed",
+        4: "RuntimeError: the bed passed 5 branch ends in one heating step",
+        5: "UnjammedError: no cluster of load-bearing particles",
+    }
+    failures = [{**row, **unmeasured, "seed": k, "error": e} for k, e in errors.items()]
     other = {**row, "stress_Pa": 1e7}  # another group
     table = pd.DataFrame([row, collapsed, *failures, other])
     got = rearrangement_table(table)
@@ -315,6 +326,7 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     fractions = [row["constant_stress_changes"] / row["pair_contacts"], 0.5]
     assert first["changed_fraction_max"] == pytest.approx(max(fractions), rel=0.02)
     assert first["lateral_stress_ratio_mean"] == pytest.approx(row["lateral_stress_ratio"])
+    assert first["changed_fraction_median"] > 0.0  # the failures' −1/−1 left out
     assert (got.iloc[1]["states"], got.iloc[1]["failure_reasons"]) == (1, "")
 
 
@@ -328,5 +340,5 @@ def test_a_heated_bed_that_collapses_settles_and_carries_its_stress_again():
     events: list[tuple[float, str]] = []
     p, state = state_at_stress(bed, STAINLESS_304, 1e6, 350.0, T_REF, events=events)
     assert events == [(350.0, "collapse")]
-    assert p.gap < bed.gap
+    assert p.gap / bed.gap - 1.0 == pytest.approx(-2.9078e-4, rel=1e-3)
     assert state.force_N / bed.cross_section == pytest.approx(1e6, rel=1e-9)

@@ -307,7 +307,7 @@ def _gap_search(
     # the bracket [L with f > 0, L with f < 0] once both signs are seen: σ(L) falls with L
     low, high = (gap0, None) if f0 > 0.0 else (None, gap0)
     past = None if f0 > 0.0 else p1  # the relaxed state at ``high``
-    past_unjammed = f0 <= 0.0 and r1 is None
+    past_unjammed = f0 <= 0.0 and s1 <= 0.0  # unjammed: the solver raised, or no force
     p1, r1, f1, s1 = solve(gap1)
     for _ in range(max_iter):
         if abs(s1 - stress) <= rtol * stress:
@@ -315,7 +315,7 @@ def _gap_search(
         if f1 > 0.0:
             low = gap1 if low is None else max(low, gap1)
         elif high is None or gap1 < high:
-            high, past, past_unjammed = gap1, p1, r1 is None
+            high, past, past_unjammed = gap1, p1, s1 <= 0.0
         if low is not None and high is not None and high - low <= BRANCH_END_WIDTH * gap:
             if past is None:
                 raise UnjammedError(
@@ -557,7 +557,7 @@ def lateral_ratio(state: Packing, material: Material) -> float:
     if state.periodic != (False, True, True) or state.lengths[1] != state.lengths[2]:
         return math.nan
     stats = packing_statistics(state, material)
-    return stats.lateral_stress / stats.wall_stress
+    return stats.lateral_stress / stats.wall_stress if stats.wall_stress > 0.0 else math.nan
 
 
 @dataclass(frozen=True)
@@ -660,7 +660,6 @@ def measure(
     """
     choice("contact_mean", contact_mean, CONTACT_MEANS)
     choice("tangents", tangents, TANGENT_STATES)
-    box_expansion = _box_expansion(box_expansion)
     if solver is None:
         solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
     rtol = max(1e-10, 10.0 * solver_rtol) if stress_rtol is None else stress_rtol

@@ -771,7 +771,7 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
     the two constant-σ states), ``shortened`` (reached with β < 0: shorter than at T_ref),
     ``snapped`` and ``collapsed`` (reached past at least one snap, or collapse, on the
     path: ``path_snaps``, ``path_collapses``), ``failed`` with ``failure_reasons``
-    (``failure_reason`` counts, e.g. ``unjams 2; snaps 1``), the median and largest
+    (``failure_reason`` counts by name, e.g. ``snaps 1; unjams 2``), the median and largest
     fraction of pair contacts changed over the reached states and their mean lateral
     stress ratio K at T_ref and at T."""
     rows = table[table["packing"] == "random"].copy()
@@ -802,7 +802,7 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
     result = pd.DataFrame(out, columns=[*REARRANGEMENT_KEYS, *REARRANGEMENT_COLUMNS])
     engine_rows = result["method"] != METHOD  # the network solver's rows first
     order = result.assign(_dem=engine_rows).sort_values(
-        ["_dem", *REARRANGEMENT_KEYS[1:]], kind="stable"
+        ["_dem", *REARRANGEMENT_KEYS], kind="stable"
     )
     return order.drop(columns="_dem").reset_index(drop=True)
 
