@@ -500,10 +500,7 @@ def random_states(
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = {
-                **_random_row(stress, t, t_ref, heating_step, spec, stats, checks),
-                "box_expansion_per_K": box_expansion,
-            }
+            row = _random_row(stress, t, t_ref, heating_step, box_expansion, spec, stats, checks)
             rows.append(
                 _measured_row(
                     row,
@@ -524,17 +521,20 @@ def _random_row(
     temperature: float,
     t_ref: float,
     heating_step: float,
+    box_expansion: float,
     spec: PackingSpec,
     stats: PackingStats,
     checks: Mapping[str, Any],
 ) -> dict[str, Any]:
     """The unmeasured row of a random packing's state, on the heating path of steps
-    ≤ ``heating_step`` K, with its statistics and checks."""
+    ≤ ``heating_step`` K in a lateral box growing by ``box_expansion`` [1/K], with its
+    statistics and checks."""
     row = _row(
         "random", spec.seed, spec.n, stress, temperature, t_ref, spec.material, spec, heating_step
     )
     return {
         **row,
+        "box_expansion_per_K": box_expansion,
         "coordination": stats.coordination,
         "packing_fraction": stats.packing_fraction,
         "rattler_fraction": stats.rattler_fraction,
@@ -599,8 +599,7 @@ def dem_states(
         }
         for t in temperatures:
             row = {
-                **_random_row(stress, t, t_ref, heating_step, spec, stats, checks),
-                "box_expansion_per_K": box_expansion,
+                **_random_row(stress, t, t_ref, heating_step, box_expansion, spec, stats, checks),
                 "method": engine,
                 "conductance_law": conductance,
             }
