@@ -31,7 +31,7 @@ from analysis.models.effective_properties import (
     state_at_stress,
     thermal_stress_coefficient,
 )
-from analysis.models.network import solve_network
+from analysis.models.network import NetworkConvergenceError, solve_network
 from analysis.report.random_beds import random_states, rearrangement_table
 from analysis.validation import ParameterError
 
@@ -201,6 +201,45 @@ def test_heated_random_bed_snaps_through_a_branch_end(monkeypatch):
         measure(bed, STAINLESS_304, 1e7, T_REF + 500.0, T_REF, **kw)
 
 
+def test_a_heating_step_that_fails_is_done_as_two_halves():
+    """A step whose gap search fails (here: the network solve of its first iterate does not
+    converge) is done as two halves, and the path records it: the state is the one the path
+    of half the heating step reaches, bit for bit; a step that fails at every size raises after ``STEP_SPLITS``
+    halvings, the last failure's error."""
+    bed = generated_bed()
+    solve = effective_properties.network_solver(STAINLESS_304)
+    t = T_REF + 40.0
+    failed: list[float] = []
+
+    def fails_once_at_t(p, t1, t2, t_ref):
+        if t1 == t and not failed:
+            failed.append(t1)
+            raise NetworkConvergenceError("does not converge (this test's solver)")
+        return solve(p, t1, t2, t_ref)
+
+    events: list[tuple[float, str]] = []
+    split, _ = state_at_stress(
+        bed, STAINLESS_304, 1e6, t, T_REF, solver=fails_once_at_t, events=events
+    )
+    assert failed == [t]
+    assert events == [(t, "split")]  # a row's path_splits
+    halves, _ = state_at_stress(bed, STAINLESS_304, 1e6, t, T_REF, heating_step=20.0)
+    assert split.gap == halves.gap
+    assert np.array_equal(split.positions, halves.positions)
+    tried: list[float] = []
+
+    def never_above_t_ref(p, t1, t2, t_ref):
+        if t1 > T_REF:
+            tried.append(t1)
+            raise NetworkConvergenceError(f"does not converge at {t1} K (this test's solver)")
+        return solve(p, t1, t2, t_ref)
+
+    with pytest.raises(NetworkConvergenceError, match=f"at {T_REF + 5.0} K"):
+        state_at_stress(bed, STAINLESS_304, 1e6, t, T_REF, solver=never_above_t_ref)
+    assert tried == [t, T_REF + 20.0, T_REF + 10.0, T_REF + 5.0]  # 3 halvings, then given up
+    assert effective_properties.STEP_SPLITS == 3
+
+
 def test_tangents_at_the_heated_state_are_that_state_measured_as_its_own_reference():
     """``tangents="state"``: (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff at (σ, T) are those of the heated
     constant-σ state measured as a bed of its own at T_ref' = T (radii R(T)). The squeeze and
@@ -301,9 +340,9 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     bed = generated_bed()
     spec = PackingSpec(n=30, seed=1, stress=1e6)
     (row,) = random_states({1e6: (bed, spec)}, [T_REF + 40.0], T_REF)
-    assert (row["path_snaps"], row["path_collapses"]) == (0, 0)
+    assert (row["path_snaps"], row["path_collapses"], row["path_splits"]) == (0, 0, 0)
     collapsed = {**row, "seed": 2, "beta_per_K": -0.4 * ALPHA, "rearranged": True}
-    collapsed["path_collapses"] = 1
+    collapsed["path_collapses"], collapsed["path_splits"] = 1, 2
     collapsed["constant_stress_changes"] = row["pair_contacts"] // 2
     # a failed row as _row leaves it: NaN numbers, −1 counts (its K far off, to be seen)
     unmeasured = {"beta_per_K": np.nan, "pair_contacts": -1, "constant_stress_changes": -1}
@@ -321,7 +360,7 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     first = got.iloc[0]
     assert (first["states"], first["reached"], first["failed"]) == (5, 2, 3)
     assert (first["rearranged"], first["shortened"], first["collapsed"]) == (1, 1, 1)
-    assert first["snapped"] == 0
+    assert (first["snapped"], first["split"]) == (0, 1)
     assert first["failure_reasons"] == "snaps 1; unjams 2"
     fractions = [row["constant_stress_changes"] / row["pair_contacts"], 0.5]
     assert first["changed_fraction_max"] == pytest.approx(max(fractions), rel=0.02)

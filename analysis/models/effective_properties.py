@@ -33,7 +33,7 @@ import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -333,6 +333,69 @@ def _gap_search(
     raise RuntimeError(f"no gap carrying {stress:.6g} Pa at {temperature} K")
 
 
+#: Times a heating step whose search fails is done as two halves before the path gives up.
+STEP_SPLITS = 3
+
+
+@dataclass(frozen=True)
+class _Path:
+    """What every heating step of one ``state_at_stress`` path shares."""
+
+    packing: Packing
+    materials: Material | Mapping[int, Material]
+    t_ref: float
+    box_expansion: float
+    solver: StateSolver
+    search: dict[str, Any]
+
+
+def _heating_step(
+    p: Packing,
+    t_prev: float,
+    t: float,
+    growth: float,
+    path: _Path,
+    events: list[tuple[float, str]] | None,
+    depth: int = 0,
+) -> tuple[Packing, SteadyState, float]:
+    """The state at ``t`` from ``p`` at ``t_prev``, and the step's secant expansion: a gap
+    search from p's relaxed positions with the radii (and box) of t, its first gap grown by
+    ``growth`` [1/K]; at a branch end the bed snaps and the search goes on from the state
+    past the jump (at most ``MAX_SNAPS``). A step whose search fails (more snaps, a solve
+    that does not converge or unjams, no gap found) is done as two halves, each from its
+    own start, at most ``STEP_SPLITS`` times over; the failure of the last halving is
+    raised. ``events`` receives each halving (``split``, at the step's end T) and the
+    branch ends of the steps that succeed."""
+    start = _radii_at(p, path.packing, path.materials, t, path.t_ref, path.box_expansion)
+    guess = p.gap * (1.0 + growth * (t - t_prev))
+    stress = path.search["stress"]
+    passed: list[tuple[float, str]] = []
+    try:
+        for _ in range(MAX_SNAPS + 1):
+            try:
+                p_next, r = _gap_search(start, path.solver, temperature=t, gap=guess, **path.search)
+                break
+            except _BranchEndError as end:  # the bed snaps: go on from the state past the jump
+                start, guess = end.packing, end.packing.gap
+                passed.append((t, "collapse" if end.unjammed else "snap"))
+        else:
+            raise RuntimeError(
+                f"no gap carrying {stress:.6g} Pa at {t} K: the bed passed {MAX_SNAPS} "
+                "branch ends in one heating step"
+            )
+    except RuntimeError:  # includes the network solver's convergence and unjamming errors
+        if depth >= STEP_SPLITS:
+            raise
+        mid = 0.5 * (t_prev + t)
+        if events is not None:
+            events.append((t, "split"))
+        half, _, growth = _heating_step(p, t_prev, mid, growth, path, events, depth + 1)
+        return _heating_step(half, mid, t, growth, path, events, depth + 1)
+    if events is not None:
+        events.extend(passed)
+    return p_next, r, secant_expansion(p.gap, p_next.gap, t_prev, t)
+
+
 def _box_expansion(value: float) -> float:
     """α_box [1/K], finite with |α_box| ≤ ``MAX_BOX_EXPANSION``."""
     x = finite("box_expansion", value)
@@ -412,7 +475,9 @@ def state_at_stress(
     when |σ(L) − σ| ≤ rtol σ. Where σ(L) jumps across σ (a branch end: the bracket
     shrinks below ``BRANCH_END_WIDTH`` L with contacts opening), the bed held at σ snaps:
     the search goes on from the relaxed state past the jump (at most ``MAX_SNAPS`` per
-    step; none allowed at T_ref).
+    step; none allowed at T_ref). A step whose search fails (more snaps, a solve that does
+    not converge or unjams, no gap found) is done as two halves, at most ``STEP_SPLITS``
+    times over (``_heating_step``): a step that succeeds is never split.
     ``solver`` computes each state (default the network solver,
     ``network_solver(materials, lateral=…, rtol=solver_rtol, normal_law=…,
     yield_pressure_factor=…)``; keep rtol ≥ its precision).
@@ -432,7 +497,8 @@ def state_at_stress(
     from it instead of searching it again.
     ``events``: a list to which each branch end the path passes is appended as (T, kind),
     kind ``snap`` (the state past the jump carries load) or ``collapse`` (it is unjammed:
-    the search goes on from the solver's unjammed positions).
+    the search goes on from the solver's unjammed positions), and each halved step as
+    (its end T, ``split``).
     Returns the relaxed packing (its gap is L, its radii R(T), its positions the state's)
     and the steady state.
     """
@@ -447,14 +513,19 @@ def state_at_stress(
     positive("heating_step", heating_step, "K")
     choice("path", path, STRESS_PATHS)
     box_expansion = _box_expansion(box_expansion)
-    search = {"area": area, "rtol": rtol, "max_iter": max_iter, "stiffness": stiffness}
+    search = {
+        "stress": stress,
+        "area": area,
+        "rtol": rtol,
+        "max_iter": max_iter,
+        "stiffness": stiffness,
+    }
     if path == "direct":
         try:
             return _gap_search(
                 _radii_at(packing, packing, materials, temperature, t_ref, box_expansion),
                 solver,
-                stress,
-                temperature,
+                temperature=temperature,
                 gap=packing.gap,
                 **search,
             )
@@ -464,35 +535,21 @@ def state_at_stress(
             ) from None
     if start is None:
         try:
-            p, r = _gap_search(packing, solver, stress, t_ref, gap=packing.gap, **search)
+            p, r = _gap_search(packing, solver, temperature=t_ref, gap=packing.gap, **search)
         except _BranchEndError:
             raise RuntimeError(
                 f"no gap carrying {stress:.6g} Pa at {t_ref} K: sigma(L) jumps across it"
             ) from None
     else:
         p, r = start
+    path_of = _Path(packing, materials, t_ref, box_expansion, solver, search)
     steps = math.ceil(abs(temperature - t_ref) / heating_step)
     growth = float(np.mean(_expansion(packing, materials))) if expansion is None else expansion
     t_prev = t_ref
     for k in range(1, steps + 1):
         t = t_ref + (temperature - t_ref) * k / steps
-        start = _radii_at(p, packing, materials, t, t_ref, box_expansion)
-        guess = p.gap * (1.0 + growth * (t - t_prev))
-        for _ in range(MAX_SNAPS + 1):
-            try:
-                p_next, r = _gap_search(start, solver, stress, t, gap=guess, **search)
-                break
-            except _BranchEndError as end:  # the bed snaps: go on from the state past the jump
-                start, guess = end.packing, end.packing.gap
-                if events is not None:
-                    events.append((t, "collapse" if end.unjammed else "snap"))
-        else:
-            raise RuntimeError(
-                f"no gap carrying {stress:.6g} Pa at {t} K: the bed passed {MAX_SNAPS} "
-                "branch ends in one heating step"
-            )
-        growth = secant_expansion(p.gap, p_next.gap, t_prev, t)
-        p, t_prev = p_next, t
+        p, r, growth = _heating_step(p, t_prev, t, growth, path_of, events)
+        t_prev = t
     return p, r
 
 
@@ -528,6 +585,7 @@ class EffectiveProperties:
         snaps, collapses: the branch ends the constant-σ heating path from T_ref to T
             passed (``state_at_stress``'s ``events``): past a snap the bed carries σ on
             another branch, past a collapse it had unjammed and settled.
+        splits: the heating steps of that path done as two halves (their search failed).
     """
 
     stress: float
@@ -547,6 +605,7 @@ class EffectiveProperties:
     lateral_stress_ratio: float
     snaps: int
     collapses: int
+    splits: int
 
 
 def lateral_ratio(state: Packing, material: Material) -> float:
@@ -718,4 +777,5 @@ def measure(
         lateral_stress_ratio=lateral_ratio(p_t, material),
         snaps=kinds.count("snap"),
         collapses=kinds.count("collapse"),
+        splits=kinds.count("split"),
     )

@@ -111,6 +111,7 @@ COLUMNS = (
     "pair_contacts",
     "path_snaps",
     "path_collapses",
+    "path_splits",
     "lateral_stress_ratio_ref",
     "lateral_stress_ratio",
     "max_pressure_to_yield_ratio",
@@ -388,6 +389,7 @@ def _row(
         "pair_contacts": -1,
         "path_snaps": -1,
         "path_collapses": -1,
+        "path_splits": -1,
         "lateral_stress_ratio_ref": float("nan"),
         "lateral_stress_ratio": float("nan"),
         **dict.fromkeys(VALIDITY_COLUMNS, float("nan")),
@@ -458,6 +460,7 @@ def _measured(row: dict[str, Any], props: Any) -> dict[str, Any]:
         "pair_contacts": props.pair_contacts,
         "path_snaps": props.snaps,
         "path_collapses": props.collapses,
+        "path_splits": props.splits,
         "lateral_stress_ratio_ref": props.lateral_stress_ratio_ref,
         "lateral_stress_ratio": props.lateral_stress_ratio,
     }
@@ -738,6 +741,7 @@ REARRANGEMENT_COLUMNS = (
     "shortened",
     "snapped",
     "collapsed",
+    "split",
     "failed",
     "failure_reasons",
     "changed_fraction_median",
@@ -769,7 +773,8 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
     ``rearranged`` (more than ``REARRANGED_FRACTION`` of the pair contacts changed between
     the two constant-σ states), ``shortened`` (reached with β < 0: shorter than at T_ref),
     ``snapped`` and ``collapsed`` (reached past at least one snap, or collapse, on the
-    path: ``path_snaps``, ``path_collapses``), ``failed`` with ``failure_reasons``
+    path: ``path_snaps``, ``path_collapses``), ``split`` (reached with at least one heating
+    step halved: ``path_splits``), ``failed`` with ``failure_reasons``
     (``failure_reason`` counts by name, e.g. ``snaps 1; unjams 2``), the median and largest
     fraction of pair contacts changed over the reached states and their mean lateral
     stress ratio K at T_ref and at T."""
@@ -790,6 +795,7 @@ def rearrangement_table(table: pd.DataFrame) -> pd.DataFrame:
                 "shortened": int((reached["beta_per_K"] < 0.0).sum()),
                 "snapped": int((reached["path_snaps"] > 0).sum()),
                 "collapsed": int((reached["path_collapses"] > 0).sum()),
+                "split": int((reached["path_splits"] > 0).sum()),
                 "failed": len(failed),
                 "failure_reasons": "; ".join(f"{k} {v}" for k, v in sorted(counts.items())),
                 "changed_fraction_median": float(changed.median()) if len(changed) else np.nan,
