@@ -240,6 +240,23 @@ def test_a_heating_step_that_fails_is_done_as_two_halves():
     assert effective_properties.STEP_SPLITS == 3
 
 
+def test_a_failing_step_of_a_real_path_is_halved_and_the_bed_reaches_its_state(monkeypatch):
+    """The stored n = 30 bed at 1 MPa heated to 800 K (50 K steps, the network solver): the
+    step to 550 K does not converge (measured: force residual 1.2 after 210 iterations) and
+    ended the state; done as two halves it converges, and the bed reaches 800 K carrying σ
+    past a snap and a collapse (measured L/L_ref − 1 = −1.45e-2: it settles)."""
+    bed = generated_bed()
+    events: list[tuple[float, str]] = []
+    p, state = state_at_stress(bed, STAINLESS_304, 1e6, 800.0, T_REF, events=events)
+    assert (550.0, "split") in events
+    assert {kind for _, kind in events} == {"snap", "split", "collapse"}
+    assert state.force_N / p.cross_section == pytest.approx(1e6, rel=1e-9)
+    assert p.gap / bed.gap - 1.0 == pytest.approx(-1.4536e-2, rel=1e-2)
+    monkeypatch.setattr(effective_properties, "STEP_SPLITS", 0)
+    with pytest.raises(NetworkConvergenceError, match="at wall temperatures 550 K"):
+        state_at_stress(bed, STAINLESS_304, 1e6, 800.0, T_REF)
+
+
 def test_tangents_at_the_heated_state_are_that_state_measured_as_its_own_reference():
     """``tangents="state"``: (∂σ/∂T)_L, (∂σ/∂ε)_T and k_eff at (σ, T) are those of the heated
     constant-σ state measured as a bed of its own at T_ref' = T (radii R(T)). The squeeze and
