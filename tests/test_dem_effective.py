@@ -85,12 +85,14 @@ def test_engine_state_is_the_network_state(engine, tmp_path):
 def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     """A LAMMPS measurement (n = 30, 1 MPa, ΔT = 40 K) beside the network row: within 1e-4
     (measured 2.6e-7 on the stored bed, 1.8e-5 on an earlier machine's bed of this seed: the
-    stiffness's finite difference), and refused at rtol 1e-8."""
+    stiffness's finite difference), and refused at rtol 1e-8; the message names the paths'
+    halved steps only where they differ."""
     beds = {1e6: (bed(), spec())}
     with pytest.raises(
         DEMMismatchError, match=r"lammps on the random packing n = 30, seed 1.* in "
-    ):
+    ) as refused:
         dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-8, **IN_LAMMPS)
+    assert "the paths differ" not in str(refused.value)  # neither path halved a step
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
 
 

@@ -626,12 +626,19 @@ def dem_states(
             worst, measured["network_deviation"] = largest_deviation(measured, reference)
             cases[name] = solver.records
             if not measured["network_deviation"] <= rtol:
+                splits = (reference["path_splits"], measured["path_splits"])
+                paths = (
+                    f"; the paths differ: the network solver halved {splits[0]} heating "
+                    f"steps, {engine} {splits[1]}"
+                    if splits[0] != splits[1]
+                    else ""
+                )
                 raise DEMMismatchError(
                     f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
                     f"sigma = {stress:g} Pa, T = {t:g} K: largest relative difference "
                     f"{measured['network_deviation']:.3g} from the network solver > {rtol:g}, "
                     f"in {worst} ({float(measured[worst]):.7g} against "
-                    f"{float(reference[worst]):.7g}; cases in {Path(root) / name})"
+                    f"{float(reference[worst]):.7g}; cases in {Path(root) / name}{paths})"
                 )
             rows.append(measured)
     return rows, cases
