@@ -204,8 +204,8 @@ def test_heated_random_bed_snaps_through_a_branch_end(monkeypatch):
 def test_a_heating_step_that_fails_is_done_as_two_halves():
     """A step whose gap search fails (here: the network solve of its first iterate does not
     converge) is done as two halves, and the path records it: the state is the one the path
-    of half the heating step reaches, bit for bit; a step that fails at every size raises after ``STEP_SPLITS``
-    halvings, the last failure's error."""
+    of half the heating step reaches, bit for bit; a step that fails at every size raises
+    after ``STEP_SPLITS`` halvings, the last failure's error."""
     bed = generated_bed()
     solve = effective_properties.network_solver(STAINLESS_304)
     t = T_REF + 40.0

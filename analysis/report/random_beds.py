@@ -626,13 +626,13 @@ def dem_states(
             worst, measured["network_deviation"] = largest_deviation(measured, reference)
             cases[name] = solver.records
             if not measured["network_deviation"] <= rtol:
-                splits = (reference["path_splits"], measured["path_splits"])
-                paths = (
-                    f"; the paths differ: the network solver halved {splits[0]} heating "
-                    f"steps, {engine} {splits[1]}"
-                    if splits[0] != splits[1]
-                    else ""
-                )
+                paths = ""
+                if measured["path_splits"] != reference["path_splits"]:
+                    paths = (
+                        f"; the paths differ: the network solver halved "
+                        f"{reference['path_splits']} heating steps, {engine} "
+                        f"{measured['path_splits']}"
+                    )
                 raise DEMMismatchError(
                     f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
                     f"sigma = {stress:g} Pa, T = {t:g} K: largest relative difference "
