@@ -21,9 +21,11 @@ from analysis.models import effective_properties
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import (
     MAX_BOX_EXPANSION,
+    STRESS_HOLDS,
     alpha_tilde_matched,
     conductivity,
     contact_strain,
+    dead_load_solver,
     measure,
     oedometric_stiffness,
     pair_changes,
@@ -41,14 +43,18 @@ E, NU, ALPHA = STAINLESS_304.youngs_modulus, STAINLESS_304.poisson_ratio, STAINL
 C_N = 2.0 * E / (1.0 - NU**2)
 
 
+@pytest.mark.parametrize("hold", STRESS_HOLDS)
 @pytest.mark.parametrize("mean", ["force", "number"])
 @pytest.mark.parametrize(("stress", "dt"), [(1e6, 40.0), (1e7, 500.0), (3e6, 1000.0)])
-def test_simple_cubic_chain_reproduces_eq22(stress, dt, mean):
+def test_simple_cubic_chain_reproduces_eq22(stress, dt, mean, hold):
     """The calibration: the construction on the chain equals Eq 22 to ≤ 1e-6 (under
-    either contact mean: the chain's contacts are all alike)."""
+    either contact mean: the chain's contacts are all alike; σ held by the gap search or
+    by a dead load on the hot wall)."""
     base = lone_column(N, R, (6 * stress / C_N) ** (2 / 3))  # near the strain carrying σ (Eq 17)
     area = 4 * R**2  # σ = F/(4 R_ref²), Eq 17
     kw = {"area": area, "lateral": "locked"}
+    if hold == "dead-load":
+        kw["held"] = dead_load_solver(STAINLESS_304, stress, area=area, lateral="locked")
     _, cold = state_at_stress(base, STAINLESS_304, stress, T_REF, T_REF, **kw)
     _, hot = state_at_stress(base, STAINLESS_304, stress, T_REF + dt, T_REF, **kw)
     ratio = contact_strain(hot, base.radii_ref, mean) / contact_strain(cold, base.radii_ref, mean)
@@ -255,6 +261,66 @@ def test_a_failing_step_of_a_real_path_is_halved_and_the_bed_reaches_its_state(m
     monkeypatch.setattr(effective_properties, "STEP_SPLITS", 0)
     with pytest.raises(NetworkConvergenceError, match="at wall temperatures 550 K"):
         state_at_stress(bed, STAINLESS_304, 1e6, 800.0, T_REF)
+
+
+def test_a_dead_load_reaches_the_searched_state_unless_the_bed_rearranges():
+    """The stored n = 30 bed at 1 MPa: heated to 340 K (1 pair contact changed) a dead load
+    on the hot wall gives the searched β; heated to 800 K the searched path snaps, collapses
+    and halves a step (measured: β = −1.68 α, ``test_a_failing_step_of_a_real_path…``),
+    the dead load's descent passes none and ends elsewhere (measured: β = 1.535 α, 25 pair
+    contacts changed), carrying σ either way. A given solver is refused under a dead load."""
+    bed = generated_bed()
+    stats = packing_statistics(bed, STAINLESS_304)
+    kw = {"packing_fraction": stats.packing_fraction, "coordination": stats.coordination}
+    searched = measure(bed, STAINLESS_304, 1e6, 340.0, T_REF, **kw)
+    held = measure(bed, STAINLESS_304, 1e6, 340.0, T_REF, hold="dead-load", **kw)
+    assert held.beta == pytest.approx(searched.beta, rel=1e-8)
+    assert held.alpha_tilde == pytest.approx(searched.alpha_tilde, rel=1e-8)
+    assert held.stiffness == pytest.approx(searched.stiffness, rel=1e-6)
+    hot = measure(bed, STAINLESS_304, 1e6, 800.0, T_REF, hold="dead-load", **kw)
+    assert (hot.snaps, hot.collapses, hot.splits) == (0, 0, 0)
+    assert hot.beta / ALPHA == pytest.approx(1.5347, rel=1e-3)
+    assert hot.constant_stress_changes == 25
+    solver = effective_properties.dead_load_solver(STAINLESS_304, 1e6)
+    p, state = solver(bed, T_REF)
+    assert state.force_N / p.cross_section == pytest.approx(1e6, rel=1e-9)
+    assert p.gap == state.walls_m[1]
+    with pytest.raises(ParameterError, match="hold 'dead-load' is the network solver's own"):
+        measure(
+            bed,
+            STAINLESS_304,
+            1e6,
+            340.0,
+            T_REF,
+            hold="dead-load",
+            solver=effective_properties.network_solver(STAINLESS_304),
+            **kw,
+        )
+
+
+def test_a_dead_load_step_that_fails_is_done_as_two_halves():
+    """A dead-load heating step whose descent fails is halved like a searched one: the state
+    is the one of the path with half the step, bit for bit."""
+    bed = generated_bed()
+    held = dead_load_solver(STAINLESS_304, 1e6)
+    t = T_REF + 40.0
+    failed: list[float] = []
+
+    def fails_once_at_t(p, temperature):
+        if temperature == t and not failed:
+            failed.append(temperature)
+            raise NetworkConvergenceError("does not converge (this test's solver)")
+        return held(p, temperature)
+
+    events: list[tuple[float, str]] = []
+    split, _ = state_at_stress(
+        bed, STAINLESS_304, 1e6, t, T_REF, held=fails_once_at_t, events=events
+    )
+    assert failed == [t]
+    assert events == [(t, "split")]
+    halves, _ = state_at_stress(bed, STAINLESS_304, 1e6, t, T_REF, heating_step=20.0, held=held)
+    assert split.gap == halves.gap
+    assert np.array_equal(split.positions, halves.positions)
 
 
 def test_tangents_at_the_heated_state_are_that_state_measured_as_its_own_reference():

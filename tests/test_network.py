@@ -3,21 +3,30 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from random_beds import generated_bed
 
 from analysis.contact import CONDUCTANCE_LAWS
+from analysis.geometry.network import ContactNetwork
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304, Material
 from analysis.models.network import (
     NetworkConvergenceError,
     UnjammedError,
     WallOverlapError,
+    _bed,
+    _contacts,
+    _held_stiffness,
+    _moving_dofs,
+    _net_force,
     _rearrangements,
+    _wall_residual,
     hertz_energy,
     hertz_energy_change,
     load_path,
@@ -300,11 +309,93 @@ def test_non_convergence_names_the_residual():
         ({"conductance_law": "x"}, "unknown conductance"),
         ({"max_step": 0.0}, "max_step must be > 0"),
         ({"t_ref": -1.0}, "t_ref must be > 0 K"),
+        ({"wall_stress": 0.0}, "wall_stress must be > 0"),
+        ({"wall_stress": 1e6, "area": -1.0}, "area must be > 0"),
+        ({"area": 1e-6}, "area is the A of wall_stress"),
     ],
 )
 def test_bad_parameters(kwargs, match):
     with pytest.raises(ParameterError, match=match):
         solve_network(chain_packing(np.full(3, R), 0.01), STAINLESS_304, T1, T1, **kwargs)
+
+
+@pytest.mark.parametrize("path", ["sudden", "quasi-static"])
+@pytest.mark.parametrize(("strain", "dt"), CASES)
+def test_a_dead_loaded_chain_settles_at_the_pma_gap_that_carries_its_load(strain, dt, path):
+    """The hot wall under the PMA's force at ε, started at 0.6 ε, ends at the PMA's gap."""
+    pma = solve_pma(Chain.uniform(N, R, STAINLESS_304), strain, T1, T1 + dt, rtol=1e-13)
+    start = chain_packing(np.full(N, R), 0.6 * strain)
+    area = 4 * R**2
+    res = solve_network(
+        start,
+        STAINLESS_304,
+        T1,
+        T1 + dt,
+        lateral="locked",
+        path=path,
+        rtol=1e-12,
+        wall_stress=pma.force_N / area,
+        area=area,
+    )
+    assert res.walls_m[0] == 0.0
+    assert res.walls_m[1] == pytest.approx(2 * N * R * (1 - strain), rel=1e-12, abs=0)
+    assert res.force_hot_N == pytest.approx(pma.force_N, rel=1e-12, abs=0)
+    assert_equals_pma(res, pma)
+    assert res.min_eigenvalue_N_m > 0.0
+    assert res.to_dict()["walls_m"] == list(res.walls_m)
+
+
+def test_a_dead_loaded_random_bed_is_a_fixed_gap_state_at_its_gap():
+    """Under 1.3 × its stress the stored bed settles at a smaller gap; the fixed-gap solve
+    at that gap from the settled state stays there (and carries the load)."""
+    bed = generated_bed()
+    area = bed.cross_section
+    sigma0 = solve_network(bed, STAINLESS_304, T1, T1, path="sudden").force_N / area
+    held = solve_network(bed, STAINLESS_304, T1, T1, path="sudden", wall_stress=1.3 * sigma0)
+    assert held.force_hot_N / area == pytest.approx(1.3 * sigma0, rel=1e-10, abs=0)
+    assert held.force_cold_N / area == pytest.approx(1.3 * sigma0, rel=1e-10, abs=0)
+    gap = held.walls_m[1] - held.walls_m[0]
+    assert gap < bed.gap
+    settled = Packing(
+        bed.wrap(held.positions_m),
+        bed.radii_ref,
+        bed.types,
+        bed.box_lo,
+        (held.walls_m[1], bed.box_hi[1], bed.box_hi[2]),
+        bed.periodic,
+    )
+    fixed = solve_network(settled, STAINLESS_304, T1, T1, path="sudden")
+    assert fixed.force_N == pytest.approx(held.force_N, rel=1e-10, abs=0)
+    moved = np.abs(fixed.positions_m - settled.positions).max()
+    assert moved <= 1e-12 * R
+    assert held.min_eigenvalue_N_m > 0.0
+
+
+def test_the_held_stiffness_is_the_derivative_of_the_held_forces():
+    """K of the particles and the loaded hot wall (``_held_stiffness``) against central
+    differences of (f, F_hot − P) along a random direction."""
+    bed = generated_bed()
+    b = _bed(bed, STAINLESS_304, "same", "batchelor-obrien", "free", T1, T1)
+    b = replace(b, load=0.5)
+    r = bed.radii_ref
+    net = ContactNetwork.build(bed, margin=0.1 * R, walls=bed.walls)
+    x = bed.positions
+    c = _contacts(b, net, x, r)
+    dof = _moving_dofs(b, net, c)
+    k = _held_stiffness(b, net, c, dof, dense=True)
+    v = np.random.default_rng(3).standard_normal(dof.size + 1)
+    h = 1e-6 * float(c.gamma[c.gamma > 0].mean())
+
+    def forces(e: float) -> np.ndarray:
+        move = np.zeros(x.size)
+        move[dof] = e * h * v[:-1]
+        moved = replace(net, walls=(net.walls[0], net.walls[1] + e * h * v[-1]))
+        cc = _contacts(b, moved, x + move.reshape(-1, 3), r)
+        f = _net_force(moved, cc).ravel()[dof]
+        return np.append(f, _wall_residual(moved, cc, b.load))
+
+    derivative = (forces(-1.0) - forces(1.0)) / (2 * h)  # K = −d(force)/dx
+    assert derivative == pytest.approx(k @ v, rel=1e-6, abs=1e-6 * np.abs(k @ v).max())
 
 
 def test_hertz_energy_change_keeps_its_digits():

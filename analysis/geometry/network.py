@@ -89,10 +89,12 @@ class ContactNetwork:
         positions: ArrayLike | None = None,
         radii: ArrayLike | None = None,
         margin: float = 0.0,
+        walls: tuple[float, float] | None = None,
     ) -> ContactNetwork:
         """Every contact with overlap γ > −``margin`` at ``positions`` and ``radii``.
 
-        Defaults are the packing's positions and its reference radii R_ref. Positions may
+        Defaults are the packing's positions, its reference radii R_ref and its walls
+        (``walls``: x of the cold and the hot wall, for a wall that has moved). Positions may
         lie outside the box along periodic axes (the shifts refer to the positions as
         given). Raises ``ParameterError`` for a periodic length ≤ 2 max R + margin.
         """
@@ -146,7 +148,7 @@ class ContactNetwork:
         order = np.lexsort((j[keep], i[keep]))
         pairs = np.column_stack((i[keep], j[keep]))[order]
         shifts = s[keep][order]
-        cold, hot = packing.walls
+        cold, hot = packing.walls if walls is None else (float(walls[0]), float(walls[1]))
         wall_overlap = np.concatenate((r - (pos[:, 0] - cold), r - (hot - pos[:, 0])))
         touching = np.flatnonzero(wall_overlap > -margin)
         return cls(

@@ -52,6 +52,12 @@ HEATING_STEP = 50.0
 #: How ``state_at_stress`` reaches T: ``quasi-static`` (the default: the constant-σ heating
 #: path from T_ref) or ``direct`` (one search at T from the packing as given).
 STRESS_PATHS = ("quasi-static", "direct")
+#: How ``state_at_stress`` holds σ: ``search`` (the default: every state at a fixed gap, the
+#: gap found by a secant search, as a servo-controlled wall; any ``StateSolver``, DEM
+#: engines too) or ``dead-load`` (the network solver with the hot wall as an unknown under
+#: the load σA, each state one descent of the enthalpy U + σA h: a dead-loaded wall;
+#: ``dead_load_solver``; docs/assumptions.md RB8).
+STRESS_HOLDS = ("search", "dead-load")
 #: How ``contact_strain`` averages ε_c over the closed pair contacts: ``force`` (the
 #: default: weighted by each contact's Hertz force, so a contact closing or opening at zero
 #: force does not move it) or ``number`` (the plain mean over the contacts).
@@ -95,6 +101,9 @@ class SteadyState(Protocol):
 #: (packing, T1, T2, T_ref) → the packing's steady state between walls at T1 and T2, radii
 #: R_ref(1 + α(T − T_ref)); the packing's positions are the start.
 StateSolver = Callable[[Packing, float, float, float], SteadyState]
+#: (packing, T) → the bed at uniform T under the wall stress the solver holds: the packing
+#: at the state's walls and positions, radii R(T) as given, and its steady state.
+StressSolver = Callable[[Packing, float], tuple[Packing, SteadyState]]
 
 
 def network_solver(
@@ -123,6 +132,43 @@ def network_solver(
             yield_pressure_factor=yield_pressure_factor,
             conductance_law=conductance_law,
         )
+
+    return solve
+
+
+def dead_load_solver(
+    materials: Material | Mapping[int, Material],
+    stress: float,
+    *,
+    area: float | None = None,
+    lateral: str = "free",
+    rtol: float = 1e-10,
+    normal_law: str = "hertz",
+    yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+) -> StressSolver:
+    """The network solver with its hot wall under the dead load σA (``solve_network``'s
+    ``wall_stress``; A = ``area`` or each packing's cross-section) as a ``StressSolver``:
+    each state one isothermal solve at T (T_ref = T: the packing's radii are R(T)) from
+    the positions and gap given, the wall settling where F_hot = σA."""
+    positive("stress", stress, "Pa")
+
+    def solve(packing: Packing, t: float) -> tuple[Packing, SteadyState]:
+        r = solve_network(
+            packing,
+            materials,
+            t,
+            t,
+            t_ref=t,
+            path="sudden",
+            lateral=lateral,
+            rtol=rtol,
+            normal_law=normal_law,
+            yield_pressure_factor=yield_pressure_factor,
+            wall_stress=stress,
+            area=area,
+        )
+        hi = (r.walls_m[1], packing.box_hi[1], packing.box_hi[2])
+        return dataclasses.replace(packing, positions=packing.wrap(r.positions_m), box_hi=hi), r
 
     return solve
 
@@ -347,6 +393,25 @@ class _Path:
     box_expansion: float
     solver: StateSolver
     search: dict[str, Any]
+    held: StressSolver | None = None  # every state one dead-load solve (``hold``)
+
+
+def _searched(
+    start: Packing, t: float, guess: float, path: _Path, passed: list[tuple[float, str]]
+) -> tuple[Packing, SteadyState]:
+    """The gap search of one heating step from ``start`` and its first gap ``guess``; at a
+    branch end the bed snaps and the search goes on from the state past the jump (at most
+    ``MAX_SNAPS``, each appended to ``passed``)."""
+    for _ in range(MAX_SNAPS + 1):
+        try:
+            return _gap_search(start, path.solver, temperature=t, gap=guess, **path.search)
+        except _BranchEndError as end:  # the bed snaps: go on from the state past the jump
+            start, guess = end.packing, end.packing.gap
+            passed.append((t, "collapse" if end.unjammed else "snap"))
+    raise RuntimeError(
+        f"no gap carrying {path.search['stress']:.6g} Pa at {t} K: the bed passed "
+        f"{MAX_SNAPS} branch ends in one heating step"
+    )
 
 
 def _heating_step(
@@ -360,29 +425,19 @@ def _heating_step(
 ) -> tuple[Packing, SteadyState, float]:
     """The state at ``t`` from ``p`` at ``t_prev``, and the step's secant expansion: a gap
     search from p's relaxed positions with the radii (and box) of t, its first gap grown by
-    ``growth`` [1/K]; at a branch end the bed snaps and the search goes on from the state
-    past the jump (at most ``MAX_SNAPS``). A step whose search fails (more snaps, a solve
-    that does not converge or unjams, no gap found) is done as two halves, each from its
-    own start, at most ``STEP_SPLITS`` times over; the failure of the last halving is
-    raised. ``events`` receives each halving (``split``, at the step's end T) and the
+    ``growth`` [1/K] (``_searched``), or under a dead load (``path.held``) one descent from
+    that first gap. A step whose search or descent fails (more snaps, a solve that does not
+    converge or unjams, no gap found) is done as two halves, each from its own start, at
+    most ``STEP_SPLITS`` times over; the failure of the last halving is raised. ``events`` receives each halving (``split``, at the step's end T) and the
     branch ends of the steps that succeed."""
     start = _radii_at(p, path.packing, path.materials, t, path.t_ref, path.box_expansion)
     guess = p.gap * (1.0 + growth * (t - t_prev))
-    stress = path.search["stress"]
     passed: list[tuple[float, str]] = []
     try:
-        for _ in range(MAX_SNAPS + 1):
-            try:
-                p_next, r = _gap_search(start, path.solver, temperature=t, gap=guess, **path.search)
-                break
-            except _BranchEndError as end:  # the bed snaps: go on from the state past the jump
-                start, guess = end.packing, end.packing.gap
-                passed.append((t, "collapse" if end.unjammed else "snap"))
-        else:
-            raise RuntimeError(
-                f"no gap carrying {stress:.6g} Pa at {t} K: the bed passed {MAX_SNAPS} "
-                "branch ends in one heating step"
-            )
+        if path.held is None:
+            p_next, r = _searched(start, t, guess, path, passed)
+        else:  # a dead load: one descent from where the search's first iterate starts
+            p_next, r = path.held(with_gap(start, guess), t)
     except RuntimeError:  # includes the network solver's convergence and unjamming errors
         if depth >= STEP_SPLITS:
             raise
@@ -460,6 +515,7 @@ def state_at_stress(
     stiffness: float | None = None,
     box_expansion: float = 0.0,
     events: list[tuple[float, str]] | None = None,
+    held: StressSolver | None = None,
 ) -> tuple[Packing, SteadyState]:
     """The bed at uniform T carrying wall stress σ, on the constant-σ heating path.
 
@@ -499,6 +555,11 @@ def state_at_stress(
     kind ``snap`` (the state past the jump carries load) or ``collapse`` (it is unjammed:
     the search goes on from the solver's unjammed positions), and each halved step as
     (its end T, ``split``).
+    ``held``: a ``StressSolver`` that holds σ itself (``dead_load_solver``: the hot wall
+    under a dead load, ``STRESS_HOLDS``): every state, at T_ref and at the end of each
+    heating step, is one ``held`` solve from where the search would start (the step's
+    start at its first gap), so snaps and collapses are passed inside the descent and
+    never counted; ``solver``, ``rtol``, ``max_iter`` and ``stiffness`` are then unused.
     Returns the relaxed packing (its gap is L, its radii R(T), its positions the state's)
     and the steady state.
     """
@@ -520,6 +581,9 @@ def state_at_stress(
         "max_iter": max_iter,
         "stiffness": stiffness,
     }
+    if path == "direct" and held is not None:
+        start_t = _radii_at(packing, packing, materials, temperature, t_ref, box_expansion)
+        return held(start_t, temperature)
     if path == "direct":
         try:
             return _gap_search(
@@ -533,7 +597,9 @@ def state_at_stress(
             raise RuntimeError(
                 f"no gap carrying {stress:.6g} Pa at {temperature} K: sigma(L) jumps across it"
             ) from None
-    if start is None:
+    if start is None and held is not None:
+        p, r = held(packing, t_ref)
+    elif start is None:
         try:
             p, r = _gap_search(packing, solver, temperature=t_ref, gap=packing.gap, **search)
         except _BranchEndError:
@@ -542,7 +608,7 @@ def state_at_stress(
             ) from None
     else:
         p, r = start
-    path_of = _Path(packing, materials, t_ref, box_expansion, solver, search)
+    path_of = _Path(packing, materials, t_ref, box_expansion, solver, search, held)
     steps = math.ceil(abs(temperature - t_ref) / heating_step)
     growth = float(np.mean(_expansion(packing, materials))) if expansion is None else expansion
     t_prev = t_ref
@@ -693,6 +759,7 @@ def measure(
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
     box_expansion: float = 0.0,
+    hold: str = STRESS_HOLDS[0],
 ) -> EffectiveProperties:
     """All ``EffectiveProperties`` of ``packing`` (isothermal at ``t_ref``) at (σ, T).
 
@@ -716,9 +783,23 @@ def measure(
     ``box_expansion``: α_box of the lateral box on the heating path and in the fixed-gap
     heating tangent (``state_at_stress``; docs/assumptions.md RB13). ``area`` None: each
     state's σ is F over its own box cross-section.
+    ``hold``: how the two constant-σ states hold σ (``STRESS_HOLDS``): ``search`` (the
+    default, every solver) or ``dead-load`` (``dead_load_solver``, the network solver
+    only: a given ``solver`` is refused); the tangents are fixed-gap solves either way.
     """
     choice("contact_mean", contact_mean, CONTACT_MEANS)
     choice("tangents", tangents, TANGENT_STATES)
+    choice("hold", hold, STRESS_HOLDS)
+    held = None
+    if hold == "dead-load":
+        if solver is not None:
+            raise ParameterError(
+                "hold 'dead-load' is the network solver's own (a wall under a dead load): "
+                "give no solver, or hold 'search'"
+            )
+        held = dead_load_solver(
+            material, stress, area=area, lateral=lateral, rtol=solver_rtol, normal_law=normal_law
+        )
     if solver is None:
         solver = network_solver(material, lateral=lateral, rtol=solver_rtol, normal_law=normal_law)
     rtol = max(1e-10, 10.0 * solver_rtol) if stress_rtol is None else stress_rtol
@@ -728,6 +809,7 @@ def measure(
         "solver": solver,
         "heating_step": heating_step,
         "box_expansion": box_expansion,
+        "held": held,
     }
     p_ref, r_ref = state_at_stress(packing, material, stress, t_ref, t_ref, **kw)
     increments = (t_ref, dt_tangent, strain_tangent, area, box_expansion)

@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -192,6 +192,7 @@ class NetworkResult:
     t_ref_K: float
     increments: int
     iterations: int
+    walls_m: tuple[float, float]  # x of the cold and the hot wall (moved under a wall_stress)
 
     @property
     def force_N(self) -> float:
@@ -247,6 +248,7 @@ class NetworkResult:
             "lateral": self.lateral,
             "increments": self.increments,
             "iterations": self.iterations,
+            "walls_m": list(self.walls_m),
         }
 
 
@@ -267,6 +269,7 @@ class _Bed:
     t_ref: float
     t_base: float  # temperatures are carried as offsets θ = T − t_base (T1)
     yield_pressure: FloatArray | None = None  # p_y per particle under ``thornton``, else None
+    load: float | None = None  # the force P = σA [N] a dead-loaded hot wall carries, else None
 
     def radii(self, theta: FloatArray) -> FloatArray:
         """R = R_ref [1 + α (T − T_ref)] at T = t_base + θ (the one R(T) law)."""
@@ -668,12 +671,39 @@ class _State:
     net_x: FloatArray
     net_r: FloatArray
     net_margin: float  # the network holds every contact with γ > −net_margin at net_x, net_r
+    net_hot: float  # ... and the hot wall at net_hot (``net.walls`` holds where it is now)
     peak_force: float = 0.0  # the largest mean contact force met so far [N]
+
+
+#: A state to return to: positions, temperature offsets and the hot wall's x.
+_Snapshot = tuple[FloatArray, FloatArray, float]
+
+
+def _snapshot(state: _State) -> _Snapshot:
+    return state.x.copy(), state.theta.copy(), state.net.walls[1]
+
+
+def _restore(state: _State, snap: _Snapshot) -> None:
+    state.x, state.theta = snap[0].copy(), snap[1].copy()
+    _move_wall(state, snap[2])
+
+
+def _move_wall(state: _State, hot: float) -> None:
+    """The hot wall to x = ``hot`` (the network's contacts are kept; ``_network`` rebuilds
+    them once the wall has moved by the skin)."""
+    if hot != state.net.walls[1]:
+        state.net = replace(state.net, walls=(state.net.walls[0], hot))
+
+
+def _moved(state: _State) -> float:
+    """The largest motion of a particle or the hot wall since the network was built [m]."""
+    moved = np.max(np.linalg.norm(state.x - state.net_x, axis=1), initial=0.0)
+    return max(float(moved), abs(state.net.walls[1] - state.net_hot))
 
 
 def _network(bed: _Bed, state: _State, r: FloatArray, skin: float) -> ContactNetwork:
     """The state's contact network, rebuilt when motion or growth may have used up the skin."""
-    moved = np.max(np.linalg.norm(state.x - state.net_x, axis=1), initial=0.0)
+    moved = _moved(state)
     grown = np.max(np.abs(r - state.net_r), initial=0.0)
     if 2.0 * moved + 2.0 * grown > state.net_margin:
         _rebuild(bed, state, r, skin)
@@ -681,8 +711,10 @@ def _network(bed: _Bed, state: _State, r: FloatArray, skin: float) -> ContactNet
 
 
 def _rebuild(bed: _Bed, state: _State, r: FloatArray, margin: float) -> None:
-    state.net = ContactNetwork.build(bed.packing, state.x, r, margin=margin)
+    walls = state.net.walls
+    state.net = ContactNetwork.build(bed.packing, state.x, r, margin=margin, walls=walls)
     state.net_x, state.net_r, state.net_margin = state.x.copy(), r.copy(), margin
+    state.net_hot = walls[1]
 
 
 def _mean_force(c: _Contacts) -> float:
@@ -818,12 +850,16 @@ def hertz_energy_change(
     return 8.0 / 15.0 * e_red * np.sqrt(r_red) * diff
 
 
-def _energy_change(net: ContactNetwork, c: _Contacts, x: FloatArray, s: FloatArray) -> float:
-    """Change of the contact energy (pairs and walls, fixed radii) when the centres x move by s.
+def _energy_change(
+    net: ContactNetwork, c: _Contacts, x: FloatArray, s: FloatArray, hot: float = 0.0
+) -> float:
+    """Change of the contact energy (pairs and walls, fixed radii) when the centres x move by s
+    and the hot wall by ``hot``.
 
     Every overlap change is formed from s itself, Δγ = −Δb·(2b + Δb)/(|b| + |b + Δb|) with
-    Δb = s_j − s_i, and a wall's Δγ = ∓ s_x, so the energy change is exact to rounding in s
-    (not the difference of two large energies): it decides steps down to the residual floor.
+    Δb = s_j − s_i, and a wall's Δγ = ∓ s_x (− Δh at the hot wall), so the energy change is
+    exact to rounding in s (not the difference of two large energies): it decides steps
+    down to the residual floor.
     """
     i, j = net.pairs[:, 0], net.pairs[:, 1]
     b = net.branches(x)
@@ -831,6 +867,7 @@ def _energy_change(net: ContactNetwork, c: _Contacts, x: FloatArray, s: FloatArr
     new = np.sqrt(np.einsum("ij,ij->i", b + db, b + db))
     dgamma = -np.einsum("ij,ij->i", db, 2.0 * b + db) / (c.dist + new)
     w_dgamma = np.where(net.wall_sides == 0, -1.0, 1.0) * s[net.wall_particles, 0]
+    w_dgamma = w_dgamma - np.where(net.wall_sides == 1, hot, 0.0)
     return float(
         np.sum(_law_energy_change(c.e_red, c.r_red, c.gamma, dgamma, c.p_y))
         + np.sum(_law_energy_change(c.w_e_red, c.w_r, c.w_gamma, w_dgamma, c.w_p_y))
@@ -852,6 +889,35 @@ def _law_energy_change(
     return thornton_energy(e_red, r_red, overlap + change, p_y) - thornton_energy(
         e_red, r_red, overlap, p_y
     )
+
+
+def _wall_residual(net: ContactNetwork, c: _Contacts, load: float) -> float:
+    """F_hot − P: the force the particles press the hot wall with less the load it carries
+    [N] (−∂H/∂h of the enthalpy H = U + P h, h the hot wall's x)."""
+    return float(np.sum(c.w_force[net.wall_sides == 1])) - load
+
+
+def _held_stiffness(
+    bed: _Bed, net: ContactNetwork, c: _Contacts, dof: IntArray, dense: bool
+) -> sp.csr_matrix | FloatArray:
+    """The Hessian of the energy over the moving degrees of freedom ``dof`` and, when the hot
+    wall carries a load (``bed.load``), its x h as one more, last: a hot-wall contact of
+    particle m has γ = R_m − (h − x_m), so it adds Σ k_n to (h, h) and −k_n to (x_m, h)
+    and (h, x_m) (the enthalpy's P h is linear: no stiffness)."""
+    if dense:
+        k = _stiffness(bed, net, c, dense=True)[np.ix_(dof, dof)]
+    else:
+        k = _stiffness(bed, net, c)[dof][:, dof].tocsr()
+    if bed.load is None:
+        return k
+    hot = net.wall_sides == 1
+    coupling = np.zeros(net.n * bed.dims.size)
+    np.add.at(coupling, net.wall_particles[hot] * bed.dims.size, -c.w_kn[hot])
+    column = coupling[dof][:, None]
+    corner = np.array([[float(np.sum(c.w_kn[hot]))]])
+    if dense:
+        return np.block([[k, column], [column.T, corner]])
+    return sp.bmat([[k, sp.csr_matrix(column)], [sp.csr_matrix(column.T), corner]]).tocsr()
 
 
 def _moving_dofs(bed: _Bed, net: ContactNetwork, c: _Contacts) -> IntArray:
@@ -925,14 +991,17 @@ def _relax(
         dof = _moving_dofs(bed, net, c)
         fd = f[dof]
         res = float(np.max(np.abs(fd), initial=0.0)) / scale
+        if bed.load is not None and dof.size:
+            fd = np.append(fd, _wall_residual(net, c, bed.load))
+            res = max(res, abs(float(fd[-1])) / bed.load)
         if res <= tol or dof.size == 0:
             return it, negative
-        if dof.size <= DENSE_EIGEN:
+        if fd.size <= DENSE_EIGEN:
             model: _DenseModel | _SparseModel = _DenseModel(
-                _stiffness(bed, net, c, dense=True)[np.ix_(dof, dof)], fd
+                _held_stiffness(bed, net, c, dof, dense=True), fd
             )
         else:
-            kk = _stiffness(bed, net, c)[dof][:, dof].tocsr()
+            kk = _held_stiffness(bed, net, c, dof, dense=False)
             eta = min(NEWTON_ETA, max(res, NEWTON_ETA_MIN))
             model = _SparseModel(kk, fd, eta, shift / 16.0)
             shift = model.shift or shift
@@ -940,15 +1009,16 @@ def _relax(
         accepted = False
         for _ in range(HALVINGS):
             s = model.step(radius) if model.newton is None else model.newton
-            move = _scatter(s, dof, net.n, nd)
-            reach = float(np.max(np.linalg.norm(move, axis=1)))
+            move = _scatter(s[: dof.size], dof, net.n, nd)
+            hot = float(s[-1]) if fd.size > dof.size else 0.0
+            reach = max(float(np.max(np.linalg.norm(move, axis=1))), abs(hot))
             if 2.0 * reach + skin > limit:  # longer than any network margin allows
                 cut = 0.5 * (limit - skin) / reach
-                s, move = s * cut, move * cut
+                s, move, hot = s * cut, move * cut, hot * cut
                 if model.newton is not None:
                     model.newton = s
                 radius = min(radius, float(np.linalg.norm(s)))
-            du, c = _trial_energy(bed, state, r, move, limit)
+            du, c = _trial_energy(bed, state, r, move, hot, limit)
             net = state.net
             if model.newton is not None:
                 accepted = du <= -ARMIJO * _dot(fd, s)
@@ -966,6 +1036,7 @@ def _relax(
                 x = state.x.copy()
                 x[:, bed.dims] += move
                 state.x = x
+                _move_wall(state, state.net.walls[1] + hot)
                 break
         if not accepted:
             return it, negative
@@ -982,21 +1053,25 @@ def _margin_limit(bed: _Bed, r: FloatArray, skin: float) -> float:
 
 
 def _trial_energy(
-    bed: _Bed, state: _State, r: FloatArray, move: FloatArray, limit: float
+    bed: _Bed, state: _State, r: FloatArray, move: FloatArray, hot: float, limit: float
 ) -> tuple[float, _Contacts]:
-    """Energy change of moving the centres by ``move`` (over ``bed.dims``) and the contacts at
-    the current state, on a network that holds every contact the move can close (rebuilt
-    with a larger margin when the move may reach past the present one)."""
+    """Energy change of moving the centres by ``move`` (over ``bed.dims``) and the hot wall
+    by ``hot`` (the enthalpy's P Δh with it, under a load), and the contacts at the current
+    state, on a network that holds every contact the move can close (rebuilt with a larger
+    margin when the move may reach past the present one)."""
     s = np.zeros_like(state.x)
     s[:, bed.dims] = move
     s = (state.x + s) - state.x  # the move as the floating-point positions will take it
-    moved = np.max(np.linalg.norm(state.x - state.net_x, axis=1), initial=0.0)
+    wall = state.net.walls[1]
+    hot = (wall + hot) - wall
+    moved = _moved(state)
     grown = np.max(np.abs(r - state.net_r), initial=0.0)
-    reach = float(np.max(np.linalg.norm(s, axis=1), initial=0.0))
+    reach = max(float(np.max(np.linalg.norm(s, axis=1), initial=0.0)), abs(hot))
     if 2.0 * (moved + reach) + 2.0 * grown > state.net_margin:
         _rebuild(bed, state, r, min(limit, max(state.net_margin, 2.0 * reach + 0.1 * limit)))
     c = _contacts(bed, state.net, state.x, r)
-    return _energy_change(state.net, c, state.x, s), c
+    work = 0.0 if bed.load is None else bed.load * hot
+    return _energy_change(state.net, c, state.x, s, hot) + work, c
 
 
 def _scatter(values: FloatArray, dof: IntArray, n: int, nd: int) -> FloatArray:
@@ -1039,8 +1114,9 @@ def _residuals(
     joined: BoolArray,
     core: BoolArray,
 ) -> dict[str, float]:
-    """Force (Eq 1 on the particles ``joined`` to a wall, relative to the mean contact force)
-    and heat (Eq 2 on the load-bearing ``core``, relative to Q)."""
+    """Force (Eq 1 on the particles ``joined`` to a wall, relative to the mean contact force;
+    a loaded hot wall's |F_hot − P|/P) and heat (Eq 2 on the load-bearing ``core``,
+    relative to Q)."""
     r = bed.radii(t)
     c = _contacts(bed, net, x, r)
     f = _net_force(net, c)[:, bed.dims]
@@ -1052,8 +1128,11 @@ def _residuals(
     conductance_1k = float(loaded.mean()) if loaded.size else 1.0
     scale = abs(heat) if t_walls[0] != t_walls[1] and heat != 0.0 else conductance_1k
     mean_f = _mean_force(c)
+    force = float(np.max(np.abs(f[joined]), initial=0.0)) / mean_f if mean_f else math.inf
+    if bed.load is not None:  # the wall's to its load: its x resolves F_hot to N_w ulps
+        force = max(force, abs(_wall_residual(net, c, bed.load)) / bed.load)
     return {
-        "force": float(np.max(np.abs(f[joined]), initial=0.0)) / mean_f if mean_f else math.inf,
+        "force": force,
         "heat": float(np.max(np.abs(q[core]), initial=0.0) / scale),
     }
 
@@ -1184,8 +1263,8 @@ SPLITS = 3
 def _increment(
     bed: _Bed,
     state: _State,
-    solved: tuple[FloatArray, FloatArray],
-    previous: tuple[FloatArray, FloatArray] | None,
+    solved: _Snapshot,
+    previous: _Snapshot | None,
     t_from: tuple[float, float],
     t_walls: tuple[float, float],
     skin: float,
@@ -1194,7 +1273,7 @@ def _increment(
     ratio: float = 1.0,
     depth: int = 0,
 ) -> tuple[dict[str, float], int, int, BoolArray]:
-    """One increment of the path from the previous state ``solved`` (x, θ) at wall
+    """One increment of the path from the previous state ``solved`` (x, θ, h) at wall
     temperatures ``t_from`` to ``t_walls`` (offsets from ``bed.t_base``).
 
     With an earlier state ``previous`` the increment starts from the secant predictor
@@ -1211,8 +1290,9 @@ def _increment(
         guess = (
             solved[0] + ratio * (solved[0] - previous[0]),
             solved[1] + ratio * (solved[1] - previous[1]),
+            solved[2] + ratio * (solved[2] - previous[2]),
         )
-        state.x, state.theta = guess[0].copy(), guess[1].copy()
+        _restore(state, guess)
         try:
             res, its, neg, joined = _solve_state(bed, state, t_walls, skin, rtol, max_iter)
             every = np.ones(bed.packing.n, bool)
@@ -1221,20 +1301,20 @@ def _increment(
                 return res, its, neg, joined
         except (NetworkConvergenceError, OverlapTooLargeError, UnjammedError):
             pass
-        state.x, state.theta = solved[0].copy(), solved[1].copy()
+        _restore(state, solved)
     try:
         res, more, neg, joined = _solve_state(bed, state, t_walls, skin, rtol, max_iter)
         return res, its + more, neg, joined
     except NetworkConvergenceError:
         if depth >= SPLITS:
             raise
-    state.x, state.theta = solved[0].copy(), solved[1].copy()
+    _restore(state, solved)
     mid = (0.5 * (t_from[0] + t_walls[0]), 0.5 * (t_from[1] + t_walls[1]))
     args = (skin, rtol, max_iter)
     _, first, neg, _ = _increment(
         bed, state, solved, previous, t_from, mid, *args, 0.5 * ratio, depth + 1
     )
-    half = (state.x.copy(), state.theta.copy())
+    half = _snapshot(state)
     res, second, more_neg, joined = _increment(
         bed, state, half, solved, mid, t_walls, *args, 1.0, depth + 1
     )
@@ -1272,7 +1352,7 @@ class _Located:
     def solve(
         self,
         state: _State,
-        previous: tuple[FloatArray, FloatArray] | None,
+        previous: _Snapshot | None,
         ratio: float,
         carried: BoolArray,
         t_from: tuple[float, float],
@@ -1286,7 +1366,7 @@ class _Located:
         mid = (0.5 * (t_from[0] + t_to[0]), 0.5 * (t_from[1] + t_to[1]))
         negative = 0
         for lo, hi in ((t_from, mid), (mid, t_to)):
-            here = (state.x.copy(), state.theta.copy())
+            here = _snapshot(state)
             args = (self.skin, self.rtol, self.max_iter, 0.5 * ratio)
             res, its, neg, joined = _increment(self.bed, state, here, previous, lo, hi, *args)
             self.iterations += its
@@ -1294,7 +1374,7 @@ class _Located:
                 JUMP_FACTOR * 0.5 * typical
             )
             if jumped and depth > 1:
-                state.x, state.theta = here[0].copy(), here[1].copy()
+                _restore(state, here)
                 half = (0.5 * typical, depth - 1)
                 res, neg, joined = self.solve(state, previous, 0.5 * ratio, carried, lo, hi, *half)
             negative = max(negative, neg)
@@ -1360,6 +1440,8 @@ def solve_network(
     max_iter: int = 100,
     normal_law: str = "hertz",
     yield_pressure_factor: float = YIELD_ONSET_FACTOR,
+    wall_stress: float | None = None,
+    area: float | None = None,
 ) -> NetworkResult:
     """Steady state of ``packing`` with its cold wall at ``t_cold`` and its hot wall at ``t_hot``.
 
@@ -1383,6 +1465,13 @@ def solve_network(
             × σ_y, σ_y the material's scalar (this solver's properties are constant): the
             weaker body's for a pair, the particle's for a wall contact.
         yield_pressure_factor: p_y/σ_y under ``thornton`` (default 1.6).
+        wall_stress: None (the default: both walls fixed at the packing's x bounds) or σ
+            [Pa], a dead load P = σA on the hot wall: its x h becomes one more unknown and
+            the mechanics minimises the enthalpy U + P h, so the steady state has
+            F_hot = P (``walls_m`` of the result gives the gap it settles at;
+            docs/network.md).
+        area: the A of P = σA [m²] (default the packing's cross-section); only with
+            ``wall_stress``.
 
     Raises:
         ParameterError: invalid input (``WallOverlapError`` for a centre on or past a wall).
@@ -1412,6 +1501,11 @@ def solve_network(
         normal_law,
         yield_pressure_factor,
     )
+    if wall_stress is not None:
+        a = packing.cross_section if area is None else positive("area", area, "m^2")
+        bed = replace(bed, load=positive("wall_stress", wall_stress, "Pa") * a)
+    elif area is not None:
+        raise ParameterError("area is the A of wall_stress: give it only with wall_stress")
     for name, t in (("t_cold", t_cold), ("t_hot", t_hot)):
         for a in np.unique(bed.alpha):
             expansion_factor(float(a), t, t_ref, name=name)
@@ -1427,6 +1521,7 @@ def solve_network(
         x0.copy(),
         r0.copy(),
         skin,
+        packing.walls[1],
     )
 
     # the isothermal state at T_ref
@@ -1443,7 +1538,7 @@ def solve_network(
     changes: list[ContactChange] = []
     c = _contacts(bed, state.net, state.x, bed.radii(state.theta))
     closed = _closed_set(state.net, c)
-    previous: tuple[FloatArray, FloatArray] | None = None
+    previous: _Snapshot | None = None
     record: list[tuple[tuple[float, float], int, float]] = []  # walls, λ < 0 met, largest move
     reached = isothermal
     for s in range(1, steps + 1):
@@ -1451,14 +1546,14 @@ def solve_network(
         offsets = ((t_ref - t_cold) * (1 - s / steps), t_ref - t_cold + (t_hot - t_ref) * s / steps)
         if s == steps:
             walls, offsets = (t_cold, t_hot), (0.0, t_hot - t_cold)
-        solved = (state.x.copy(), state.theta.copy())
+        solved = _snapshot(state)
         res, its, neg, joined = _increment(
             bed, state, solved, previous, reached, offsets, skin, rtol, max_iter
         )
         move = _largest_move(state.x, solved[0], joined & carried)
         typical = float(np.median([m for _, _, m in record[-JUMP_NEIGHBOURS:]] or [math.inf]))
         if neg and move > JUMP_FACTOR * typical:  # the branch ended: approach the fold
-            state.x, state.theta = solved[0].copy(), solved[1].copy()
+            _restore(state, solved)
             step = _Located(bed, skin, rtol, max_iter)
             res, neg, joined = step.solve(state, previous, 1.0, carried, reached, offsets, typical)
             its = step.iterations
@@ -1499,9 +1594,10 @@ DENSE_EIGEN, SHIFT_INVERT_EIGEN, LOBPCG_ITER = 600, 10_000, 40
 
 
 def _min_eigenvalue(bed: _Bed, net: ContactNetwork, c: _Contacts) -> float:
-    """Smallest eigenvalue of the stiffness on the moving degrees of freedom [N/m]."""
+    """Smallest eigenvalue of the stiffness on the moving degrees of freedom (with a loaded
+    hot wall's) [N/m]."""
     dof = _moving_dofs(bed, net, c)
-    return lowest_eigenvalue(_stiffness(bed, net, c)[dof][:, dof].tocsr())
+    return lowest_eigenvalue(sp.csr_matrix(_held_stiffness(bed, net, c, dof, dense=False)))
 
 
 def _shift_below_spectrum(a: sp.csc_matrix) -> tuple[float, SuperLU]:
@@ -1582,7 +1678,7 @@ def _result(
     n_on = c.normal[pair_on]
     stress = np.einsum("c,ca,cb->ab", c.force[pair_on] * c.dist[pair_on], n_on, n_on)
     stress[0, 0] += float(np.sum(force_on * net.wall_distances(state.x)[wall_on]))
-    stress /= packing.gap * packing.cross_section
+    stress /= (net.walls[1] - net.walls[0]) * packing.cross_section
     return NetworkResult(
         ids=packing.ids,
         positions_m=state.x,
@@ -1617,6 +1713,7 @@ def _result(
         t_ref_K=bed.t_ref,
         increments=steps,
         iterations=iterations,
+        walls_m=net.walls,
     )
 
 
