@@ -55,6 +55,7 @@ random:
   stresses: [1.0e+6, 1.0e+7, 1.0e+8]
   thermal_loads: [40.0]
   heating_step: 50.0
+  hold: search
   contact_mean: force
   tangents: reference
   box_expansion: 0.0

@@ -160,6 +160,8 @@ def test_schema_documents_every_key():
         ({"random": {"contact_mean": "median"}}, "['random']['contact_mean']"),
         ({"random": {"jamming": "extrapolate"}}, "['random']['jamming']"),
         ({"random": {"tangents": "heated"}}, "['random']['tangents']"),
+        ({"random": {"hold": "servo"}}, "['random']['hold']"),
+        ({"random": {"hold": "dead-load"}}, "random.hold: dead-load is the network solver's own"),
         ({"random": {"box_expansion": 2e-4}}, "['random']['box_expansion']"),
         ({"random": {"dem": {"heating_step": 0.0}}}, "['random']['dem']['heating_step']"),
         ({"random": {"friction": {"engine": "yade"}}}, "['random']['friction']['engine']"),
@@ -400,6 +402,7 @@ def test_effective_properties_table(full_run: Path):
     step = config.get("heating_step", 50.0)
     dem_step = config.get("dem", {}).get("heating_step") or step
     assert (t["heating_step_K"] == step).all()
+    assert (everything["stress_hold"] == config.get("hold", "search")).all()
     assert (everything.loc[everything["method"] != "network", "heating_step_K"] == dem_step).all()
     boxed = everything["packing"] == "random"
     assert (everything.loc[boxed, "box_expansion_per_K"] == config.get("box_expansion", 0.0)).all()

@@ -63,6 +63,7 @@ from analysis.models.affine_emt import affine_medium
 from analysis.models.alpha_tilde import alpha_tilde_eq22
 from analysis.models.effective_properties import (
     HEATING_STEP,
+    STRESS_HOLDS,
     TANGENT_STATES,
     measure,
     network_solver,
@@ -92,6 +93,7 @@ COLUMNS = (
     "temperature_K",
     "t_ref_K",
     "heating_step_K",
+    "stress_hold",
     "box_expansion_per_K",
     "expansion_per_K",
     "beta_per_K",
@@ -360,9 +362,11 @@ def _row(
     material: Material,
     spec: PackingSpec | None,
     heating_step: float,
+    hold: str = STRESS_HOLDS[0],
 ) -> dict[str, Any]:
     """The unmeasured row of a state (σ, T) on the heating path of steps ≤ ``heating_step``
-    K: its identity, Eq 22's α̃ and every measured column NaN (or -1, None)."""
+    K, σ held by ``hold``: its identity, Eq 22's α̃ and every measured column NaN (or -1,
+    None)."""
     return {
         "packing": kind,
         "seed": seed,
@@ -374,6 +378,7 @@ def _row(
         "temperature_K": temperature,
         "t_ref_K": t_ref,
         "heating_step_K": heating_step,
+        "stress_hold": hold,
         "box_expansion_per_K": float("nan"),
         "expansion_per_K": material.expansion,
         "alpha_tilde_eq22_per_K": eq22(stress, temperature, t_ref, material),
@@ -492,18 +497,22 @@ def random_states(
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
     box_expansion: float = 0.0,
+    hold: str = STRESS_HOLDS[0],
 ) -> list[dict[str, Any]]:
     """One row per state (σ, T) of a random packing: ``beds`` maps each σ to the packing
     generated at σ (isothermal at T_ref) and its spec; every T is measured from it, on the
-    constant-σ heating path of steps ≤ ``heating_step`` K with the lateral box expanding by
-    ``box_expansion`` [1/K], ε_c of α̃ by ``contact_mean``, the tangents at the state
-    ``tangents`` names (``measure``)."""
+    constant-σ heating path of steps ≤ ``heating_step`` K with σ held by ``hold`` and the
+    lateral box expanding by ``box_expansion`` [1/K], ε_c of α̃ by ``contact_mean``, the
+    tangents at the state ``tangents`` names (``measure``)."""
     rows = []
     for stress, (packing, spec) in beds.items():
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = _random_row(stress, t, t_ref, heating_step, box_expansion, spec, stats, checks)
+            row = {
+                **_random_row(stress, t, t_ref, heating_step, box_expansion, spec, stats, checks),
+                "stress_hold": hold,
+            }
             rows.append(
                 _measured_row(
                     row,
@@ -513,6 +522,7 @@ def random_states(
                     contact_mean=contact_mean,
                     tangents=tangents,
                     box_expansion=box_expansion,
+                    hold=hold,
                     **_fabric(stats),
                 )
             )
@@ -654,10 +664,12 @@ def chain_states(
     heating_step: float = HEATING_STEP,
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
+    hold: str = STRESS_HOLDS[0],
 ) -> list[dict[str, Any]]:
     """One row per state of the simple-cubic chain of n spheres, through ``measure`` (the
-    constant-σ heating path of steps ≤ ``heating_step`` K, ε_c by ``contact_mean``: on the
-    chain both means are equal; the tangents at the state ``tangents`` names)."""
+    constant-σ heating path of steps ≤ ``heating_step`` K, σ held by ``hold``, ε_c by
+    ``contact_mean``: on the chain both means are equal; the tangents at the state
+    ``tangents`` names)."""
     rows = []
     for stress in stresses:
         eps = chain_strain(stress, material)
@@ -666,7 +678,7 @@ def chain_states(
         checks = state_checks(bed, material, t_ref, lateral="locked")
         for t in temperatures:
             row = {
-                **_row("sc", None, n, stress, t, t_ref, material, None, heating_step),
+                **_row("sc", None, n, stress, t, t_ref, material, None, heating_step, hold),
                 "coordination": 6.0,
                 "packing_fraction": phi,
                 "rattler_fraction": 0.0,
@@ -684,6 +696,7 @@ def chain_states(
                     heating_step=heating_step,
                     contact_mean=contact_mean,
                     tangents=tangents,
+                    hold=hold,
                 )
             )
     return rows
@@ -738,6 +751,7 @@ REARRANGEMENT_KEYS = (
     "stress_Pa",
     "temperature_K",
     "heating_step_K",
+    "stress_hold",
     "box_expansion_per_K",
 )
 #: The counts and statistics of each ``rearrangement_table`` group.

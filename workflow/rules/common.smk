@@ -322,6 +322,7 @@ def random_state_params():
         "stresses": [float(s) for s in r["stresses"]],
         "temperatures": [t_ref + float(dt) for dt in r["thermal_loads"]],
         "heating_step": float(r["heating_step"]),
+        "hold": str(r["hold"]),
         **random_measure_params(),
     }
 
@@ -374,6 +375,12 @@ def check_random():
     d = r["dem"]
     if not d["engines"]:
         return
+    if r["hold"] != "search":
+        raise ConfigError(
+            f"random.hold: {r['hold']} is the network solver's own (no engine holds a dead "
+            "load), and the DEM rows must follow the network rows' path: set random.hold: "
+            "search or random.dem.engines: []"
+        )
     check_random_subset(r, "dem", ("sizes", "seeds", "stresses", "thermal_loads"))
     if not d["stress_rtol"] >= 10 * d["tolerance"]:
         raise ConfigError(

@@ -484,6 +484,17 @@ properties:
         exclusiveMinimum: 0
         maximum: 5000
         default: 50.0
+      hold:
+        description: >-
+          How the constant-σ states of the network rows hold σ (docs/assumptions.md RB8; the
+          column stress_hold): search (a servo: every state at a fixed gap, the gap found
+          by a secant search, snapping where σ(L) jumps; what the DEM rows do) or dead-load
+          (the hot wall under the load σA as one more unknown of the network solver: each
+          state one descent of the enthalpy, a loaded dilatometer; network only, so
+          random.dem.engines must be empty).
+        type: string
+        enum: [search, dead-load]
+        default: search
       contact_mean:
         description: >-
           How the contact strain ε_c of the α̃ construction averages over the closed pair

@@ -26,6 +26,7 @@ with logged(snakemake.log[0]):
         p.contact_mean,
         p.tangents,
         p.box_expansion,
+        p.hold,
     )
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)

@@ -20,6 +20,7 @@ with logged(snakemake.log[0]):
         p.heating_step,
         p.contact_mean,
         p.tangents,
+        p.hold,
     )
     with open(snakemake.output[0], "w") as f:
         json.dump(rows, f, indent=1)
