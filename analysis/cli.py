@@ -282,6 +282,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="lateral motion of a --model network packing: free (3D) or locked (x only, "
         "for simple-cubic lattices, which have no shear stiffness) (default: %(default)s)",
     )
+    solve.add_argument(
+        "--wall-stress",
+        type=float,
+        default=None,
+        metavar="PA",
+        help="hold the hot wall of a --model network packing under this stress [Pa] over "
+        "the packing's cross-section (a dead load: the wall settles where the bed carries "
+        "it, walls_m in the JSON) instead of fixing it at the packing's x bound "
+        "(default: fixed)",
+    )
 
     sim = sub.add_parser(
         "simulate",
@@ -470,6 +480,7 @@ def _solve_network(args: argparse.Namespace) -> dict[str, object]:
         path=args.path or "quasi-static",
         lateral=args.lateral,
         normal_law=args.normal_law,
+        wall_stress=args.wall_stress,
     )
     validity = network_validity(
         result, packing, material, wall=args.wall, normal_law=args.normal_law
@@ -481,8 +492,8 @@ def _solve_network(args: argparse.Namespace) -> dict[str, object]:
 def _solve(args: argparse.Namespace) -> dict[str, object]:
     if args.model == "network":
         return _solve_network(args)
-    if args.packing is not None or args.path is not None:
-        raise ParameterError("--packing and --path belong to --model network")
+    if args.packing is not None or args.path is not None or args.wall_stress is not None:
+        raise ParameterError("--packing, --path and --wall-stress belong to --model network")
     readings = Readings(
         conductance=args.conductance,
         wall=args.wall,

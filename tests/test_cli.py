@@ -209,7 +209,7 @@ def test_every_option_has_help_with_its_default_or_required(command):
             "columns",
             "friction",  # a dimensionless coefficient
         ):
-            assert re.search(r"\[(K|m|s|MB)\]|strain|tolerance", text), action.dest
+            assert re.search(r"\[(K|m|s|MB|Pa)\]|strain|tolerance", text), action.dest
 
 
 @pytest.mark.parametrize("argv", [["--help"], ["solve", "--help"], ["simulate", "--help"]])
@@ -300,6 +300,25 @@ def test_simulate_json_of_a_bed_says_what_force_is_and_gives_columns(tmp_path, c
     chain = solve_model("pma", 0.05, 300.0, 340.0, n_particles=3).force_N
     assert lattice["force_per_column_N"] == pytest.approx(chain, rel=1e-4)
     assert _keys(out) <= _readme_keys(), _keys(out) - _readme_keys()
+
+
+def test_solve_network_under_a_wall_stress_settles_where_the_bed_carries_it(capsys):
+    """``--wall-stress``: the stored n = 30 bed (1 MPa as generated) under 1.3 MPa ends
+    shorter, its hot wall carrying 1.3 MPa over the cross-section; the option belongs to
+    --model network."""
+    from random_beds import GENERATED_BED, generated_bed
+
+    bed = generated_bed()
+    argv = ["solve", "--model", "network", "--packing", str(GENERATED_BED), "--t-cold", "300"]
+    argv += ["--t-hot", "300", "--path", "sudden", "--wall-stress", "1.3e6", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    cold, hot = out["walls_m"]
+    assert cold == 0.0 < hot < bed.gap
+    assert out["force_hot_N"] / bed.cross_section == pytest.approx(1.3e6, rel=1e-9)
+    pma = ["solve", "--model", "pma", "--strain", "0.005", "--t-cold", "300", "--t-hot", "340"]
+    assert main([*pma, "--wall-stress", "1e6"]) == 2
+    assert "--wall-stress belong to --model network" in capsys.readouterr().err
 
 
 def test_solve_network_on_a_packing_file_equals_the_pma(tmp_path, capsys):
