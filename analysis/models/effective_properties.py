@@ -106,6 +106,20 @@ StateSolver = Callable[[Packing, float, float, float], SteadyState]
 StressSolver = Callable[[Packing, float], tuple[Packing, SteadyState]]
 
 
+def _sudden(
+    materials: Material | Mapping[int, Material], **options: Any
+) -> Callable[[Packing, float, float, float], NetworkResult]:
+    """(packing, T1, T2, T_ref) → ``solve_network``'s state on the ``sudden`` path (each
+    state from the given positions) with ``options``."""
+
+    def solve(packing: Packing, t_cold: float, t_hot: float, t_ref: float) -> NetworkResult:
+        return solve_network(
+            packing, materials, t_cold, t_hot, t_ref=t_ref, path="sudden", **options
+        )
+
+    return solve
+
+
 def network_solver(
     materials: Material | Mapping[int, Material],
     *,
@@ -117,23 +131,14 @@ def network_solver(
 ) -> StateSolver:
     """The network solver (``solve_network``, ``sudden`` path: each state from the given
     positions) as a ``StateSolver``."""
-
-    def solve(packing: Packing, t_cold: float, t_hot: float, t_ref: float) -> NetworkResult:
-        return solve_network(
-            packing,
-            materials,
-            t_cold,
-            t_hot,
-            t_ref=t_ref,
-            path="sudden",
-            lateral=lateral,
-            rtol=rtol,
-            normal_law=normal_law,
-            yield_pressure_factor=yield_pressure_factor,
-            conductance_law=conductance_law,
-        )
-
-    return solve
+    return _sudden(
+        materials,
+        lateral=lateral,
+        rtol=rtol,
+        normal_law=normal_law,
+        yield_pressure_factor=yield_pressure_factor,
+        conductance_law=conductance_law,
+    )
 
 
 def dead_load_solver(
@@ -150,27 +155,22 @@ def dead_load_solver(
     ``wall_stress``; A = ``area`` or each packing's cross-section) as a ``StressSolver``:
     each state one isothermal solve at T (T_ref = T: the packing's radii are R(T)) from
     the positions and gap given, the wall settling where F_hot = σA."""
-    positive("stress", stress, "Pa")
+    solve = _sudden(
+        materials,
+        lateral=lateral,
+        rtol=rtol,
+        normal_law=normal_law,
+        yield_pressure_factor=yield_pressure_factor,
+        wall_stress=positive("stress", stress, "Pa"),
+        area=area,
+    )
 
-    def solve(packing: Packing, t: float) -> tuple[Packing, SteadyState]:
-        r = solve_network(
-            packing,
-            materials,
-            t,
-            t,
-            t_ref=t,
-            path="sudden",
-            lateral=lateral,
-            rtol=rtol,
-            normal_law=normal_law,
-            yield_pressure_factor=yield_pressure_factor,
-            wall_stress=stress,
-            area=area,
-        )
+    def held(packing: Packing, t: float) -> tuple[Packing, SteadyState]:
+        r = solve(packing, t, t, t)
         hi = (r.walls_m[1], packing.box_hi[1], packing.box_hi[2])
         return dataclasses.replace(packing, positions=packing.wrap(r.positions_m), box_hi=hi), r
 
-    return solve
+    return held
 
 
 def wall_stress(result: SteadyState, area: float) -> float:
