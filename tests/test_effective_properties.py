@@ -417,7 +417,7 @@ def test_the_gap_search_reads_an_unjammed_gap_as_zero_stress():
 
 
 def test_rearrangement_table_counts_each_path_and_names_its_failures():
-    """One group per (method, n, σ, T, heating step, box): reached, rearranged, shortened
+    """One group per (method, n, σ, T, heating step, hold, box): reached, rearranged, shortened
     (β < 0) and failed rows add up to the states, each failure by its reason; the changed
     fraction and K are over the reached rows."""
     bed = generated_bed()
@@ -450,6 +450,20 @@ def test_rearrangement_table_counts_each_path_and_names_its_failures():
     assert first["lateral_stress_ratio_mean"] == pytest.approx(row["lateral_stress_ratio"])
     assert first["changed_fraction_median"] > 0.0  # the failures' −1/−1 left out
     assert (got.iloc[1]["states"], got.iloc[1]["failure_reasons"]) == (1, "")
+
+
+def test_random_rows_hold_sigma_as_asked_and_say_so():
+    """``random_states(hold=…)``: the stored bed's 340 K row under the search and under the
+    dead load, the same β (no rearrangement), ``stress_hold`` naming each; the
+    rearrangements table keeps them apart."""
+    bed = generated_bed()
+    spec = PackingSpec(n=30, seed=1, stress=1e6)
+    (searched,) = random_states({1e6: (bed, spec)}, [T_REF + 40.0], T_REF)
+    (held,) = random_states({1e6: (bed, spec)}, [T_REF + 40.0], T_REF, hold="dead-load")
+    assert (searched["stress_hold"], held["stress_hold"]) == ("search", "dead-load")
+    assert held["error"] == ""
+    assert held["beta_per_K"] == pytest.approx(searched["beta_per_K"], rel=1e-8)
+    assert len(rearrangement_table(pd.DataFrame([searched, held]))) == 2
 
 
 def test_a_heated_bed_that_collapses_settles_and_carries_its_stress_again():
