@@ -536,6 +536,8 @@ def test_claims_random(full_run: Path):
     assert np.isfinite(beta["found"])
     assert beta["holds"] == (abs(beta["found"]) <= 0.1)
     assert np.isfinite(claims.loc["random_alpha_tilde_is_eq22", "found"])
+    for claim in ("sc_calibration", "sc_alpha_tilde_predicts_random_beta"):
+        assert "network solver (σ held by search)" in claims.loc[claim, "judged_on"], claim
 
 
 def test_friction_study_runs_and_is_judged(full_run: Path):

@@ -768,6 +768,11 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
         worst = plastic["max_pressure_to_yield_ratio"].max()
         return f"; {len(plastic)} of {len(part)} states beyond the elastic limit (p0/p_y up to {worst:.3g})"
 
+    def held(part: pd.DataFrame) -> str:
+        """``judged_on``'s note on how the states held σ (``stress_hold``, RB8)."""
+        holds = sorted(set(part["stress_hold"].dropna()))
+        return f" (σ held by {' and '.join(holds)})" if holds else ""
+
     def rearranged(part: pd.DataFrame) -> str:
         """``judged_on``'s note on the rearranged states left out of the means."""
         count = int(part["rearranged"].eq(True).sum())
@@ -790,16 +795,19 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
                 "criterion": f"<= {SC_CALIBRATION_TOLERANCE:g}",
                 "holds": bool(np.all(np.abs(rel) <= SC_CALIBRATION_TOLERANCE)),
                 "n_particles": int(sc["n"].iloc[0]),
-                "judged_on": f"simple-cubic chain, {len(sc)} states, network solver{limit(sc)}",
+                "judged_on": (
+                    f"simple-cubic chain, {len(sc)} states, network solver{held(sc)}{limit(sc)}"
+                ),
             }
         )
     summary = random_summary(table)
     for n, group in summary.groupby("n"):
+        beds = table[(table["packing"] == "random") & (table["n"] == n)]
         where = (
             f"random beds n = {n}, {seed_count(group['seeds'])} per state, "
-            f"{len(group)} states, network solver"
-            + limit(converged(table[(table["packing"] == "random") & (table["n"] == n)]))
-            + rearranged(table[(table["packing"] == "random") & (table["n"] == n)])
+            f"{len(group)} states, network solver{held(beds)}"
+            + limit(converged(beds))
+            + rearranged(beds)
         )
         for claim, column, tol, statement in (
             (
@@ -820,7 +828,6 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
             measure = f"signed ⟨{column.removesuffix('_mean')}⟩/α̃_Eq22 − 1 of the largest miss"
             statement = f"{statement} within {tol:.0%} at every state"
             rows.append(_eq22_claim(claim, statement, measure, group, column, tol, int(n), where))
-        beds = table[(table["packing"] == "random") & (table["n"] == n)]
         beds = beds.drop_duplicates(["seed", "stress_Pa"])
         ratios = beds["sticking_beta_ratio"].to_numpy(dtype=float)
         ratios = ratios[np.isfinite(ratios)]
