@@ -14,7 +14,9 @@ infinite radius). The steady state satisfies, for every particle that is not a r
     Σ_n F^{mn} n^{nm} + Σ_walls F^{mw} e^{mw} = 0                            (Eq 1)
     Σ_n H^{mn} (T_n − T_m) + Σ_walls H^{mw} (T_w − T_m) = 0                  (Eq 2)
 
-with the walls as Dirichlet nodes at T1 (``box_lo[0]``) and T2 (``box_hi[0]``). Eq 2 is a
+with the walls as Dirichlet nodes at T1 (``box_lo[0]``) and T2 (``box_hi[0]``); the walls
+are fixed, or the hot wall carries a dead load P = σA (``wall_stress``): its x h is one more
+unknown and the mechanics minimises the enthalpy U + P h (F_hot = P at the state). Eq 2 is a
 sparse graph Laplacian L T = b. Eq 1 is the stationarity of the Hertz energy
 U = Σ (8/15) E^{mn} (R^{mn})^{1/2} γ^{5/2} at fixed radii; its Hessian (the stiffness on the
 contact network) per contact is k_n n nᵀ − (F/d)(I − n nᵀ), k_n = dF/dγ.
