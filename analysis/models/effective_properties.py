@@ -428,8 +428,9 @@ def _heating_step(
     ``growth`` [1/K] (``_searched``), or under a dead load (``path.held``) one descent from
     that first gap. A step whose search or descent fails (more snaps, a solve that does not
     converge or unjams, no gap found) is done as two halves, each from its own start, at
-    most ``STEP_SPLITS`` times over; the failure of the last halving is raised. ``events`` receives each halving (``split``, at the step's end T) and the
-    branch ends of the steps that succeed."""
+    most ``STEP_SPLITS`` times over; the failure of the last halving is raised. ``events``
+    receives each halving (``split``, at the step's end T) and the branch ends of the
+    steps that succeed."""
     start = _radii_at(p, path.packing, path.materials, t, path.t_ref, path.box_expansion)
     guess = p.gap * (1.0 + growth * (t - t_prev))
     passed: list[tuple[float, str]] = []
