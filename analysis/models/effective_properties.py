@@ -582,18 +582,12 @@ def state_at_stress(
         "max_iter": max_iter,
         "stiffness": stiffness,
     }
-    if path == "direct" and held is not None:
-        start_t = _radii_at(packing, packing, materials, temperature, t_ref, box_expansion)
-        return held(start_t, temperature)
     if path == "direct":
+        heated = _radii_at(packing, packing, materials, temperature, t_ref, box_expansion)
+        if held is not None:
+            return held(heated, temperature)
         try:
-            return _gap_search(
-                _radii_at(packing, packing, materials, temperature, t_ref, box_expansion),
-                solver,
-                temperature=temperature,
-                gap=packing.gap,
-                **search,
-            )
+            return _gap_search(heated, solver, temperature=temperature, gap=packing.gap, **search)
         except _BranchEndError:
             raise RuntimeError(
                 f"no gap carrying {stress:.6g} Pa at {temperature} K: sigma(L) jumps across it"

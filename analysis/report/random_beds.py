@@ -509,10 +509,9 @@ def random_states(
         stats = packing_statistics(packing, spec.material)
         checks = state_checks(packing, spec.material, t_ref, stats=stats)
         for t in temperatures:
-            row = {
-                **_random_row(stress, t, t_ref, heating_step, box_expansion, spec, stats, checks),
-                "stress_hold": hold,
-            }
+            row = _random_row(
+                stress, t, t_ref, heating_step, box_expansion, spec, stats, checks, hold
+            )
             rows.append(
                 _measured_row(
                     row,
@@ -538,12 +537,22 @@ def _random_row(
     spec: PackingSpec,
     stats: PackingStats,
     checks: Mapping[str, Any],
+    hold: str = STRESS_HOLDS[0],
 ) -> dict[str, Any]:
     """The unmeasured row of a random packing's state, on the heating path of steps
-    ≤ ``heating_step`` K in a lateral box growing by ``box_expansion`` [1/K], with its
-    statistics and checks."""
+    ≤ ``heating_step`` K, σ held by ``hold``, in a lateral box growing by ``box_expansion``
+    [1/K], with its statistics and checks."""
     row = _row(
-        "random", spec.seed, spec.n, stress, temperature, t_ref, spec.material, spec, heating_step
+        "random",
+        spec.seed,
+        spec.n,
+        stress,
+        temperature,
+        t_ref,
+        spec.material,
+        spec,
+        heating_step,
+        hold,
     )
     return {
         **row,
