@@ -16,6 +16,7 @@ from analysis.contact import CONDUCTANCE_LAWS
 from analysis.geometry.network import ContactNetwork
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304, Material
+from analysis.models import network
 from analysis.models.network import (
     NetworkConvergenceError,
     UnjammedError,
@@ -466,6 +467,50 @@ def test_generated_bed_rearranges_on_the_quasi_static_path():
     d = slow.to_dict()["rearrangements"][0]
     assert d["t_hot_K"] == 1075.0
     assert d["displacement_m"] == first.displacement_m
+
+
+def test_large_systems_take_the_levenberg_step_by_conjugate_gradients(monkeypatch):
+    """Above ``DIRECT_DOFS`` an indefinite stiffness's Levenberg step (K + μI)⁻¹f is solved
+    by CG instead of the LU. With every system routed through the sparse model, a seeded
+    30-sphere bed heated suddenly 300 → 700 K reaches the same state both ways, through
+    tens of Levenberg steps each. Measured: 30 and 30 shifted steps, positions equal to
+    4·10⁻¹³ R, force to 9·10⁻¹³."""
+    from analysis.geometry.generate import PackingSpec, generate_packing
+
+    bed = generate_packing(PackingSpec(n=30, seed=1, strain=0.02)).packing
+    shifts: list[float] = []
+
+    class Recorded(network._SparseModel):
+        def __init__(self, *args: object) -> None:
+            super().__init__(*args)
+            shifts.append(self.shift)
+
+    solves: list[int] = []
+    pcg = network._pcg
+
+    def counted(a: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray | None, bool]:
+        solves.append(b.size)
+        return pcg(a, b, rtol)
+
+    monkeypatch.setattr(network, "_SparseModel", Recorded)
+    monkeypatch.setattr(network, "_pcg", counted)
+    monkeypatch.setattr(network, "DENSE_EIGEN", 0)
+    states, levenberg, cg_solves = [], [], []
+    for direct in (10**9, 0):  # the LU everywhere, then CG everywhere
+        monkeypatch.setattr(network, "DIRECT_DOFS", direct)
+        shifts.clear()
+        solves.clear()
+        states.append(solve_network(bed, STAINLESS_304, T1, 700.0, path="sudden"))
+        levenberg.append(sum(1 for mu in shifts if mu > 0.0))
+        cg_solves.append(len(solves))
+    lu, cg = states
+    assert min(levenberg) >= 10
+    assert cg_solves[0] == 0
+    assert cg_solves[1] > 2 * levenberg[1]
+    assert max(max(s.residuals.values()) for s in states) <= 1e-10
+    radius = float(bed.radii_ref.mean())
+    assert np.abs(cg.positions_m - lu.positions_m).max() <= 1e-10 * radius
+    assert cg.force_N == pytest.approx(lu.force_N, rel=1e-10, abs=0)
 
 
 @pytest.mark.parametrize("dt", [1e-3, 0.1])

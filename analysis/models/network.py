@@ -617,7 +617,7 @@ def _heat(
     ) + sp.diags(diag)
     lap_free = lap[free][:, free].tocsr()
     q = _heat_flows(net, h, hw, out, theta_walls)[0][free]
-    delta = _pcg(lap_free, q, HEAT_RTOL) if free.size > DIRECT_DOFS else None
+    delta = _pcg(lap_free, q, HEAT_RTOL)[0] if free.size > DIRECT_DOFS else None
     if delta is None:  # small (or CG stalled): a direct solve
         delta = splu(lap_free.tocsc()).solve(q)
     out[free] += delta
@@ -630,19 +630,20 @@ def _dot(u: FloatArray, v: FloatArray) -> float:
     return float(np.einsum("i,i->", u, v))
 
 
-def _pcg(a: sp.csr_matrix, b: FloatArray, rtol: float) -> FloatArray | None:
+def _pcg(a: sp.csr_matrix, b: FloatArray, rtol: float) -> tuple[FloatArray | None, bool]:
     """Jacobi-preconditioned conjugate gradients for A x = b, |A x − b| ≤ rtol |b|.
 
-    Returns None when A shows a direction of non-positive curvature (pᵀ A p ≤ 0: A is not
-    positive definite) or the iteration limit (2000 + size/10) is reached.
+    Returns (x, False), or (None, True) when A shows a direction of non-positive curvature
+    (pᵀ A p ≤ 0: A is not positive definite), (None, False) when the iteration limit
+    (2000 + size/10) is reached.
     """
     d = a.diagonal()
     x = np.zeros(b.size)
     goal = rtol**2 * _dot(b, b)
     if goal == 0.0:
-        return x
+        return x, False
     if np.any(d <= 0.0):
-        return None
+        return None, True
     m_inv = 1.0 / d
     res = b.copy()
     z = m_inv * res
@@ -652,17 +653,17 @@ def _pcg(a: sp.csr_matrix, b: FloatArray, rtol: float) -> FloatArray | None:
         ap = a @ p
         curvature = _dot(p, ap)
         if curvature <= 0.0:
-            return None
+            return None, True
         step = rz / curvature
         x += step * p
         res -= step * ap
         if _dot(res, res) <= goal:
-            return x
+            return x, False
         z = m_inv * res
         rz_next = _dot(res, z)
         p = z + (rz_next / rz) * p
         rz = rz_next
-    return None
+    return None, False
 
 
 @dataclass
@@ -789,20 +790,35 @@ class _DenseModel:
 class _SparseModel:
     """``_DenseModel`` for a large sparse K.
 
-    ``newton`` from Jacobi-preconditioned CG (above ``DIRECT_DOFS``) or the symmetric LU when
-    K is positive definite; otherwise a Levenberg step (K + μI)⁻¹f with the smallest
-    quadrupling shift μ (from ``shift``) that makes K + μI positive definite, shortened
-    to the trust radius by ``step``.
+    ``newton`` when K is positive definite; otherwise a Levenberg step (K + μI)⁻¹f with the
+    smallest quadrupling shift μ (from ``shift``) that makes K + μI positive definite,
+    shortened to the trust radius by ``step``. Up to ``DIRECT_DOFS`` each system is solved
+    by the symmetric LU, which also counts K's negative eigenvalues (``negative``); above,
+    by Jacobi-preconditioned CG (no factorisation), a shift taken as large enough when CG
+    meets no direction of non-positive curvature and its step s has fᵀs > 0 and a
+    positive model decrease (so every shortening of it has one), and ``negative`` is 1
+    when K showed such a direction (a lower bound of the count).
     """
 
     def __init__(self, k: sp.csr_matrix, f: FloatArray, eta: float, shift: float) -> None:
         self.k, self.f = k, f
         self.newton: FloatArray | None = None
         self.negative, self.shift = 0, 0.0
+        diag = float(np.abs(k.diagonal()).mean())
         if f.size > DIRECT_DOFS:
-            self.newton = _pcg(k, f, eta)
+            self.newton, indefinite = _pcg(k, f, eta)
             if self.newton is not None:
                 return
+            self.negative = int(indefinite)
+            eye = sp.identity(k.shape[0], format="csr")
+            self.shift = max(shift, 1e-10 * diag)
+            while True:  # CG may miss a negative mode: the step must lower the model too
+                step = _pcg(k + self.shift * eye, f, eta)[0]
+                if step is not None and _dot(f, step) > 0.0 and self.predicted(step) > 0.0:
+                    break
+                self.shift *= 4.0
+            self.levenberg = step
+            return
         kk = k.tocsc()
         try:
             lu, neg = _inertia(kk)
@@ -814,7 +830,6 @@ class _SparseModel:
                 self.newton = step
                 return
         self.negative = max(neg, 0)
-        diag = float(np.abs(kk.diagonal()).mean())
         eye = sp.identity(kk.shape[0], format="csc")
         self.shift = max(shift, 1e-10 * diag)
         while True:
@@ -952,6 +967,9 @@ ARMIJO, HALVINGS, TRUST_START, MARGIN_LIMIT = 1e-4, 50, 0.5, 5.0
 #: A relaxation whose mean contact force falls below this fraction of the largest it met
 #: has unloaded: the overlaps vanish geometrically (Newton on γ^{3/2}) and the bed is unjammed.
 UNLOADED = 1e-12
+#: Newton steps (positive-definite K) in a row that set no new low of the residual: the
+#: relaxation is at its rounding floor and stops.
+FLAT_NEWTON = 5
 
 
 def _relax(
@@ -964,11 +982,13 @@ def _relax(
     load-bearing contacts), a trust-region step on the same quadratic model, the radius
     adapted to the ratio of actual to predicted energy decrease. Energy changes are formed
     from the step itself (``_energy_change``), so the descent test holds to the residual
-    floor. Stops at residual ≤ tol, after max_iter steps, or when no step lowers the energy
-    (the rounding floor).
+    floor. Stops at residual ≤ tol, after max_iter steps, or at the rounding floor: when no
+    step lowers the energy, or after ``FLAT_NEWTON`` Newton steps in a row that did not
+    lower the least residual of their run.
     """
     nd = bed.dims.size
     negative, shift = 0, 0.0
+    low, flat = math.inf, 0  # the least residual of the present run of Newton steps
     radius = TRUST_START * skin
     limit = _margin_limit(bed, r, skin)
     for it in range(1, max_iter + 1):
@@ -1008,6 +1028,14 @@ def _relax(
             model = _SparseModel(kk, fd, eta, shift / 16.0)
             shift = model.shift or shift
         negative = max(negative, model.negative)
+        if model.newton is None:
+            low, flat = math.inf, 0
+        elif res < low:
+            low, flat = res, 0
+        else:
+            flat += 1
+            if flat >= FLAT_NEWTON:
+                return it, negative
         accepted = False
         for _ in range(HALVINGS):
             s = model.step(radius) if model.newton is None else model.newton
