@@ -1,15 +1,14 @@
-"""Large beds' linear solves: the symmetric LU against conjugate gradients, side by side.
+"""Large beds' Levenberg steps: conjugate gradients against shifted sparse LUs, side by side.
 
-``python benchmarks/bench_large_solves.py N T SEED ...`` (e.g. ``1000 340 1 2``) generates
-each seed's n = N bed at σ = 1 MPa (304SS, ±10 % radii) and measures its constant-σ state
-at T (T_ref = 300 K) under the dead load (``measure(hold="dead-load")``, the three tangents
-included) twice in this process: with ``DIRECT_DOFS`` raised above the bed's degrees of
-freedom (every system by the symmetric LU, as for beds below ``DIRECT_DOFS``: the
-indefinite stiffness's Levenberg shifts found by factorising), then with the default
-(above ``DIRECT_DOFS``: Jacobi-preconditioned CG, docs/network.md). One JSON line per seed:
-each route's β/α, α̃/α, pair contacts changed (of the reference state's) and time, the two
-β's difference, and the LU's time over CG's. Run with one BLAS thread
-(OPENBLAS_NUM_THREADS=1) on the shared machine.
+``python benchmarks/bench_large_solves.py N T SEED ...`` (e.g. ``3000 340 1``) generates each
+seed's n = N bed at σ = 1 MPa (304SS, ±10 % radii) and measures its constant-σ state at T
+(T_ref = 300 K) under the dead load (``measure(hold="dead-load")``, the three tangents
+included) twice in this process: with ``LEVENBERG_CG_DOFS`` at 0 (an indefinite
+stiffness's Levenberg shift judged by Jacobi-preconditioned CG and the step solved by it,
+docs/network.md "Large beds"), then above the bed's degrees of freedom (the shift found
+by factorising K + μI, its inertia counted). One JSON line per route as it ends (β/α,
+α̃/α, pair contacts changed of the reference state's, time), then the LU route's time
+over CG's. Run with one BLAS thread (OPENBLAS_NUM_THREADS=1) on the shared machine.
 """
 
 import json
@@ -23,9 +22,9 @@ from analysis.models.effective_properties import measure
 T_REF, STRESS = 300.0, 1e6
 
 
-def measured(generated: GeneratedPacking, spec: PackingSpec, t: float, direct: int) -> dict:
-    """The dead-load state at t with ``DIRECT_DOFS`` = direct: its numbers and time."""
-    default, network.DIRECT_DOFS = network.DIRECT_DOFS, direct
+def measured(generated: GeneratedPacking, spec: PackingSpec, t: float, above: int) -> dict:
+    """The dead-load state at t with ``LEVENBERG_CG_DOFS`` = above: its numbers and time."""
+    default, network.LEVENBERG_CG_DOFS = network.LEVENBERG_CG_DOFS, above
     try:
         t0 = time.perf_counter()
         e = measure(
@@ -40,7 +39,7 @@ def measured(generated: GeneratedPacking, spec: PackingSpec, t: float, direct: i
         )
         elapsed = time.perf_counter() - t0
     finally:
-        network.DIRECT_DOFS = default
+        network.LEVENBERG_CG_DOFS = default
     alpha = spec.material.expansion
     return {
         "beta/alpha": round(e.beta / alpha, 5),
@@ -54,12 +53,13 @@ def main(n: int, t: float, seeds: list[int]) -> None:
     for seed in seeds:
         spec = PackingSpec(n=n, seed=seed, stress=STRESS)
         generated = generate_packing(spec)
-        out: dict = {"n": n, "seed": seed, "T": t}
-        out["lu"] = measured(generated, spec, t, 3 * n + 10)
-        out["cg"] = measured(generated, spec, t, network.DIRECT_DOFS)
-        out["beta difference"] = out["cg"]["beta/alpha"] - out["lu"]["beta/alpha"]
-        out["lu/cg time"] = round(out["lu"]["time_s"] / out["cg"]["time_s"], 2)
-        print(json.dumps(out), flush=True)
+        times = {}
+        for route, above in (("cg", 0), ("lu", 3 * n + 10)):
+            out = {"n": n, "seed": seed, "T": t, "route": route}
+            out.update(measured(generated, spec, t, above))
+            times[route] = out["time_s"]
+            print(json.dumps(out), flush=True)
+        print(json.dumps({"n": n, "seed": seed, "lu/cg time": round(times["lu"] / times["cg"], 2)}))
 
 
 if __name__ == "__main__":

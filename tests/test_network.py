@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -470,43 +471,46 @@ def test_generated_bed_rearranges_on_the_quasi_static_path():
 
 
 def test_large_systems_take_the_levenberg_step_by_conjugate_gradients(monkeypatch):
-    """Above ``DIRECT_DOFS`` an indefinite stiffness's Levenberg step (K + μI)⁻¹f is solved
-    by CG instead of the LU. With every system routed through the sparse model, a seeded
-    30-sphere bed heated suddenly 300 → 700 K reaches the same state both ways, through
-    tens of Levenberg steps each. Measured: 30 and 30 shifted steps, positions equal to
+    """Above ``LEVENBERG_CG_DOFS`` an indefinite stiffness's Levenberg step (K + μI)⁻¹f is
+    solved by CG instead of the shifted LUs. With every system routed through the sparse
+    model and CG's Newton attempt (``DIRECT_DOFS`` = 0), a seeded 30-sphere bed heated
+    suddenly 300 → 700 K reaches the same state both ways, through tens of Levenberg steps
+    each and no LU on the CG route. Measured: 30 and 30 shifted steps, positions equal to
     4·10⁻¹³ R, force to 9·10⁻¹³."""
     from analysis.geometry.generate import PackingSpec, generate_packing
 
     bed = generate_packing(PackingSpec(n=30, seed=1, strain=0.02)).packing
     shifts: list[float] = []
+    factorised: list[int] = []  # LUs of the relaxation's models (not of λ_min at the end)
+    inertia = network._inertia
 
     class Recorded(network._SparseModel):
         def __init__(self, *args: object) -> None:
+            shifts.append(math.nan)  # in a model
             super().__init__(*args)
-            shifts.append(self.shift)
+            shifts[-1] = self.shift
 
-    solves: list[int] = []
-    pcg = network._pcg
-
-    def counted(a: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray | None, bool]:
-        solves.append(b.size)
-        return pcg(a, b, rtol)
+    def counted(k: sp.csc_matrix) -> tuple[object, int]:
+        if shifts and math.isnan(shifts[-1]):
+            factorised.append(k.shape[0])
+        return inertia(k)
 
     monkeypatch.setattr(network, "_SparseModel", Recorded)
-    monkeypatch.setattr(network, "_pcg", counted)
+    monkeypatch.setattr(network, "_inertia", counted)
     monkeypatch.setattr(network, "DENSE_EIGEN", 0)
-    states, levenberg, cg_solves = [], [], []
-    for direct in (10**9, 0):  # the LU everywhere, then CG everywhere
-        monkeypatch.setattr(network, "DIRECT_DOFS", direct)
+    monkeypatch.setattr(network, "DIRECT_DOFS", 0)
+    states, levenberg, lus = [], [], []
+    for above in (10**9, 0):  # the shifted LUs, then CG
+        monkeypatch.setattr(network, "LEVENBERG_CG_DOFS", above)
         shifts.clear()
-        solves.clear()
+        factorised.clear()
         states.append(solve_network(bed, STAINLESS_304, T1, 700.0, path="sudden"))
         levenberg.append(sum(1 for mu in shifts if mu > 0.0))
-        cg_solves.append(len(solves))
+        lus.append(len(factorised))
     lu, cg = states
     assert min(levenberg) >= 10
-    assert cg_solves[0] == 0
-    assert cg_solves[1] > 2 * levenberg[1]
+    assert lus[0] > levenberg[0]
+    assert lus[1] == 0
     assert max(max(s.residuals.values()) for s in states) <= 1e-10
     radius = float(bed.radii_ref.mean())
     assert np.abs(cg.positions_m - lu.positions_m).max() <= 1e-10 * radius

@@ -85,6 +85,10 @@ MAX_STEP_K = 25.0
 #: Linear systems up to this size are solved directly (sparse LU, the stiffness with its
 #: inertia at every Newton step); larger ones by conjugate gradients.
 DIRECT_DOFS = 2000
+#: Above this size an indefinite stiffness's Levenberg step (K + μI)⁻¹f is solved by
+#: conjugate gradients (its shift judged by them) instead of the shifted sparse LUs, which
+#: cost 0.8–1 s each at 9000 (docs/network.md "Large beds").
+LEVENBERG_CG_DOFS = 6000
 #: Relative residual of each conjugate-gradient heat correction (Eq 2).
 HEAT_RTOL = 1e-12
 #: Bounds of the inexact-Newton forcing term: the linear solve of a Newton step reaches
@@ -792,12 +796,13 @@ class _SparseModel:
 
     ``newton`` when K is positive definite; otherwise a Levenberg step (K + μI)⁻¹f with the
     smallest quadrupling shift μ (from ``shift``) that makes K + μI positive definite,
-    shortened to the trust radius by ``step``. Up to ``DIRECT_DOFS`` each system is solved
-    by the symmetric LU, which also counts K's negative eigenvalues (``negative``); above,
-    by Jacobi-preconditioned CG (no factorisation), a shift taken as large enough when CG
-    meets no direction of non-positive curvature and its step s has fᵀs > 0 and a
-    positive model decrease (so every shortening of it has one), and ``negative`` is 1
-    when K showed such a direction (a lower bound of the count).
+    shortened to the trust radius by ``step``. Above ``DIRECT_DOFS`` the Newton step is
+    Jacobi-preconditioned CG's when it converges. The rest is solved by the symmetric LU,
+    which also counts K's negative eigenvalues (``negative``), up to
+    ``LEVENBERG_CG_DOFS``; above it by the same CG (no factorisation), a shift taken as
+    large enough when CG meets no direction of non-positive curvature and its step s has
+    fᵀs > 0 and a positive model decrease (so every shortening of it has one), and
+    ``negative`` is 1 when K showed such a direction (a lower bound of the count).
     """
 
     def __init__(self, k: sp.csr_matrix, f: FloatArray, eta: float, shift: float) -> None:
@@ -805,10 +810,12 @@ class _SparseModel:
         self.newton: FloatArray | None = None
         self.negative, self.shift = 0, 0.0
         diag = float(np.abs(k.diagonal()).mean())
+        indefinite = False  # (LEVENBERG_CG_DOFS ≥ DIRECT_DOFS: CG has tried the Newton step)
         if f.size > DIRECT_DOFS:
             self.newton, indefinite = _pcg(k, f, eta)
             if self.newton is not None:
                 return
+        if f.size > LEVENBERG_CG_DOFS:
             self.negative = int(indefinite)
             eye = sp.identity(k.shape[0], format="csr")
             self.shift = max(shift, 1e-10 * diag)
