@@ -87,7 +87,7 @@ MAX_STEP_K = 25.0
 DIRECT_DOFS = 2000
 #: Above this size an indefinite stiffness's Levenberg step (K + μI)⁻¹f is solved by
 #: conjugate gradients (its shift judged by them) instead of the shifted sparse LUs, which
-#: cost 0.8–1 s each at 9000 (docs/network.md "Large beds").
+#: cost 0.5–0.8 s each at 9000 (docs/network.md "Large beds").
 LEVENBERG_CG_DOFS = 6000
 #: Relative residual of each conjugate-gradient heat correction (Eq 2).
 HEAT_RTOL = 1e-12
