@@ -476,7 +476,7 @@ def test_large_systems_take_the_levenberg_step_by_conjugate_gradients(monkeypatc
     model and CG's Newton attempt (``DIRECT_DOFS`` = 0), a seeded 30-sphere bed heated
     suddenly 300 → 700 K reaches the same state both ways, through tens of Levenberg steps
     each and no LU on the CG route. Measured: 30 and 30 shifted steps, positions equal to
-    4·10⁻¹³ R, force to 9·10⁻¹³."""
+    9·10⁻¹⁴ R, force to 6·10⁻¹³."""
     from analysis.geometry.generate import PackingSpec, generate_packing
 
     bed = generate_packing(PackingSpec(n=30, seed=1, strain=0.02)).packing
