@@ -517,6 +517,27 @@ def test_large_systems_take_the_levenberg_step_by_conjugate_gradients(monkeypatc
     assert cg.force_N == pytest.approx(lu.force_N, rel=1e-10, abs=0)
 
 
+def test_newton_steps_at_the_residual_floor_end_the_relaxation(monkeypatch):
+    """At an unreachable tolerance (rtol 10⁻¹⁶) a seeded 30-sphere bed's first relaxation
+    stops at its floor after ``FLAT_NEWTON`` Newton steps without a new low of the residual,
+    not at the 100-iteration limit. Measured: 10 iterations (100 with the rule off)."""
+    from analysis.geometry.generate import PackingSpec, generate_packing
+
+    bed = generate_packing(PackingSpec(n=30, seed=1, strain=0.02)).packing
+    iterations: list[int] = []
+    relax = network._relax
+
+    def counted(*args: object) -> tuple[int, int]:
+        out = relax(*args)
+        iterations.append(out[0])
+        return out
+
+    monkeypatch.setattr(network, "_relax", counted)
+    with pytest.raises(NetworkConvergenceError):
+        solve_network(bed, STAINLESS_304, T1, T1, path="sudden", rtol=1e-16)
+    assert iterations[0] <= 4 * network.FLAT_NEWTON
+
+
 @pytest.mark.parametrize("dt", [1e-3, 0.1])
 def test_small_temperature_differences_keep_their_digits(dt):
     """Temperatures are carried as offsets from T1: a millikelvin drop still balances."""
