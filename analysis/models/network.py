@@ -806,48 +806,47 @@ class _SparseModel:
     """
 
     def __init__(self, k: sp.csr_matrix, f: FloatArray, eta: float, shift: float) -> None:
-        self.k, self.f = k, f
+        self.k, self.f, self.eta = k, f, eta
         self.newton: FloatArray | None = None
         self.negative, self.shift = 0, 0.0
-        diag = float(np.abs(k.diagonal()).mean())
         indefinite = False  # (LEVENBERG_CG_DOFS ≥ DIRECT_DOFS: CG has tried the Newton step)
         if f.size > DIRECT_DOFS:
             self.newton, indefinite = _pcg(k, f, eta)
             if self.newton is not None:
                 return
-        if f.size > LEVENBERG_CG_DOFS:
+        by_cg = f.size > LEVENBERG_CG_DOFS
+        if by_cg:
             self.negative = int(indefinite)
-            eye = sp.identity(k.shape[0], format="csr")
-            self.shift = max(shift, 1e-10 * diag)
-            while True:  # CG may miss a negative mode: the step must lower the model too
-                step = _pcg(k + self.shift * eye, f, eta)[0]
-                if step is not None and _dot(f, step) > 0.0 and self.predicted(step) > 0.0:
-                    break
-                self.shift *= 4.0
-            self.levenberg = step
-            return
-        kk = k.tocsc()
-        try:
-            lu, neg = _inertia(kk)
-        except RuntimeError:  # exactly singular: a floppy mode
-            lu, neg = None, 0
-        if lu is not None and neg <= 0:
-            step = lu.solve(f)
-            if _dot(f, step) > 0.0:  # a descent direction (the inertia may be unknown)
-                self.newton = step
-                return
-        self.negative = max(neg, 0)
-        eye = sp.identity(kk.shape[0], format="csc")
-        self.shift = max(shift, 1e-10 * diag)
-        while True:
+        else:
             try:
-                lu, neg = _inertia((kk + self.shift * eye).tocsc())
-                if neg == 0:
-                    break
-            except RuntimeError:
-                pass
+                lu, neg = _inertia(k.tocsc())
+            except RuntimeError:  # exactly singular: a floppy mode
+                lu, neg = None, 0
+            if lu is not None and neg <= 0:
+                step = lu.solve(f)
+                if _dot(f, step) > 0.0:  # a descent direction (the inertia may be unknown)
+                    self.newton = step
+                    return
+            self.negative = max(neg, 0)
+        self.shift = max(shift, 1e-10 * float(np.abs(k.diagonal()).mean()))
+        eye = sp.identity(k.shape[0], format="csr")
+        while (step := self._shifted(k + self.shift * eye, by_cg)) is None:
             self.shift *= 4.0
-        self.levenberg = lu.solve(f)
+        self.levenberg = step
+
+    def _shifted(self, a: sp.csr_matrix, by_cg: bool) -> FloatArray | None:
+        """(K + μI)⁻¹f for a = K + μI when μ is large enough, else None: by CG, when it meets
+        no non-positive curvature and its step has fᵀs > 0 and a positive model decrease
+        (CG may miss a negative mode); by the LU, when a has no negative pivot."""
+        if by_cg:
+            step = _pcg(a, self.f, self.eta)[0]
+            lowers = step is not None and _dot(self.f, step) > 0.0 and self.predicted(step) > 0.0
+            return step if lowers else None
+        try:
+            lu, neg = _inertia(a.tocsc())
+        except RuntimeError:  # exactly singular
+            return None
+        return lu.solve(self.f) if neg == 0 else None
 
     def predicted(self, s: FloatArray) -> float:
         return _dot(self.f, s) - 0.5 * _dot(s, self.k @ s)
