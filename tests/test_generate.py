@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
 
+from analysis.geometry import generate
 from analysis.geometry.generate import (
     GeneratedPacking,
     PackingSpec,
@@ -55,6 +57,44 @@ def test_skipping_the_jamming_gap_leaves_the_packing_bit_for_bit(bed, skipped, t
     assert 0.0 < bed.strain < 0.1
     assert skipped.steps[0] < bed.steps[0]
     assert skipped.to_dict()["jamming"] == "skip"
+
+
+def _failing_at_jamming(monkeypatch, times: float) -> list[float]:
+    """Make the first ``times`` settlements at σ_J find no force balance (as an n = 3000
+    bed's did: L-BFGS at its iteration limit); returns the stresses settled in order."""
+    sigma_j = generate.JAMMING_STRESS_RATIO * PackingSpec(n=N, seed=1, stress=1e6).contact_modulus
+    settle, seen, failed = generate._settle, [], []
+
+    def at(m, state, tol, stress=None):
+        seen.append(m.stress)
+        if math.isclose(m.stress, sigma_j, rel_tol=1e-12) and len(failed) < times:
+            failed.append(m.stress)
+            raise RuntimeError("no force balance (injected)")
+        return settle(m, state, tol, stress)
+
+    monkeypatch.setattr(generate, "_settle", at)
+    return seen
+
+
+def test_an_unloading_without_force_balance_starts_again_in_two_steps(bed, monkeypatch, tmp_path):
+    """The failed unloading worked on a copy: the loaded bed is the same bit for bit, and the
+    two-step unloading's L_J is the one-step one's (n = 30 seed 1: 1.0·10⁻¹¹ apart)."""
+    seen = _failing_at_jamming(monkeypatch, 1)
+    again = generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+    assert (again.unload_steps, bed.unload_steps) == (2, 1)
+    assert again.to_dict()["unload_steps"] == 2
+    unloading = seen[-3:]  # σ_J (failed), then √(σ σ_J) and σ_J
+    assert unloading[0] == unloading[2] < unloading[1] < 1e6
+    a = write_packing(bed, tmp_path / "a.data").read_bytes()
+    b = write_packing(again, tmp_path / "b.data").read_bytes()
+    assert a == b
+    assert again.jamming_gap == pytest.approx(bed.jamming_gap, rel=1e-10)
+
+
+def test_an_unloading_that_never_balances_is_refused(monkeypatch):
+    _failing_at_jamming(monkeypatch, math.inf)
+    with pytest.raises(RuntimeError, match=r"no jamming gap: .* in 1, 2, 4, 8 steps"):
+        generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
 
 
 def test_force_balance_and_stress_target(bed):

@@ -20,7 +20,8 @@ Protocol (every step is deterministic for a given seed):
    σ_c = 10⁻⁵ E* with Hertz contacts, by L-BFGS in the affine variables (x/L, y, z, L: a
    change of L moves every sphere with the wall) to residual 10⁻², then Newton;
 4. unload (under a stress target, a copy of the loaded bed) to σ_J = 10⁻⁷ E* in
-   ``UNLOAD_STEPS`` continuation step; the gap there, L_J, defines the strain of the bed,
+   ``UNLOAD_STEPS`` continuation step (where a step finds no force balance, again from the
+   loaded bed with twice the steps, ≤ ``UNLOAD_RETRIES`` times); the gap there, L_J, defines the strain of the bed,
    ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the lattice's strain).
    With ``jamming="skip"`` (stress targets only) there is no L_J and no ε;
 5. loading: geometric stress steps (ratio ≤ 1.6) to the target σ, or strain steps (each
@@ -226,7 +227,10 @@ class GeneratedPacking:
         stats: its ``PackingStats``.
         spec: the request.
         jamming_gap: L_J [m], the gap at σ_J = 10⁻⁷ E* (NaN if ``spec.jamming`` is "skip").
-        steps: L-BFGS iterations and Newton steps used (jamming + loading).
+        steps: L-BFGS iterations and Newton steps used (loading, and the unloading to σ_J
+            that succeeded).
+        unload_steps: the stress steps of that unloading (``UNLOAD_STEPS``, doubled after
+            each unloading that found no force balance; 0 with ``jamming="skip"``).
     """
 
     packing: Packing
@@ -234,6 +238,7 @@ class GeneratedPacking:
     spec: PackingSpec
     jamming_gap: float
     steps: tuple[int, int] = field(default=(0, 0))
+    unload_steps: int = 0
 
     @property
     def strain(self) -> float:
@@ -257,6 +262,7 @@ class GeneratedPacking:
             "strain": self.strain,
             "lbfgs_steps": self.steps[0],
             "newton_steps": self.steps[1],
+            "unload_steps": self.unload_steps,
         }
 
 
@@ -648,9 +654,10 @@ STEP_TOL = 1e-5
 #: Levenberg shifts tried per Newton step (×100 each); Newton gives up after this many
 #: steps without halving its best residual.
 LEVENBERG_TRIES, NEWTON_STALL = 12, 10
-#: Unloading steps (geometric) to σ_J; stress (or strain^{3/2}) ratio per continuation
-#: step; Newton steps per attempt; L-BFGS iteration limit.
-UNLOAD_STEPS = 1
+#: Unloading steps (geometric) to σ_J, and how often an unloading that finds no force
+#: balance starts again from the loaded bed with twice the steps; stress (or strain^{3/2})
+#: ratio per continuation step; Newton steps per attempt; L-BFGS iteration limit.
+UNLOAD_STEPS, UNLOAD_RETRIES = 1, 3
 CONTINUATION_FACTOR = 1.6
 NEWTON_STEPS = 40
 MAX_LBFGS = 100_000
@@ -842,6 +849,34 @@ def _continue(
     return m, iterations, newton_steps
 
 
+def _unload(m: _Minimiser, state: _State, sigma_j: float) -> tuple[_State, int, int, int]:
+    """A copy of the converged wall state of ``m`` unloaded to σ_J (its gap is L_J).
+
+    ``UNLOAD_STEPS`` geometric stress steps (``_continue``, each from the tangent
+    prediction); where a step finds no force balance (near jamming L-BFGS can reach its
+    iteration limit), the unloading starts again from the loaded state with twice the steps,
+    at most ``UNLOAD_RETRIES`` times. Returns the unloaded copy, its number of steps and the
+    L-BFGS iterations and Newton steps of the unloading that succeeded; raises
+    ``RuntimeError`` naming the step counts tried if none does.
+    """
+    tried = []
+    for attempt in range(UNLOAD_RETRIES + 1):
+        count = UNLOAD_STEPS * 2**attempt
+        copy = _State(state.x.copy(), state.gap, state.width)
+        try:
+            _, k, j = _continue(
+                m, copy, np.geomspace(m.stress, sigma_j, count + 1)[1:], STEP_TOL, STEP_TOL
+            )
+        except RuntimeError:
+            tried.append(str(count))
+            continue
+        return copy, count, k, j
+    raise RuntimeError(
+        f"no jamming gap: unloading to {sigma_j:.3g} Pa found no force balance in "
+        f"{', '.join(tried)} steps (use jamming='skip' under a stress target)"
+    )
+
+
 def _compress(bed: _Bed, state: _State, volume: float, f_scale: float, r_mean: float) -> int:
     """Overlap removal and affine compression of the random start in the fixed box.
 
@@ -902,13 +937,10 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
         steps, newton_steps = steps + k, newton_steps + j
     else:
         m = consolidate
-    jamming_gap = math.nan
+    jamming_gap, unload_steps = math.nan, 0
     if spec.jamming == "unload":
-        if spec.stress is not None:
-            # the loaded state is the result: the unloading works on a copy
-            state = _State(state.x.copy(), state.gap, state.width)
-        unload = np.geomspace(m.stress, sigma_j, UNLOAD_STEPS + 1)[1:]
-        _, k, j = _continue(m, state, unload, STEP_TOL, STEP_TOL)
+        # under a stress target the loaded state is the result: the copy is unloaded
+        state, unload_steps, k, j = _unload(m, state, sigma_j)
         steps, newton_steps = steps + k, newton_steps + j
         jamming_gap = state.gap
     if spec.stress is None:
@@ -935,7 +967,7 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
         raise RuntimeError(
             f"force residual {stats.force_residual:.3g} above force_tol {spec.force_tol:g}"
         )
-    return GeneratedPacking(packing, stats, spec, jamming_gap, (steps, newton_steps))
+    return GeneratedPacking(packing, stats, spec, jamming_gap, (steps, newton_steps), unload_steps)
 
 
 def _rattlers(n: int, ij: IntArray, walls: IntArray) -> NDArray[np.bool_]:
