@@ -77,10 +77,22 @@ def _failing_at_jamming(monkeypatch, times: float) -> list[float]:
 
 
 def test_an_unloading_without_force_balance_starts_again_in_two_steps(bed, monkeypatch, tmp_path):
-    """The failed unloading worked on a copy: the loaded bed is the same bit for bit, and the
-    two-step unloading's L_J is the one-step one's (n = 30 seed 1: 1.0·10⁻¹¹ apart)."""
+    """The failed unloading worked on a copy and the second starts from the loaded bed
+    again: the returned bed is the same bit for bit, and the two-step unloading's L_J is the
+    one-step one's (n = 30 seed 1: 1.0·10⁻¹¹ apart)."""
     seen = _failing_at_jamming(monkeypatch, 1)
+    starts, continued = [], generate._continue
+
+    def continue_(m, state, stresses, tol, last_tol):
+        starts.append((state.x.copy(), state.gap))
+        return continued(m, state, stresses, tol, last_tol)
+
+    monkeypatch.setattr(generate, "_continue", continue_)
     again = generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+    (x1, gap1), (x2, gap2) = starts[-2:]  # the two unloadings
+    assert np.array_equal(x1, x2)
+    assert np.array_equal(x1, again.packing.positions)
+    assert gap1 == gap2 == again.packing.gap
     assert (again.unload_steps, bed.unload_steps) == (2, 1)
     assert again.to_dict()["unload_steps"] == 2
     unloading = seen[-3:]  # σ_J (failed), then √(σ σ_J) and σ_J
@@ -95,6 +107,22 @@ def test_an_unloading_that_never_balances_is_refused(monkeypatch):
     _failing_at_jamming(monkeypatch, math.inf)
     with pytest.raises(RuntimeError, match=r"no jamming gap: .* in 1, 2, 4, 8 steps"):
         generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+
+
+def test_a_strain_target_bed_that_unjams_at_a_fixed_gap_is_consolidated_again():
+    """n = 30 seed 7 at ε = 2·10⁻³: a fixed-gap step on the way opens the bed (a
+    rearrangement leaves no load; before, the generator ended with no contact and divided
+    by zero in its statistics). Consolidated at σ_c and unloaded again, the final
+    arrangement's L_J gives a jammed bed at the strain. Measured: one re-consolidation,
+    σ = 1.31 MPa, Z = 5.50."""
+    g = generate_packing(PackingSpec(n=N, seed=7, strain=2e-3))
+    assert g.rejams == 1
+    assert g.to_dict()["rejams"] == 1
+    assert g.strain == pytest.approx(2e-3, rel=1e-9)
+    assert g.stats.force_residual <= g.spec.force_tol
+    assert g.stats.wall_stress_hot == pytest.approx(g.stats.wall_stress_cold, rel=1e-6)
+    assert 1e5 < g.stats.wall_stress < 1e7
+    assert g.stats.coordination > 4.0
 
 
 def test_force_balance_and_stress_target(bed):

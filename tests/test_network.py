@@ -535,7 +535,21 @@ def test_newton_steps_at_the_residual_floor_end_the_relaxation(monkeypatch):
     monkeypatch.setattr(network, "_relax", counted)
     with pytest.raises(NetworkConvergenceError):
         solve_network(bed, STAINLESS_304, T1, T1, path="sudden", rtol=1e-16)
-    assert iterations[0] <= 4 * network.FLAT_NEWTON
+    first, rule = iterations[0], network.FLAT_NEWTON
+    iterations.clear()
+    monkeypatch.setattr(network, "FLAT_NEWTON", 10**9)  # the rule off
+    with pytest.raises(NetworkConvergenceError):
+        solve_network(bed, STAINLESS_304, T1, T1, path="sudden", rtol=1e-16)
+    assert first <= 4 * rule < iterations[0]
+
+
+def test_a_stiffness_no_shift_makes_positive_definite_is_refused(monkeypatch):
+    """A non-finite K on the conjugate-gradient route: ``SHIFT_TRIES`` quadruplings of μ,
+    then a ``NetworkConvergenceError`` (before the cap: an endless loop)."""
+    monkeypatch.setattr(network, "LEVENBERG_CG_DOFS", 0)
+    k = sp.csr_matrix(np.array([[1.0, np.nan, 0.0], [np.nan, 1.0, 0.0], [0.0, 0.0, -1.0]]))
+    with pytest.raises(NetworkConvergenceError, match="no Levenberg shift up to"):
+        network._SparseModel(k, np.ones(3), 1e-6, 0.0)
 
 
 @pytest.mark.parametrize("dt", [1e-3, 0.1])

@@ -25,7 +25,9 @@ Protocol (every step is deterministic for a given seed):
    ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the lattice's strain).
    With ``jamming="skip"`` (stress targets only) there is no L_J and no ε;
 5. loading: geometric stress steps (ratio ≤ 1.6) to the target σ, or strain steps (each
-   scaling x affinely to the new gap, U minimised at that fixed gap) to the target ε.
+   scaling x affinely to the new gap, U minimised at that fixed gap) to the target ε; a
+   strain step that leaves the bed without load (a rearrangement at the fixed gap opened
+   it) sends the bed back to 3 and 4 from that arrangement, ≤ ``REJAMS`` times.
 
 Each step of 3–5 starts from the tangent prediction of the previous converged state
 (stress steps) and is damped Newton on the sparse Hessian of H (exact stiffness, SuperLU
@@ -227,10 +229,13 @@ class GeneratedPacking:
         stats: its ``PackingStats``.
         spec: the request.
         jamming_gap: L_J [m], the gap at σ_J = 10⁻⁷ E* (NaN if ``spec.jamming`` is "skip").
-        steps: L-BFGS iterations and Newton steps used (loading, and the unloading to σ_J
-            that succeeded).
+        steps: L-BFGS iterations and Newton steps used (compression, consolidation,
+            loading and the unloading to σ_J that succeeded; a failed unloading's are not
+            counted).
         unload_steps: the stress steps of that unloading (``UNLOAD_STEPS``, doubled after
             each unloading that found no force balance; 0 with ``jamming="skip"``).
+        rejams: times the bed of a strain target unjammed at a fixed gap and was
+            consolidated at σ_c and unloaded again (its L_J is the final arrangement's).
     """
 
     packing: Packing
@@ -239,6 +244,7 @@ class GeneratedPacking:
     jamming_gap: float
     steps: tuple[int, int] = field(default=(0, 0))
     unload_steps: int = 0
+    rejams: int = 0
 
     @property
     def strain(self) -> float:
@@ -263,6 +269,7 @@ class GeneratedPacking:
             "lbfgs_steps": self.steps[0],
             "newton_steps": self.steps[1],
             "unload_steps": self.unload_steps,
+            "rejams": self.rejams,
         }
 
 
@@ -565,6 +572,7 @@ class _Minimiser:
                     break
                 alpha *= 0.5
             else:
+                flat.store(z, s)  # the last iterate (an unjamming strain step goes on from it)
                 raise RuntimeError(f"L-BFGS line search failed at residual {res:.3g}")
             sk, yk = z_new - z, g_new - g
             if float(sk @ yk) > 1e-12 * float(np.sqrt((sk @ sk) * (yk @ yk))):
@@ -658,6 +666,8 @@ LEVENBERG_TRIES, NEWTON_STALL = 12, 10
 #: balance starts again from the loaded bed with twice the steps; stress (or strain^{3/2})
 #: ratio per continuation step; Newton steps per attempt; L-BFGS iteration limit.
 UNLOAD_STEPS, UNLOAD_RETRIES = 1, 3
+#: Times a strain target's bed that unjams at a fixed gap is consolidated and unloaded again.
+REJAMS = 3
 CONTINUATION_FACTOR = 1.6
 NEWTON_STEPS = 40
 MAX_LBFGS = 100_000
@@ -849,7 +859,9 @@ def _continue(
     return m, iterations, newton_steps
 
 
-def _unload(m: _Minimiser, state: _State, sigma_j: float) -> tuple[_State, int, int, int]:
+def _unload(
+    m: _Minimiser, state: _State, sigma_j: float, stress_target: bool
+) -> tuple[_State, int, int, int]:
     """A copy of the converged wall state of ``m`` unloaded to σ_J (its gap is L_J).
 
     ``UNLOAD_STEPS`` geometric stress steps (``_continue``, each from the tangent
@@ -857,7 +869,8 @@ def _unload(m: _Minimiser, state: _State, sigma_j: float) -> tuple[_State, int, 
     iteration limit), the unloading starts again from the loaded state with twice the steps,
     at most ``UNLOAD_RETRIES`` times. Returns the unloaded copy, its number of steps and the
     L-BFGS iterations and Newton steps of the unloading that succeeded; raises
-    ``RuntimeError`` naming the step counts tried if none does.
+    ``RuntimeError`` naming the step counts tried if none does (and, for a
+    ``stress_target`` bed, that ``jamming="skip"`` gives it without L_J).
     """
     tried = []
     for attempt in range(UNLOAD_RETRIES + 1):
@@ -871,10 +884,55 @@ def _unload(m: _Minimiser, state: _State, sigma_j: float) -> tuple[_State, int, 
             tried.append(str(count))
             continue
         return copy, count, k, j
+    hint = " (jamming='skip' gives the bed without it)" if stress_target else ""
     raise RuntimeError(
         f"no jamming gap: unloading to {sigma_j:.3g} Pa found no force balance in "
-        f"{', '.join(tried)} steps (use jamming='skip' under a stress target)"
+        f"{', '.join(tried)} steps{hint}"
     )
+
+
+class _UnjammedStepError(Exception):
+    """A fixed-gap strain step left the bed without load (a rearrangement opened it): the
+    state holds the unjammed arrangement."""
+
+    def __init__(self, strain: float) -> None:
+        super().__init__(f"unjammed at strain {strain:.3g}")
+        self.strain = strain
+
+
+def _strain_steps(
+    bed: _Bed, state: _State, strain: float, force_tol: float, r_mean: float
+) -> tuple[int, int]:
+    """From the jammed ``state`` (its gap is L_J) to ε = ``strain`` at fixed gaps.
+
+    Geometric steps (ε ratio ≤ 1.6^{2/3}) from min(ε, 10⁻⁴) to ε, each scaling x affinely
+    to L_J(1 − ε_k) and settling U at that gap (to ``STEP_TOL``, the last to
+    ``force_tol``). Returns L-BFGS iterations and Newton steps; raises
+    ``_UnjammedStepError`` (the state its last iterate) when a step leaves the bed's mean
+    contact force below ``LOAD_BEARING`` × E* ε^{3/2} (2R̄)² (a rearrangement at the fixed
+    gap opened the bed).
+    """
+    jamming_gap = state.gap
+    low = min(strain, 1e-4)
+    count = 1 + math.ceil(1.5 * math.log(strain / low) / math.log(CONTINUATION_FACTOR))
+    fixed = _Minimiser(bed, "fixed", 0.0, r_mean)
+    iterations = newton_steps = 0
+    for eps in np.geomspace(low, strain, max(count, 1)):
+        target = jamming_gap * (1.0 - float(eps))
+        state.x[:, 0] *= target / state.gap
+        state.gap = target
+        sigma = bed.e_red * float(eps) ** 1.5
+        floor = LOAD_BEARING * _per_contact(sigma, r_mean)
+        try:
+            k, j = _settle(fixed, state, force_tol if eps == strain else STEP_TOL, sigma)
+        except RuntimeError:
+            if fixed._contacts(state).mean_force() > floor:
+                raise
+            raise _UnjammedStepError(float(eps)) from None
+        if fixed._contacts(state).mean_force() <= floor:
+            raise _UnjammedStepError(float(eps))
+        iterations, newton_steps = iterations + k, newton_steps + j
+    return iterations, newton_steps
 
 
 def _compress(bed: _Bed, state: _State, volume: float, f_scale: float, r_mean: float) -> int:
@@ -937,24 +995,33 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
         steps, newton_steps = steps + k, newton_steps + j
     else:
         m = consolidate
-    jamming_gap, unload_steps = math.nan, 0
-    if spec.jamming == "unload":
-        # under a stress target the loaded state is the result: the copy is unloaded
-        state, unload_steps, k, j = _unload(m, state, sigma_j)
+    jamming_gap, unload_steps, rejams = math.nan, 0, 0
+    if spec.stress is not None and spec.jamming == "unload":
+        # the loaded state is the result: a copy is unloaded
+        unloaded, unload_steps, k, j = _unload(m, state, sigma_j, True)
         steps, newton_steps = steps + k, newton_steps + j
-        jamming_gap = state.gap
-    if spec.stress is None:
-        low = min(spec.strain, 1e-4)
-        count = 1 + math.ceil(1.5 * math.log(spec.strain / low) / math.log(CONTINUATION_FACTOR))
-        fixed = _Minimiser(bed, "fixed", 0.0, r_mean)
-        for eps in np.geomspace(low, spec.strain, max(count, 1)):
-            target = jamming_gap * (1.0 - float(eps))
-            state.x[:, 0] *= target / state.gap
-            state.gap = target
-            tol = spec.force_tol if eps == spec.strain else STEP_TOL
-            k, j = _settle(fixed, state, tol, bed.e_red * float(eps) ** 1.5)
+        jamming_gap = unloaded.gap
+    while spec.stress is None:  # a strain target: unload, then the fixed-gap steps
+        result, unload_steps, k, j = _unload(m, state, sigma_j, False)
+        steps, newton_steps = steps + k, newton_steps + j
+        jamming_gap = result.gap
+        try:
+            k, j = _strain_steps(bed, result, spec.strain, spec.force_tol, r_mean)
             steps, newton_steps = steps + k, newton_steps + j
-        result = state
+            break
+        except _UnjammedStepError as unjammed:
+            if rejams == REJAMS:
+                raise RuntimeError(
+                    f"the bed unjams at a fixed gap (strain {unjammed.strain:.3g}) after "
+                    f"{REJAMS} re-consolidations: its jamming gap does not hold it (a stress "
+                    "target does not need the gap)"
+                ) from None
+        # the unjammed arrangement is consolidated at σ_c again, and unloaded for its L_J
+        rejams += 1
+        state, m = result, _Minimiser(bed, "wall", sigma_c, r_mean)
+        k = m.lbfgs(state, _per_contact(sigma_c, r_mean), MAX_LBFGS, SOFT_HANDOVER)
+        i, j = _settle(m, state, STEP_TOL)
+        steps, newton_steps = steps + k + i, newton_steps + j
     packing = Packing(
         positions=result.x,
         radii_ref=radii,
@@ -967,7 +1034,9 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
         raise RuntimeError(
             f"force residual {stats.force_residual:.3g} above force_tol {spec.force_tol:g}"
         )
-    return GeneratedPacking(packing, stats, spec, jamming_gap, (steps, newton_steps), unload_steps)
+    return GeneratedPacking(
+        packing, stats, spec, jamming_gap, (steps, newton_steps), unload_steps, rejams
+    )
 
 
 def _rattlers(n: int, ij: IntArray, walls: IntArray) -> NDArray[np.bool_]:

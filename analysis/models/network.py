@@ -89,6 +89,9 @@ DIRECT_DOFS = 2000
 #: conjugate gradients (its shift judged by them) instead of the shifted sparse LUs, which
 #: cost 0.5–0.8 s each at 9000 (docs/network.md "Large beds").
 LEVENBERG_CG_DOFS = 6000
+#: Quadruplings of the Levenberg shift μ tried before a step gives up (4⁴⁰ ≈ 10²⁴: from
+#: 10⁻¹⁰ of K's mean diagonal to far past any eigenvalue of K).
+SHIFT_TRIES = 40
 #: Relative residual of each conjugate-gradient heat correction (Eq 2).
 HEAT_RTOL = 1e-12
 #: Bounds of the inexact-Newton forcing term: the linear solve of a Newton step reaches
@@ -795,26 +798,30 @@ class _SparseModel:
     """``_DenseModel`` for a large sparse K.
 
     ``newton`` when K is positive definite; otherwise a Levenberg step (K + μI)⁻¹f with the
-    smallest quadrupling shift μ (from ``shift``) that makes K + μI positive definite,
-    shortened to the trust radius by ``step``. Above ``DIRECT_DOFS`` the Newton step is
+    smallest quadrupling shift μ (from ``shift``, at most ``SHIFT_TRIES`` quadruplings)
+    that makes K + μI positive definite, shortened to the trust radius by ``step``. Above
+    ``DIRECT_DOFS`` (and wherever the Levenberg step is CG's) the Newton step is
     Jacobi-preconditioned CG's when it converges. The rest is solved by the symmetric LU,
     which also counts K's negative eigenvalues (``negative``), up to
-    ``LEVENBERG_CG_DOFS``; above it by the same CG (no factorisation), a shift taken as
-    large enough when CG meets no direction of non-positive curvature and its step s has
-    fᵀs > 0 and a positive model decrease (so every shortening of it has one), and
-    ``negative`` is 1 when K showed such a direction (a lower bound of the count).
+    ``LEVENBERG_CG_DOFS``; above it by the same CG (no factorisation): a K on which CG
+    does not converge takes the Levenberg step even when it is positive definite, a shift
+    is taken as large enough when CG meets no direction of non-positive curvature and its
+    step s has fᵀs > 0 and a positive model decrease (so every shortening of it has one),
+    and ``negative`` is 1 when CG met such a direction in K, else 0 (a lower bound of the
+    count either way). Raises ``NetworkConvergenceError`` when no shift tried is large
+    enough (a non-finite K or f).
     """
 
     def __init__(self, k: sp.csr_matrix, f: FloatArray, eta: float, shift: float) -> None:
         self.k, self.f, self.eta = k, f, eta
         self.newton: FloatArray | None = None
         self.negative, self.shift = 0, 0.0
-        indefinite = False  # (LEVENBERG_CG_DOFS ≥ DIRECT_DOFS: CG has tried the Newton step)
-        if f.size > DIRECT_DOFS:
+        by_cg = f.size > LEVENBERG_CG_DOFS
+        indefinite = False
+        if f.size > DIRECT_DOFS or by_cg:  # no LU of K below: CG tries the Newton step
             self.newton, indefinite = _pcg(k, f, eta)
             if self.newton is not None:
                 return
-        by_cg = f.size > LEVENBERG_CG_DOFS
         if by_cg:
             self.negative = int(indefinite)
         else:
@@ -830,9 +837,15 @@ class _SparseModel:
             self.negative = max(neg, 0)
         self.shift = max(shift, 1e-10 * float(np.abs(k.diagonal()).mean()))
         eye = sp.identity(k.shape[0], format="csr")
-        while (step := self._shifted(k + self.shift * eye, by_cg)) is None:
+        for _ in range(SHIFT_TRIES):
+            if (step := self._shifted(k + self.shift * eye, by_cg)) is not None:
+                self.levenberg = step
+                return
             self.shift *= 4.0
-        self.levenberg = step
+        raise NetworkConvergenceError(
+            f"no Levenberg shift up to {self.shift / 4.0:.3g} N/m makes the stiffness "
+            "positive definite (a non-finite stiffness or force)"
+        )
 
     def _shifted(self, a: sp.csr_matrix, by_cg: bool) -> FloatArray | None:
         """(K + μI)⁻¹f for a = K + μI when μ is large enough, else None: by CG, when it meets
