@@ -859,6 +859,18 @@ def _continue(
     return m, iterations, newton_steps
 
 
+def _consolidate(
+    bed: _Bed, state: _State, sigma_c: float, r_mean: float
+) -> tuple[_Minimiser, int, int]:
+    """The consolidation at σ_c: L-BFGS on H in the affine variables to ``SOFT_HANDOVER``,
+    then ``_settle`` to ``STEP_TOL``. Returns its minimiser, L-BFGS iterations and Newton
+    steps."""
+    m = _Minimiser(bed, "wall", sigma_c, r_mean)
+    k = m.lbfgs(state, _per_contact(sigma_c, r_mean), MAX_LBFGS, SOFT_HANDOVER)
+    i, j = _settle(m, state, STEP_TOL)
+    return m, k + i, j
+
+
 def _unload(
     m: _Minimiser, state: _State, sigma_j: float, stress_target: bool
 ) -> tuple[_State, int, int, int]:
@@ -980,10 +992,7 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
     r_mean = spec.radius
     sigma_c = CONSOLIDATION_STRESS_RATIO * bed.e_red
     steps = _compress(bed, state, volume, _per_contact(sigma_c, r_mean), r_mean)
-    # consolidation at σ_c: L-BFGS on H in the affine variables to the hand-over, then Newton
-    consolidate = _Minimiser(bed, "wall", sigma_c, r_mean)
-    steps += consolidate.lbfgs(state, _per_contact(sigma_c, r_mean), MAX_LBFGS, SOFT_HANDOVER)
-    k, newton_steps = _settle(consolidate, state, STEP_TOL)
+    consolidate, k, newton_steps = _consolidate(bed, state, sigma_c, r_mean)
     steps += k
     sigma_j = JAMMING_STRESS_RATIO * bed.e_red
     result = state
@@ -1018,10 +1027,9 @@ def generate_packing(spec: PackingSpec) -> GeneratedPacking:
                 ) from None
         # the unjammed arrangement is consolidated at σ_c again, and unloaded for its L_J
         rejams += 1
-        state, m = result, _Minimiser(bed, "wall", sigma_c, r_mean)
-        k = m.lbfgs(state, _per_contact(sigma_c, r_mean), MAX_LBFGS, SOFT_HANDOVER)
-        i, j = _settle(m, state, STEP_TOL)
-        steps, newton_steps = steps + k + i, newton_steps + j
+        state = result
+        m, k, j = _consolidate(bed, state, sigma_c, r_mean)
+        steps, newton_steps = steps + k, newton_steps + j
     packing = Packing(
         positions=result.x,
         radii_ref=radii,
