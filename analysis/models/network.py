@@ -62,6 +62,7 @@ from analysis.contact import (
 from analysis.geometry.io import read_data
 from analysis.geometry.network import ContactNetwork
 from analysis.geometry.packing import Packing
+from analysis.linalg import dot, pcg
 from analysis.materials import Material, thermal_radius
 from analysis.models.pma import RIGID_WALL, WALL_MODELS, OverlapTooLargeError, Wall
 from analysis.validation import (
@@ -624,53 +625,11 @@ def _heat(
     ) + sp.diags(diag)
     lap_free = lap[free][:, free].tocsr()
     q = _heat_flows(net, h, hw, out, theta_walls)[0][free]
-    delta = _pcg(lap_free, q, HEAT_RTOL)[0] if free.size > DIRECT_DOFS else None
+    delta = pcg(lap_free, q, HEAT_RTOL)[0] if free.size > DIRECT_DOFS else None
     if delta is None:  # small (or CG stalled): a direct solve
         delta = splu(lap_free.tocsc()).solve(q)
     out[free] += delta
     return out
-
-
-def _dot(u: FloatArray, v: FloatArray) -> float:
-    """uᵀv by numpy's own loop (no BLAS call: threaded BLAS on short vectors costs more than
-    it saves on a loaded machine)."""
-    return float(np.einsum("i,i->", u, v))
-
-
-def _pcg(a: sp.csr_matrix, b: FloatArray, rtol: float) -> tuple[FloatArray | None, bool]:
-    """Jacobi-preconditioned conjugate gradients for A x = b, |A x − b| ≤ rtol |b|.
-
-    Returns (x, False), or (None, True) when A shows a direction of non-positive curvature
-    (pᵀ A p ≤ 0: A is not positive definite), (None, False) when the iteration limit
-    (2000 + size/10) is reached.
-    """
-    d = a.diagonal()
-    x = np.zeros(b.size)
-    goal = rtol**2 * _dot(b, b)
-    if goal == 0.0:
-        return x, False
-    if np.any(d <= 0.0):
-        return None, True
-    m_inv = 1.0 / d
-    res = b.copy()
-    z = m_inv * res
-    p = z.copy()
-    rz = _dot(res, z)
-    for _ in range(2000 + b.size // 10):
-        ap = a @ p
-        curvature = _dot(p, ap)
-        if curvature <= 0.0:
-            return None, True
-        step = rz / curvature
-        x += step * p
-        res -= step * ap
-        if _dot(res, res) <= goal:
-            return x, False
-        z = m_inv * res
-        rz_next = _dot(res, z)
-        p = z + (rz_next / rz) * p
-        rz = rz_next
-    return None, False
 
 
 @dataclass
@@ -767,7 +726,7 @@ class _DenseModel:
         self.g = self.vec.T @ f
 
     def predicted(self, s: FloatArray) -> float:
-        return _dot(self.f, s) - 0.5 * _dot(s, self.k @ s)
+        return dot(self.f, s) - 0.5 * dot(s, self.k @ s)
 
     def step(self, radius: float) -> FloatArray:
         lam, g = self.lam, self.g
@@ -782,7 +741,7 @@ class _DenseModel:
             s = self.vec @ (g / (lam + mu))
             if lam[0] < 0.0:
                 v = self.vec[:, 0] * (1.0 if g[0] >= 0.0 else -1.0)
-                sv = _dot(s, v)
+                sv = dot(s, v)
                 s = s + (-sv + math.sqrt(sv * sv + radius * radius - n * n)) * v
             return s
         for _ in range(60):  # Newton on 1/|s(μ)| − 1/radius: monotone from |s| > radius
@@ -819,7 +778,7 @@ class _SparseModel:
         by_cg = f.size > LEVENBERG_CG_DOFS
         indefinite = False
         if f.size > DIRECT_DOFS or by_cg:  # no LU of K below: CG tries the Newton step
-            self.newton, indefinite = _pcg(k, f, eta)
+            self.newton, indefinite = pcg(k, f, eta)
             if self.newton is not None:
                 return
         if by_cg:
@@ -831,7 +790,7 @@ class _SparseModel:
                 lu, neg = None, 0
             if lu is not None and neg <= 0:
                 step = lu.solve(f)
-                if _dot(f, step) > 0.0:  # a descent direction (the inertia may be unknown)
+                if dot(f, step) > 0.0:  # a descent direction (the inertia may be unknown)
                     self.newton = step
                     return
             self.negative = max(neg, 0)
@@ -852,8 +811,8 @@ class _SparseModel:
         no non-positive curvature and its step has fᵀs > 0 and a positive model decrease
         (CG may miss a negative mode); by the LU, when a has no negative pivot."""
         if by_cg:
-            step = _pcg(a, self.f, self.eta)[0]
-            lowers = step is not None and _dot(self.f, step) > 0.0 and self.predicted(step) > 0.0
+            step = pcg(a, self.f, self.eta)[0]
+            lowers = step is not None and dot(self.f, step) > 0.0 and self.predicted(step) > 0.0
             return step if lowers else None
         try:
             lu, neg = _inertia(a.tocsc())
@@ -862,7 +821,7 @@ class _SparseModel:
         return lu.solve(self.f) if neg == 0 else None
 
     def predicted(self, s: FloatArray) -> float:
-        return _dot(self.f, s) - 0.5 * _dot(s, self.k @ s)
+        return dot(self.f, s) - 0.5 * dot(s, self.k @ s)
 
     def step(self, radius: float) -> FloatArray:
         n = float(np.linalg.norm(self.levenberg))
@@ -1070,7 +1029,7 @@ def _relax(
             du, c = _trial_energy(bed, state, r, move, hot, limit)
             net = state.net
             if model.newton is not None:
-                accepted = du <= -ARMIJO * _dot(fd, s)
+                accepted = du <= -ARMIJO * dot(fd, s)
                 if not accepted:
                     model.newton = 0.5 * s
             else:
