@@ -7,6 +7,9 @@ Run with one BLAS thread (OPENBLAS_NUM_THREADS=1) on the shared machine.
 iterations, Newton steps, φ, Z, rattler fraction, force residual and peak RSS. With
 ``--solve`` each bed is also handed to ``solve_network`` at T_ref = 300 K and at 340 K
 (uniform; quasi-static path) and the solver's residuals and time are printed.
+``--newton lu,cg`` generates each n once per Newton route, side by side (``lu``: every
+step by SuperLU; ``cg``: every step by CG; the library's default switches at
+``CG_UNKNOWNS``), and prints the time ratio cg/lu of each n.
 ``python benchmarks/bench_packing.py --properties N SEED ...`` generates n = N beds for the
 seeds at σ = 1 MPa and prints their effective properties at T = 340 K (T_ref = 300 K),
 beside the simple-cubic chain's (network) and Eq 22, with the time per state.
@@ -20,6 +23,7 @@ import time
 
 import numpy as np
 
+from analysis.geometry import generate
 from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.geometry.lattice import lone_column
 from analysis.materials import STAINLESS_304
@@ -28,17 +32,23 @@ from analysis.models.effective_properties import measure
 from analysis.models.network import solve_network
 
 STRESS, T_REF, T = 1e6, 300.0, 340.0
+#: ``generate.CG_UNKNOWNS`` of each Newton route.
+ROUTES = {"default": generate.CG_UNKNOWNS, "lu": 2**62, "cg": 0}
 #: Network-solver tolerance on the random beds (the solver's default).
 SOLVER_RTOL = 1e-10
 
 
-def one(n: int, solve: bool) -> dict:
-    """Generate n spheres (seed 1, σ = 1 MPa); optionally solve the bed at T_ref and 340 K."""
+def one(n: int, solve: bool, route: str) -> dict:
+    """Generate n spheres (seed 1, σ = 1 MPa) by the Newton ``route``; optionally solve the
+    bed at T_ref and 340 K."""
+    generate.CG_UNKNOWNS = ROUTES[route]
     t0, c0 = time.perf_counter(), time.process_time()
     g = generate_packing(PackingSpec(n=n, seed=1, stress=STRESS))
     s = g.stats
     row = {
         "n": n,
+        "route": route,
+        "strain": g.strain,
         "time_s": time.perf_counter() - t0,
         "cpu_s": time.process_time() - c0,
         "lbfgs": g.steps[0],
@@ -59,28 +69,34 @@ def one(n: int, solve: bool) -> dict:
     return row
 
 
-def bench(sizes: list[int], solve: bool) -> None:
-    """Each size in a fresh process (its own peak RSS); one table at the end."""
+def bench(sizes: list[int], solve: bool, routes: list[str]) -> None:
+    """Each size and route in a fresh process (its own peak RSS); one table at the end."""
     rows = []
     for n in sizes:
-        cmd = [sys.executable, __file__, "--one", str(n)] + (["--solve"] if solve else [])
-        out = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if out.returncode != 0:
-            print(f"n={n}: failed: {out.stderr.strip().splitlines()[-1]}", flush=True)
-            continue
-        rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
-        print(json.dumps(rows[-1]), flush=True)
+        for route in routes:
+            cmd = [sys.executable, __file__, "--one", str(n), "--newton", route]
+            out = subprocess.run(
+                cmd + (["--solve"] if solve else []), capture_output=True, text=True, check=False
+            )
+            if out.returncode != 0:
+                print(f"n={n} {route}: failed: {out.stderr.strip().splitlines()[-1]}", flush=True)
+                continue
+            rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
+            print(json.dumps(rows[-1]), flush=True)
+    print("| n | Newton | time [s] | CPU [s] | L-BFGS it. | Newton steps | ε | φ | Z |", end="")
     print(
-        "| n | time [s] | CPU [s] | L-BFGS it. | Newton steps | φ | Z | rattlers | residual |",
-        end="",
+        " rattlers | residual | peak RSS [MB] |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
-    print(" peak RSS [MB] |\n|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
-            f"| {r['n']} | {r['time_s']:.1f} | {r['cpu_s']:.1f} | {r['lbfgs']} | {r['newton']} | "
-            f"{r['phi']:.4f} | {r['Z']:.3f} | {r['rattlers']:.3f} | {r['residual']:.1e} | "
-            f"{r['peak_rss_MB']:.0f} |"
+            f"| {r['n']} | {r['route']} | {r['time_s']:.1f} | {r['cpu_s']:.1f} | {r['lbfgs']} | "
+            f"{r['newton']} | {r['strain']:.4e} | {r['phi']:.4f} | {r['Z']:.3f} | "
+            f"{r['rattlers']:.3f} | {r['residual']:.1e} | {r['peak_rss_MB']:.0f} |"
         )
+    times = {(r["n"], r["route"]): r["time_s"] for r in rows}
+    for n in sizes:
+        if (n, "lu") in times and (n, "cg") in times:
+            print(f"n = {n}: time cg/lu = {times[n, 'cg'] / times[n, 'lu']:.2f}")
 
 
 def properties(n, seeds):
@@ -153,9 +169,16 @@ if __name__ == "__main__":
     args = sys.argv[1:]
     solve = "--solve" in args
     args = [a for a in args if a != "--solve"]
+    routes = ["default"]
+    if "--newton" in args:
+        k = args.index("--newton")
+        routes = args[k + 1].split(",")
+        if not set(routes) <= set(ROUTES):
+            sys.exit(f"--newton: routes are {', '.join(ROUTES)}, got {args[k + 1]}")
+        del args[k : k + 2]
     if args and args[0] == "--properties":
         properties(int(args[1]), [int(a) for a in args[2:]] or [1, 2, 3, 4, 5])
     elif args and args[0] == "--one":
-        print(json.dumps(one(int(args[1]), solve)), flush=True)
+        print(json.dumps(one(int(args[1]), solve, routes[0])), flush=True)
     else:
-        bench([int(a) for a in args] or [100, 1000], solve)
+        bench([int(a) for a in args] or [100, 1000], solve, routes)

@@ -17,6 +17,7 @@ from analysis.geometry.generate import (
     write_packing,
 )
 from analysis.geometry.io import read_data
+from analysis.linalg import pcg
 from analysis.report.random_beds import PACKING_COLUMNS, force_bin_columns, packing_table
 from analysis.validation import ParameterError
 
@@ -123,6 +124,36 @@ def test_a_strain_target_bed_that_unjams_at_a_fixed_gap_is_consolidated_again():
     assert g.stats.wall_stress_hot == pytest.approx(g.stats.wall_stress_cold, rel=1e-6)
     assert 1e5 < g.stats.wall_stress < 1e7
     assert g.stats.coordination > 4.0
+
+
+def test_newton_by_conjugate_gradients_reaches_the_bed_of_the_lu(bed, monkeypatch, tmp_path):
+    """The CG route of Newton (above ``CG_UNKNOWNS``; here forced on n = 30) reaches the
+    LU route's bed: the same arrangement up to the free translation in y, z (measured
+    2.2·10⁻⁵ R̄), L_J within 10⁻¹¹, in force balance at the stress; and the same seed
+    gives the same file bit for bit on this route too."""
+    calls = []
+
+    def counted(a, b, rtol):
+        calls.append(rtol)
+        return pcg(a, b, rtol)
+
+    monkeypatch.setattr(generate, "CG_UNKNOWNS", 0)
+    monkeypatch.setattr(generate, "pcg", counted)
+    g = generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+    assert calls
+    assert max(calls) <= generate.CG_FORCING
+    assert g.stats.force_residual <= g.spec.force_tol
+    assert g.stats.wall_stress_hot == pytest.approx(1e6, rel=1e-9)
+    assert g.jamming_gap == pytest.approx(bed.jamming_gap, rel=1e-9)
+    assert g.stats.coordination == bed.stats.coordination
+    d = g.packing.positions - bed.packing.positions
+    width = g.packing.box_hi[1]
+    d[:, 1:] -= width * np.round(d[:, 1:] / width)
+    d -= d.mean(axis=0)
+    assert np.abs(d).max() < 1e-6 * bed.spec.radius
+    again = generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+    a = write_packing(g, tmp_path / "a.data").read_bytes()
+    assert write_packing(again, tmp_path / "b.data").read_bytes() == a
 
 
 def test_force_balance_and_stress_target(bed):

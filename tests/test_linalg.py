@@ -56,6 +56,7 @@ def test_the_iteration_limit_is_reported():
 
 def test_a_zero_right_hand_side_gives_zero():
     x, indefinite = pcg(_laplacian(5, 1.0), np.zeros(5), 1e-10)
-    assert x is not None and not indefinite
+    assert x is not None
+    assert not indefinite
     assert np.all(x == 0.0)
     assert dot(np.arange(3.0), np.arange(3.0)) == 5.0

@@ -31,7 +31,8 @@ Protocol (every step is deterministic for a given seed):
 
 Each step of 3–5 starts from the tangent prediction of the previous converged state
 (stress steps) and is damped Newton on the sparse Hessian of H (exact stiffness, SuperLU
-with a minimum-degree ordering, Levenberg shift, Armijo backtracking on H); where Newton
+with a minimum-degree ordering, or above ``CG_UNKNOWNS`` unknowns inexact steps by
+Jacobi-preconditioned CG, Levenberg shift, Armijo backtracking on H); where Newton
 fails or stalls, L-BFGS (numpy two-loop recursion on the flat arrays, Verlet list from
 ``scipy.spatial.cKDTree``, periodic in y, z) relaxes to residual 10⁻³ (then 10⁻⁶) and
 Newton finishes. Intermediate steps stop at residual 10⁻⁵; the result is in force balance
@@ -57,6 +58,7 @@ from scipy.spatial import cKDTree
 from analysis.contact import reduced_modulus
 from analysis.geometry.io import write_data
 from analysis.geometry.packing import Packing
+from analysis.linalg import pcg
 from analysis.materials import STAINLESS_304, Material
 from analysis.validation import ParameterError, finite, integer_at_least, positive
 
@@ -494,18 +496,22 @@ class _Minimiser:
         self.bed, self.mode, self.stress, self.n = bed, mode, stress, bed.radii.size
         self.r_mean = r_mean
         self.skin = 0.2 * r_mean
-        self.factor: spla.SuperLU | None = None
+        self.factor: spla.SuperLU | sp.csr_matrix | None = None
 
     def predict(self, s: _State, stress: float) -> None:
         """Tangent step of a converged wall state to ``stress``: δ = (K + μI)⁻¹ (−A Δσ e_L).
 
-        Uses the last factorisation of ``newton`` (K at the state before its last step).
+        Uses the last K + μI of ``newton`` (K at the state before its last step): its
+        factorisation, or above ``CG_UNKNOWNS`` CG on it to ``PREDICT_RTOL``.
         """
         if self.factor is None or self.mode != "wall":
             return
         e = np.zeros(3 * self.n + 1)
         e[-1] = -(stress - self.stress) * s.width**2
-        d = self.factor.solve(e)
+        if isinstance(self.factor, spla.SuperLU):
+            d = self.factor.solve(e)
+        elif (d := pcg(self.factor, e, PREDICT_RTOL)[0]) is None:
+            return
         big = float(np.abs(d).max()) / (LBFGS_MAX_MOVE * self.r_mean)
         if not np.isfinite(big):
             return
@@ -588,9 +594,12 @@ class _Minimiser:
 
         The step solves (K + μI) δ = F (F the forces and, with the hot wall free, F_hot − σA;
         K the Hessian of H, μ from 10⁻¹⁰ × mean diagonal up by 100× until δ is a descent
-        direction, Fᵀδ > 0, at most ``LEVENBERG_TRIES`` shifts; sparse LU by ``_factor``),
-        then is halved until H falls by the Armijo amount 10⁻⁴ α Fᵀδ — or, where H no
-        longer resolves the change, until the residual falls. Returns the steps taken, or −1
+        direction, Fᵀδ > 0, at most ``LEVENBERG_TRIES`` shifts; sparse LU by ``_factor``, or
+        above ``CG_UNKNOWNS`` unknowns Jacobi-preconditioned CG to |r| ≤ η|F| with
+        η = min(``CG_FORCING``, residual), an inexact Newton step whose forcing falls with
+        the residual, the shift also raised where CG meets non-positive curvature or its
+        iteration limit), then is halved until H falls by the Armijo amount 10⁻⁴ α Fᵀδ — or,
+        where H no longer resolves the change, until the residual falls. Returns the steps taken, or −1
         if no step is accepted, if ``max_steps`` pass, or if ``NEWTON_STALL`` steps pass
         without halving the best residual (the bed is rearranging: L-BFGS takes over).
         """
@@ -617,15 +626,21 @@ class _Minimiser:
             diag = H.diagonal()
             mu = 1e-10 * float(diag[diag > 0].mean())
             eye = sp.identity(H.shape[0], format="csr")
+            by_cg = H.shape[0] > CG_UNKNOWNS
             for _ in range(LEVENBERG_TRIES):
-                lu = _factor((H + mu * eye).tocsc())
-                dx = lu.solve(rhs) if lu is not None else rhs
-                if lu is not None and float(rhs @ dx) > 0.0:
+                a = H + mu * eye
+                if by_cg:
+                    solver: spla.SuperLU | sp.csr_matrix | None = a.tocsr()
+                    dx = pcg(solver, rhs, min(CG_FORCING, res))[0]
+                else:
+                    solver = _factor(a.tocsc())
+                    dx = solver.solve(rhs) if solver is not None else None
+                if dx is not None and float(rhs @ dx) > 0.0:
                     break
                 mu *= 100.0
             else:
                 return -1
-            self.factor = lu
+            self.factor = solver
             decrease = 1e-4 * float(rhs @ dx) / r0
             alpha = 1.0
             for _ in range(30):
@@ -659,6 +674,10 @@ NEWTON_HANDOVER = (1e-3, 1e-6)
 SOFT_HANDOVER = 1e-2
 #: Residual of the intermediate continuation steps (the last step meets ``force_tol``).
 STEP_TOL = 1e-5
+#: Unknowns above which Newton's steps are solved by CG (SuperLU's fill grows as the
+#: bed's 3D separators: 0.42 s at 9001 unknowns, 8.1 s at 30 001), its forcing cap, and
+#: the tolerance of the tangent prediction's CG solve.
+CG_UNKNOWNS, CG_FORCING, PREDICT_RTOL = 10_000, 1e-2, 1e-6
 #: Levenberg shifts tried per Newton step (×100 each); Newton gives up after this many
 #: steps without halving its best residual.
 LEVENBERG_TRIES, NEWTON_STALL = 12, 10
