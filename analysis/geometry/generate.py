@@ -21,8 +21,9 @@ Protocol (every step is deterministic for a given seed):
    change of L moves every sphere with the wall) to residual 10⁻², then Newton;
 4. unload (under a stress target, a copy of the loaded bed) to σ_J = 10⁻⁷ E* in
    ``UNLOAD_STEPS`` continuation step (where a step finds no force balance, again from the
-   loaded bed with twice the steps, ≤ ``UNLOAD_RETRIES`` times); the gap there, L_J, defines the strain of the bed,
-   ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and this is the lattice's strain).
+   loaded bed with twice the steps, ≤ ``UNLOAD_RETRIES`` times); the gap there, L_J,
+   defines the strain of the bed, ε = 1 − L/L_J (for a simple-cubic bed L_J = 2 N R and
+   this is the lattice's strain).
    With ``jamming="skip"`` (stress targets only) there is no L_J and no ε;
 5. loading: geometric stress steps (ratio ≤ 1.6) to the target σ, or strain steps (each
    scaling x affinely to the new gap, U minimised at that fixed gap) to the target ε; a
@@ -599,9 +600,10 @@ class _Minimiser:
         η = min(``CG_FORCING``, residual), an inexact Newton step whose forcing falls with
         the residual, the shift also raised where CG meets non-positive curvature or its
         iteration limit), then is halved until H falls by the Armijo amount 10⁻⁴ α Fᵀδ — or,
-        where H no longer resolves the change, until the residual falls. Returns the steps taken, or −1
-        if no step is accepted, if ``max_steps`` pass, or if ``NEWTON_STALL`` steps pass
-        without halving the best residual (the bed is rearranging: L-BFGS takes over).
+        where H no longer resolves the change, until the residual falls. Returns the steps
+        taken, or −1 if no step is accepted, if ``max_steps`` pass, or if ``NEWTON_STALL``
+        steps pass without halving the best residual (the bed is rearranging: L-BFGS takes
+        over).
         """
         n, wall, r0 = self.n, self.mode == "wall", self.r_mean
         area = s.width**2
