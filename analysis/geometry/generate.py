@@ -233,8 +233,9 @@ class GeneratedPacking:
         spec: the request.
         jamming_gap: L_J [m], the gap at σ_J = 10⁻⁷ E* (NaN if ``spec.jamming`` is "skip").
         steps: L-BFGS iterations and Newton steps used (compression, consolidation,
-            loading and the unloading to σ_J that succeeded; a failed unloading's are not
-            counted).
+            loading and the unloading to σ_J that succeeded; the Newton steps of the runs
+            that converged: a Newton run that gave up, a failed unloading and a strain
+            pass that unjammed are not counted).
         unload_steps: the stress steps of that unloading (``UNLOAD_STEPS``, doubled after
             each unloading that found no force balance; 0 with ``jamming="skip"``).
         rejams: times the bed of a strain target unjammed at a fixed gap and was
