@@ -129,8 +129,8 @@ def test_a_strain_target_bed_that_unjams_at_a_fixed_gap_is_consolidated_again():
 def test_newton_by_conjugate_gradients_reaches_the_bed_of_the_lu(bed, monkeypatch, tmp_path):
     """The CG route of Newton (above ``CG_UNKNOWNS``; here forced on n = 30) reaches the
     LU route's bed: the same arrangement up to the free translation in y, z (measured
-    2.2·10⁻⁵ R̄), L_J within 10⁻¹¹, in force balance at the stress; and the same seed
-    gives the same file bit for bit on this route too."""
+    2.2·10⁻⁵ R̄), L_J within 10⁻⁹ (measured 9·10⁻¹²), in force balance at the stress; and
+    the same seed gives the same file bit for bit on this route too."""
     calls = []
 
     def counted(a, b, rtol):
