@@ -19,7 +19,7 @@ import pytest
 from analysis.dem.api import check_case, parse_case, run_case, simulate, write_case
 from analysis.dem.case import HEATING_PATHS, DEMCase, Laws, Loads, PackingBed, RunControl
 from analysis.dem.engines import ENGINES, REGISTRY
-from analysis.dem.engines.base import CASE_FILE, common_values, render
+from analysis.dem.engines.base import CASE_FILE, OUTPUT_KEEP_BYTES, common_values, render
 from analysis.dem.errors import EngineFailedError, EngineNotFoundError, UnconvergedError
 from analysis.dem.numerics import choose_numerics
 from analysis.dem.output import read_result
@@ -138,6 +138,19 @@ def test_two_mpi_ranks_match_one(engine, chain_run, tmp_path):
     assert np.max(np.abs(np.array(layers) - one.temperatures_K)) <= 1e-4
 
 
+def _output_is_bounded(engine, workdir):
+    """The screen output and the log hold at most their first and last
+    ``OUTPUT_KEEP_BYTES`` and a marker line between, whatever the run's length."""
+    files = REGISTRY[engine].files
+    assert (workdir / files.screen).exists()
+    for path in (workdir / files.screen, workdir / files.log):
+        if not path.exists():  # an engine without a log of its own (YADE)
+            continue
+        text = path.read_text()
+        assert len(text.encode()) <= 2 * OUTPUT_KEEP_BYTES + 200, (path, len(text))
+        assert text.count("[alphatilde: ") <= 1
+
+
 @pytest.mark.parametrize("every", [1, 25])
 def test_expansion_cadence_does_not_change_the_answer(engine, chain_run, every, tmp_path):
     _, _, every10 = chain_run
@@ -145,6 +158,7 @@ def test_expansion_cadence_does_not_change_the_answer(engine, chain_run, every, 
     other = simulate(case, engine, tmp_path)
     assert abs(other.force_N / every10.force_N - 1.0) <= 1e-6
     assert np.max(np.abs(other.temperatures_K - every10.temperatures_K)) <= 1e-4
+    _output_is_bounded(engine, tmp_path)
 
 
 def test_case_directory_reproduces_with_the_plain_executable(engine, chain_run, tmp_path):

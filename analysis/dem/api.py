@@ -21,7 +21,14 @@ from typing import Any, TextIO
 
 from analysis.dem.case import DEMCase
 from analysis.dem.engines import ENGINES, REGISTRY
-from analysis.dem.engines.base import CASE_FILE, PACKING_FILE, Engine, Progress, load_case
+from analysis.dem.engines.base import (
+    CASE_FILE,
+    COMPACT_SUFFIX,
+    PACKING_FILE,
+    Engine,
+    Progress,
+    load_case,
+)
 from analysis.dem.errors import DEMError
 from analysis.dem.reference import network_unsupported, no_reference
 from analysis.dem.result import DEMResult
@@ -110,6 +117,7 @@ def case_directory_files() -> frozenset[str]:
     for eng in REGISTRY.values():
         files = eng.files  # type: ignore[attr-defined]
         names.update((files.input, files.data, files.log, files.screen, *files.outputs))
+        names.update(name + COMPACT_SUFFIX for name in (files.log, files.screen))
     return frozenset(names)
 
 

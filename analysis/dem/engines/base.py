@@ -773,6 +773,63 @@ def _watcher(
     return watch
 
 
+#: Bytes of an engine's screen output and log kept from their start and from their end
+#: (``compact_output``): LIGGGHTS prints ≈ 55 bytes per step into each (its per-chunk
+#: ``run … every`` output), 165 MB per file at a 3·10⁶-step limit.
+OUTPUT_KEEP_BYTES = 64 * 1024
+#: Lines of the cut middle kept once each (with their count): the engines' diagnostics.
+KEPT_PREFIXES = (b"ERROR", b"WARNING")
+#: The cut output is written beside the file under this suffix, then moved over it.
+COMPACT_SUFFIX = ".compact"
+_CHUNK = 1 << 20
+
+
+def compact_output(path: Path, keep: int = OUTPUT_KEEP_BYTES) -> int:
+    """Cut the middle out of an engine's text output longer than ``2 keep`` bytes.
+
+    Keeps the whole lines within the first and the last ``keep`` bytes and, from the
+    lines between them, each distinct line starting with ERROR or WARNING once (its count
+    appended, so ``error_lines`` still finds it), after a marker line giving the number of lines and bytes left out (every
+    window's numbers are in the structured history). Returns the bytes removed; a file
+    this would not shorten, or one without a line break in reach, is left as it is.
+    """
+    path = Path(path)
+    size = path.stat().st_size
+    if size <= 2 * keep:
+        return 0
+    with path.open("rb") as f:
+        head = f.read(keep)
+        f.seek(size - keep)
+        tail = f.read()
+        first, last = tail.find(b"\n"), head.rfind(b"\n")
+        if first < 0 or last < 0:
+            return 0
+        head, tail = head[: last + 1], tail[first + 1 :]
+        start, stop = len(head), size - len(tail)
+        f.seek(start)
+        lines, kept, carry, left = 0, {}, b"", stop - start  # the middle ends with a line break
+        while left > 0:
+            block = carry + f.read(min(_CHUNK, left))
+            left = stop - f.tell()
+            *whole, carry = block.split(b"\n")
+            lines += len(whole)
+            for line in whole:
+                if line.startswith(KEPT_PREFIXES):
+                    kept[line] = kept.get(line, 0) + 1
+    marker = (
+        f"[alphatilde: {lines} lines ({stop - start} bytes) of output left out here; "
+        f"{len(kept)} distinct ERROR/WARNING lines of them follow]\n"
+    ).encode()
+    middle = b"".join(b"%s  [%d times]\n" % (line, count) for line, count in kept.items())
+    text = head + marker + middle + tail
+    if len(text) >= size:
+        return 0
+    out = path.with_name(path.name + COMPACT_SUFFIX)
+    out.write_bytes(text)
+    os.replace(out, path)
+    return size - len(text)
+
+
 def error_lines(workdir: Path, files: CaseFiles) -> list[str]:
     """The distinct ``ERROR`` lines of the screen output and the log, in order."""
     lines: list[str] = []
@@ -814,7 +871,9 @@ def launch(
     Old outputs are removed first; ``run.json`` records the command, status, wall time,
     MPI ranks and the SHA-256 of the ``case.json`` the run started from. ``watch``, if
     given, is called with the elapsed seconds every ``interval_s`` while the engine runs
-    and once after it stops (``finished`` true). An interrupted launch stops the engine.
+    and once after it stops (``finished`` true), after the screen output and the log are
+    cut to their first and last lines (``compact_output``). An interrupted launch stops
+    the engine.
     """
     workdir = Path(workdir)
     if not (workdir / files.input).exists():
@@ -840,6 +899,9 @@ def launch(
             proc.wait()
             raise
     wall = time.perf_counter() - start
+    for name in (files.screen, files.log):
+        if (workdir / name).exists():
+            compact_output(workdir / name)
     if watch is not None:
         watch(wall, True)
     record = {
