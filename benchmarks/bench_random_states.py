@@ -1,10 +1,10 @@
 """Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
 
 ``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S] [--tolerance X]
-[--heating-step D] [--max-steps M]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
+[--heat-tolerance H] [--heating-step D] [--max-steps M]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
 (T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
 per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
-tolerance X, default 1e-9, each run at most M steps, default 3·10⁶, σ matched to 1e-5; the network reference under the engine's conductance
+tolerance X, default 1e-9, the heat measures' H, default X, each run at most M steps, default 3·10⁶, σ matched to 1e-5; the network reference under the engine's conductance
 law inside), both along the constant-σ heating path in steps ≤ D K (default the
 pipeline's ``random.heating_step``, 50 K). One JSON line per method with its time, runs, engine steps, β/α and the DEM
 row's ``network_deviation``, then the times as ratios to the network solver's, all from this
@@ -32,6 +32,7 @@ def main(
     engines: list[str],
     stress: float,
     tolerance: float,
+    heat_tolerance: float | None,
     heating_step: float,
     max_steps: int,
 ) -> None:
@@ -57,7 +58,7 @@ def main(
                 engine=engine,
                 root=Path(tmp),
                 conductance=REGISTRY[engine].law,
-                control=RunControl(tolerance, max_steps=max_steps),
+                control=RunControl(tolerance, max_steps=max_steps, heat_tolerance=heat_tolerance),
                 rtol=1e-4,
                 stress_rtol=1e-5,
                 heating_step=heating_step,
@@ -83,6 +84,7 @@ if __name__ == "__main__":
     parser.add_argument("engines", nargs="*", default=["lammps", "liggghts"])
     parser.add_argument("--stress", type=float, default=1e6)
     parser.add_argument("--tolerance", type=float, default=1e-9)
+    parser.add_argument("--heat-tolerance", type=float, default=None)
     parser.add_argument("--heating-step", type=float, default=HEATING_STEP)
     parser.add_argument("--max-steps", type=int, default=3_000_000)
     args = parser.parse_args()
@@ -92,6 +94,7 @@ if __name__ == "__main__":
         args.engines,
         args.stress,
         args.tolerance,
+        args.heat_tolerance,
         args.heating_step,
         args.max_steps,
     )

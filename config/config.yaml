@@ -66,6 +66,7 @@ random:
     stresses: [1.0e+6]
     thermal_loads: [40.0]
     tolerance: 1.0e-9
+    heat_tolerance: null
     stress_rtol: 1.0e-5
     rtol: 1.0e-4
     max_steps: 3000000

@@ -82,6 +82,8 @@ def test_round_trip_through_json():
         ({"radius": 0.0}, "radius"),
         ({"tolerance": 0.0}, "tolerance"),
         ({"tolerance": 1e-15}, "tolerance"),
+        ({"heat_tolerance": 1e-13}, "heat_tolerance must be >= 1e-12"),
+        ({"heat_tolerance": 1.0}, "heat_tolerance"),
         ({"max_steps": 0}, "max_steps"),
         ({"expansion_every": -1}, "expansion_every"),
         ({"heat_capacity_scale": -1.0}, "heat_capacity_scale"),
@@ -286,3 +288,15 @@ def test_reference_chain_is_the_pma():
 def test_run_control_is_validated_alone():
     with pytest.raises(ParameterError, match="tolerance"):
         RunControl(tolerance=2.0)
+
+
+def test_heat_tolerance_defaults_to_the_tolerance_and_weighs_the_heat_measures():
+    one = RunControl(1e-9)
+    assert (one.heat_limit, one.heat_weight) == (1e-9, 1.0)
+    assert "heat_tolerance" not in one.to_dict()  # cases with one tolerance read as before
+    two = RunControl(1e-9, heat_tolerance=1e-6)
+    assert two.heat_limit == 1e-6
+    assert two.heat_weight == pytest.approx(1e-3, rel=1e-15)
+    case = _case(tolerance=1e-9, heat_tolerance=1e-6)
+    back = DEMCase.from_dict(json.loads(json.dumps(case.to_dict())))
+    assert back.control == case.control

@@ -161,6 +161,21 @@ def test_expansion_cadence_does_not_change_the_answer(engine, chain_run, every, 
     _output_is_bounded(engine, tmp_path)
 
 
+def test_heat_measures_have_their_own_tolerance(engine, tmp_path):
+    """With heat_tolerance 1e-5 beside tolerance 1e-9 the run stops where the force measures
+    are below 1e-9 and the heat imbalance is not (the chain's heat settles last: measured
+    2.6e-8 to 3.9e-8 at the stop in the three engines), and the result records both."""
+    case = check_case(_case(0.005, 40.0, tolerance=1e-9, heat_tolerance=1e-5), engine)
+    res = simulate(case, engine, tmp_path)
+    info = read_result(tmp_path / REGISTRY[engine].files.result)
+    assert (info["tolerance"], info["heat_tolerance"]) == (1e-9, 1e-5)
+    assert max(info["force_change"], info["force_imbalance"]) < 1e-9
+    assert 1e-9 < max(info["heat_change"], info["heat_imbalance"]) < 1e-5
+    one = simulate(check_case(_case(0.005, 40.0, tolerance=1e-9), engine), engine, tmp_path / "one")
+    assert one.steps > res.steps
+    assert abs(res.force_N / one.force_N - 1.0) < 1e-8
+
+
 def test_case_directory_reproduces_with_the_plain_executable(engine, chain_run, tmp_path):
     _, workdir, res = chain_run
     files = REGISTRY[engine].files

@@ -142,6 +142,10 @@ class RunControl:
             2/ω_max, in (0, 1).
         ramp_times: length of the quasi-static wall-temperature ramp in slowest relaxation
             times (the larger of the thermal and mechanical one), ≥ 1.
+        heat_tolerance: tolerance of the two heat measures (window change, imbalance) on
+            their own, in [1e-12, 1); ``None`` (default): ``tolerance``. The engines judge
+            the largest of the force measures and the heat measures times ``heat_weight``
+            against ``tolerance``.
     """
 
     tolerance: float = 1e-6
@@ -151,12 +155,16 @@ class RunControl:
     thermal_safety: float = 0.5
     timestep_safety: float = 0.25
     ramp_times: float = 50.0
+    heat_tolerance: float | None = None
 
     def __post_init__(self) -> None:
-        tol = in_open_interval("tolerance", self.tolerance, 0.0, 1.0)
-        if tol < 1e-12:
-            raise ParameterError(f"tolerance must be >= 1e-12 (round-off level), got {tol!r}")
-        object.__setattr__(self, "tolerance", tol)
+        for name in ("tolerance", "heat_tolerance"):
+            if name == "heat_tolerance" and self.heat_tolerance is None:
+                continue
+            tol = in_open_interval(name, getattr(self, name), 0.0, 1.0)
+            if tol < 1e-12:
+                raise ParameterError(f"{name} must be >= 1e-12 (round-off level), got {tol!r}")
+            object.__setattr__(self, name, tol)
         if self.max_steps is not None:
             object.__setattr__(self, "max_steps", integer_at_least("max_steps", self.max_steps, 1))
         object.__setattr__(
@@ -171,6 +179,25 @@ class RunControl:
         if ramp < 1.0:
             raise ParameterError(f"ramp_times must be >= 1 relaxation time, got {ramp!r}")
         object.__setattr__(self, "ramp_times", ramp)
+
+    @property
+    def heat_limit(self) -> float:
+        """The heat measures' tolerance: ``heat_tolerance``, else ``tolerance``."""
+        return self.tolerance if self.heat_tolerance is None else self.heat_tolerance
+
+    @property
+    def heat_weight(self) -> float:
+        """tolerance / heat_limit: the factor on the heat measures before they are judged
+        with the force measures against ``tolerance`` (1 by default)."""
+        return self.tolerance / self.heat_limit
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable view; a ``heat_tolerance`` of ``None`` is left out, so cases
+        with one tolerance keep the description they had."""
+        d = asdict(self)
+        if self.heat_tolerance is None:
+            del d["heat_tolerance"]
+        return d
 
 
 @dataclass(frozen=True)
@@ -463,7 +490,7 @@ class DEMCase:
             "bed": self.bed.to_dict(),
             "loads": asdict(self.loads),
             "laws": self.laws.to_dict(),
-            "control": asdict(self.control),
+            "control": self.control.to_dict(),
         }
 
     @classmethod

@@ -606,6 +606,16 @@ properties:
             minimum: 1.0e-12
             maximum: 1.0e-6
             default: 1.0e-9
+          heat_tolerance:
+            description: >-
+              Tolerance of the heat measures alone (window change and wall imbalance of the
+              heat flow; RunControl.heat_tolerance); null: random.dem.tolerance. A heat
+              balance can stall above a force tolerance the stiffness needs (LIGGGHTS at
+              100 MPa: docs/random-packings.md).
+            type: ["number", "null"]
+            minimum: 1.0e-12
+            maximum: 1.0e-6
+            default: null
           stress_rtol:
             description: >-
               Relative tolerance of the wall stress σ each DEM constant-σ state is matched to

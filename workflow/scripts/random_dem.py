@@ -27,7 +27,9 @@ with logged(snakemake.log[0]):
         engine=w.engine,
         root=Path(snakemake.output.cases),
         conductance=d["conductance"],
-        control=RunControl(d["tolerance"], max_steps=d["max_steps"]),
+        control=RunControl(
+            d["tolerance"], max_steps=d["max_steps"], heat_tolerance=d["heat_tolerance"]
+        ),
         rtol=d["rtol"],
         stress_rtol=d["stress_rtol"],
         heating_step=d["heating_step"],

@@ -254,6 +254,8 @@ def common_values(case: DEMCase, numerics: Numerics, files: CaseFiles) -> dict[s
         "force_floor": input_number(numerics.force_floor_N),
         "heat_floor": input_number(numerics.heat_floor_W),
         "tolerance": input_number(case.control.tolerance),
+        "heat_tolerance": input_number(case.control.heat_limit),
+        "heat_weight": input_number(case.control.heat_weight),
         "window_steps": input_count(window),
         "max_windows": input_count(numerics.max_steps // window),
         "max_steps": input_count(numerics.max_steps),
@@ -313,6 +315,17 @@ CONVERGENCE_KEYS: tuple[str, ...] = (
 )  # fmt: skip
 
 
+def weighted_worst(measures: Mapping[str, float], heat_weight: float) -> float:
+    """The largest convergence measure, the heat ones times ``heat_weight``
+    (``RunControl.heat_weight``): the number the engines judge against the tolerance."""
+    return max(
+        measures["force_change"],
+        measures["force_imbalance"],
+        heat_weight * measures["heat_change"],
+        heat_weight * measures["heat_imbalance"],
+    )
+
+
 @dataclass(frozen=True)
 class Progress:
     """Where a running case stands: its latest convergence window.
@@ -348,8 +361,9 @@ class Progress:
 class HistoryTail:
     """Reads the windows an engine appends to its JSON-lines history while it runs."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, heat_weight: float = 1.0) -> None:
         self.path = Path(path)
+        self.heat_weight = heat_weight
         self.offset = 0
         self.partial = ""
         #: (step, worst convergence measure) of every complete window read so far.
@@ -368,7 +382,9 @@ class HistoryTail:
         for line in lines:
             try:
                 row = json.loads(line)
-                worst = max(float(row[k]) for k in CONVERGENCE_KEYS)
+                worst = weighted_worst(
+                    {k: float(row[k]) for k in CONVERGENCE_KEYS}, self.heat_weight
+                )
                 self.windows.append((int(row["step"]), worst))
             except (ValueError, KeyError, TypeError):
                 continue
@@ -584,7 +600,7 @@ class TemplateEngine:
         if progress is not None:
             _, case, numerics = load_case(workdir)
             watch = _watcher(
-                HistoryTail(workdir / files.history),
+                HistoryTail(workdir / files.history, case.control.heat_weight),
                 int(numerics["max_steps"]),
                 case.control.tolerance,
                 progress,
@@ -654,9 +670,12 @@ class TemplateEngine:
             float(numerics["force_floor_N"]),
             float(numerics["heat_floor_W"]),
         )
-        tol = case.control.tolerance
-        if not max(check.values()) < tol:
-            raise DEMError(f"history of {workdir} does not meet the tolerance {tol:g}: {check}")
+        tol, heat_tol = case.control.tolerance, case.control.heat_limit
+        if not weighted_worst(check, case.control.heat_weight) < tol:
+            raise DEMError(
+                f"history of {workdir} does not meet the tolerance {tol:g} (heat measures "
+                f"{heat_tol:g}): {check}"
+            )
         atoms = _in_packing_order(atoms, np.arange(1, case.packing.n + 1), workdir / files.atoms)
         if not np.all(atoms["radius"].to_numpy() > 0.0):
             raise EngineFailedError(f"{workdir / files.atoms}: a particle radius is not > 0")
@@ -748,9 +767,12 @@ def _check_result_matches(
         raise DEMError(f"{path}: {atoms!r} atoms, the case has {case.packing.n}")
     expected = {
         "tolerance": case.control.tolerance,
+        "heat_tolerance": case.control.heat_limit,
         "timestep_s": float(numerics["timestep_s"]),
         "heat_capacity_scale": float(numerics["heat_capacity_scale"]),
     }
+    if "heat_tolerance" not in info and case.control.heat_tolerance is None:
+        del expected["heat_tolerance"]  # written before the heat measures had their own
     for key, want in expected.items():
         got = _finite_output(info.get(key), f"{path}: {key}")
         if not math.isclose(got, want, rel_tol=1e-9):
