@@ -66,12 +66,12 @@ def _failing_at_jamming(monkeypatch, times: float) -> list[float]:
     sigma_j = generate.JAMMING_STRESS_RATIO * PackingSpec(n=N, seed=1, stress=1e6).contact_modulus
     settle, seen, failed = generate._settle, [], []
 
-    def at(m, state, tol, stress=None):
+    def at(m, state, tol, stress=None, rounds=0):
         seen.append(m.stress)
         if math.isclose(m.stress, sigma_j, rel_tol=1e-12) and len(failed) < times:
             failed.append(m.stress)
             raise RuntimeError("no force balance (injected)")
-        return settle(m, state, tol, stress)
+        return settle(m, state, tol, stress, rounds)
 
     monkeypatch.setattr(generate, "_settle", at)
     return seen
@@ -108,6 +108,22 @@ def test_an_unloading_that_never_balances_is_refused(monkeypatch):
     _failing_at_jamming(monkeypatch, math.inf)
     with pytest.raises(RuntimeError, match=r"no jamming gap: .* in 1, 2, 4, 8 steps"):
         generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+
+
+def test_a_consolidation_still_creeping_gets_more_rounds(bed, monkeypatch):
+    """With L-BFGS cut to 200 iterations the n = 30 consolidation stops short of its
+    hand-over every time and Newton fails after it (as n = 10⁴, seed 4 does at 100 000):
+    without further rounds the generation ends there, with ``CONSOLIDATION_ROUNDS`` of them
+    it reaches the bed (measured: 1422 L-BFGS iterations, 25 Newton steps, φ to 10⁻¹⁵)."""
+    monkeypatch.setattr(generate, "MAX_LBFGS", 200)
+    monkeypatch.setattr(generate, "CONSOLIDATION_ROUNDS", 0)
+    with pytest.raises(RuntimeError, match=r"no force balance at 1.05e\+06 Pa \(wall wall\)"):
+        generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+    monkeypatch.setattr(generate, "CONSOLIDATION_ROUNDS", 50)
+    g = generate_packing(PackingSpec(n=N, seed=1, stress=1e6))
+    assert g.stats.force_residual <= g.spec.force_tol
+    assert g.stats.packing_fraction == pytest.approx(bed.stats.packing_fraction, rel=1e-9)
+    assert g.stats.coordination == bed.stats.coordination
 
 
 def test_a_strain_target_bed_that_unjams_at_a_fixed_gap_is_consolidated_again():

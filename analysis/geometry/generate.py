@@ -693,6 +693,11 @@ REJAMS = 3
 CONTINUATION_FACTOR = 1.6
 NEWTON_STEPS = 40
 MAX_LBFGS = 100_000
+#: Further L-BFGS + Newton rounds of the consolidation where its L-BFGS stops at
+#: ``MAX_LBFGS`` (n = 10⁴, seed 4 creeps past 100 000 iterations at σ_c, then Newton fails);
+#: only the consolidation, whose failure has no fallback: a bed that settles without them
+#: is the same bit for bit.
+CONSOLIDATION_ROUNDS = 3
 
 
 def _factor(a: sp.csc_matrix) -> spla.SuperLU | None:
@@ -843,20 +848,29 @@ def _per_contact(stress: float, r_mean: float) -> float:
 
 
 def _settle(
-    m: _Minimiser, state: _State, tol: float, stress: float | None = None
+    m: _Minimiser, state: _State, tol: float, stress: float | None = None, rounds: int = 0
 ) -> tuple[int, int]:
     """Force balance from a nearby state: Newton, else L-BFGS to the hand-over, then Newton.
 
     Returns (L-BFGS iterations, Newton steps); raises ``RuntimeError`` if neither converges.
     The L-BFGS force scale is σ (2R̄)² with σ = ``stress`` or the minimiser's wall stress.
+    Where the last L-BFGS stopped at its iteration limit (the bed still creeping) and Newton
+    failed after it, up to ``rounds`` more rounds of both are run before the error.
     """
     k = m.newton(state, tol, NEWTON_STEPS)
     sigma = m.stress if stress is None else stress
-    iterations = 0
+    iterations = done = 0
     for handover in NEWTON_HANDOVER:
         if k >= 0:
             return iterations, k
-        iterations += m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, handover)
+        done = m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, handover)
+        iterations += done
+        k = m.newton(state, tol, NEWTON_STEPS)
+    for _ in range(rounds):
+        if k >= 0 or done < MAX_LBFGS:
+            break
+        done = m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, NEWTON_HANDOVER[-1])
+        iterations += done
         k = m.newton(state, tol, NEWTON_STEPS)
     if k < 0:
         raise RuntimeError(f"no force balance at {sigma:.3g} Pa ({m.mode} wall)")
@@ -885,11 +899,11 @@ def _consolidate(
     bed: _Bed, state: _State, sigma_c: float, r_mean: float
 ) -> tuple[_Minimiser, int, int]:
     """The consolidation at σ_c: L-BFGS on H in the affine variables to ``SOFT_HANDOVER``,
-    then ``_settle`` to ``STEP_TOL``. Returns its minimiser, L-BFGS iterations and Newton
-    steps."""
+    then ``_settle`` to ``STEP_TOL`` with ``CONSOLIDATION_ROUNDS`` more rounds for a bed
+    still creeping. Returns its minimiser, L-BFGS iterations and Newton steps."""
     m = _Minimiser(bed, "wall", sigma_c, r_mean)
     k = m.lbfgs(state, _per_contact(sigma_c, r_mean), MAX_LBFGS, SOFT_HANDOVER)
-    i, j = _settle(m, state, STEP_TOL)
+    i, j = _settle(m, state, STEP_TOL, rounds=CONSOLIDATION_ROUNDS)
     return m, k + i, j
 
 
