@@ -19,9 +19,12 @@ random:
     thermal_loads: [40.0]
     # at 100 MPa a 1e-6 squeeze moves σ by 5e-5: the default 1e-9 left seed 2's stiffness
     # 1.49e-4 from the network solver's (> rtol), 1e-10 leaves 2.3e-5; LIGGGHTS cannot reach
-    # 1e-10 on seed 3 (its heat imbalance stays at 1.44e-10), 2e-10 passes both seeds in both
-    # engines at 4.6e-5 to 6.8e-5 (bench_random_states.py --stress 1e8 --heating-step 10)
-    tolerance: 2.0e-10
+    # 1e-10 in the heat measures on seed 3 (its heat imbalance stays at 1.44e-10), so they
+    # get 1e-9 of their own: both seeds pass in both engines at 3.2e-5 to 3.5e-5 (4.6e-5 to
+    # 6.8e-5 with one tolerance of 2e-10; bench_random_states.py --stress 1e8
+    # --tolerance 1e-10 --heat-tolerance 1e-9 --heating-step 10)
+    tolerance: 1.0e-10
+    heat_tolerance: 1.0e-9
     # 10 K heating steps for the DEM states and their network reference: with the 50 K path
     # LAMMPS ended seed 2 at 10 MPa in another heated state (β 5.05 % low, an earlier
     # machine's bed), with 10 K steps both engines within 4.4e-6 (seed 2) and 3.5e-5
