@@ -811,9 +811,10 @@ def compact_output(path: Path, keep: int = OUTPUT_KEEP_BYTES) -> int:
 
     Keeps the whole lines within the first and the last ``keep`` bytes and, from the
     lines between them, each distinct line starting with ERROR or WARNING once (its count
-    appended, so ``error_lines`` still finds it), after a marker line giving the number of lines and bytes left out (every
-    window's numbers are in the structured history). Returns the bytes removed; a file
-    this would not shorten, or one without a line break in reach, is left as it is.
+    appended, so ``error_lines`` still finds it), after a marker line giving the number
+    of lines and bytes left out (every window's numbers are in the structured history).
+    Returns the bytes removed; a file this would not shorten, or one without a line break
+    in reach, is left as it is.
     """
     path = Path(path)
     size = path.stat().st_size
