@@ -226,7 +226,9 @@ def random_dem_params(wildcards):
         "temperatures": [t_ref + float(dt) for dt in d["thermal_loads"]],
         "conductance": str(config["dem"]["conductance"][wildcards.engine]),
         "tolerance": float(d["tolerance"]),
-        "heat_tolerance": None if d["heat_tolerance"] is None else float(d["heat_tolerance"]),
+        "heat_tolerance": (
+            None if d["heat_tolerance"] is None else float(d["heat_tolerance"])
+        ),
         "stress_rtol": float(d["stress_rtol"]),
         "rtol": float(d["rtol"]),
         "max_steps": int(d["max_steps"]) or None,
