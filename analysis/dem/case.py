@@ -158,9 +158,8 @@ class RunControl:
     heat_tolerance: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("tolerance", "heat_tolerance"):
-            if name == "heat_tolerance" and self.heat_tolerance is None:
-                continue
+        given = ("tolerance",) if self.heat_tolerance is None else ("tolerance", "heat_tolerance")
+        for name in given:
             tol = in_open_interval(name, getattr(self, name), 0.0, 1.0)
             if tol < 1e-12:
                 raise ParameterError(f"{name} must be >= 1e-12 (round-off level), got {tol!r}")

@@ -7,6 +7,7 @@ into the chain's per-layer and per-column quantities (the PMA's).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,7 +36,8 @@ def convergence_metrics(
     force_floor: float,
     heat_floor: float,
 ) -> dict[str, float]:
-    """The convergence criterion's four relative quantities (all must be < tolerance).
+    """The convergence criterion's four relative quantities (``weighted_worst`` of them
+    must be < tolerance: the force ones below it, the heat ones below the heat tolerance).
 
     With F = (F_cold + F_hot)/2 and Q = (Q_cold + Q_hot)/2 (Q_cold leaves the particles
     into the cold wall, Q_hot enters from the hot wall), scaled by max(|F|, floor) and
@@ -53,6 +55,17 @@ def convergence_metrics(
         "force_imbalance": abs(force_cold - force_hot) / f_scale,
         "heat_imbalance": abs(heat_hot - heat_cold) / q_scale,
     }
+
+
+def weighted_worst(measures: Mapping[str, float], heat_weight: float) -> float:
+    """The largest convergence measure, the heat ones times ``heat_weight``
+    (``RunControl.heat_weight``): the number the engines judge against the tolerance."""
+    return max(
+        measures["force_change"],
+        measures["force_imbalance"],
+        heat_weight * measures["heat_change"],
+        heat_weight * measures["heat_imbalance"],
+    )
 
 
 @dataclass(frozen=True)

@@ -860,16 +860,12 @@ def _settle(
     k = m.newton(state, tol, NEWTON_STEPS)
     sigma = m.stress if stress is None else stress
     iterations = done = 0
-    for handover in NEWTON_HANDOVER:
+    for i, handover in enumerate((*NEWTON_HANDOVER, *(NEWTON_HANDOVER[-1],) * rounds)):
         if k >= 0:
             return iterations, k
-        done = m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, handover)
-        iterations += done
-        k = m.newton(state, tol, NEWTON_STEPS)
-    for _ in range(rounds):
-        if k >= 0 or done < MAX_LBFGS:
+        if i >= len(NEWTON_HANDOVER) and done < MAX_LBFGS:  # a further round, not creeping
             break
-        done = m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, NEWTON_HANDOVER[-1])
+        done = m.lbfgs(state, _per_contact(sigma, m.r_mean), MAX_LBFGS, handover)
         iterations += done
         k = m.newton(state, tol, NEWTON_STEPS)
     if k < 0:

@@ -39,7 +39,12 @@ from analysis.dem.case import DEMCase
 from analysis.dem.errors import DEMError, EngineFailedError, EngineNotFoundError, UnconvergedError
 from analysis.dem.numerics import Numerics, choose_numerics
 from analysis.dem.output import OutputFormatError, read_history, read_result
-from analysis.dem.result import PARTICLE_COLUMNS, DEMResult, convergence_metrics
+from analysis.dem.result import (
+    PARTICLE_COLUMNS,
+    DEMResult,
+    convergence_metrics,
+    weighted_worst,
+)
 from analysis.geometry.io import read_data, write_data
 from analysis.validation import ParameterError
 
@@ -315,23 +320,12 @@ CONVERGENCE_KEYS: tuple[str, ...] = (
 )  # fmt: skip
 
 
-def weighted_worst(measures: Mapping[str, float], heat_weight: float) -> float:
-    """The largest convergence measure, the heat ones times ``heat_weight``
-    (``RunControl.heat_weight``): the number the engines judge against the tolerance."""
-    return max(
-        measures["force_change"],
-        measures["force_imbalance"],
-        heat_weight * measures["heat_change"],
-        heat_weight * measures["heat_imbalance"],
-    )
-
-
 @dataclass(frozen=True)
 class Progress:
     """Where a running case stands: its latest convergence window.
 
-    ``worst`` is the largest of the window's four convergence measures (all must fall
-    below ``tolerance``); ``time_left_s`` extrapolates the decay of ``worst`` over the
+    ``worst`` is the window's ``weighted_worst`` convergence measure (it must fall below
+    ``tolerance``); ``time_left_s`` extrapolates the decay of ``worst`` over the
     later half of the windows so far to the tolerance, at the run's mean rate of steps,
     capped by the step limit (``None`` before the first window).
     """
