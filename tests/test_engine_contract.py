@@ -10,7 +10,11 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import signal
 import subprocess
+import sys
+import time
+from pathlib import Path
 
 import jinja2
 import numpy as np
@@ -174,6 +178,54 @@ def test_heat_measures_have_their_own_tolerance(engine, tmp_path):
     one = simulate(check_case(_case(0.005, 40.0, tolerance=1e-9), engine), engine, tmp_path / "one")
     assert one.steps > res.steps
     assert abs(res.force_N / one.force_N - 1.0) < 1e-8
+
+
+def _engine_processes(workdir):
+    """PIDs of the processes running in ``workdir`` (their working directory)."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if proc.name.isdigit() and (proc / "cwd").resolve() == workdir.resolve():
+                found.append(int(proc.name))
+        except OSError:  # gone, or not ours to read
+            continue
+    return found
+
+
+def test_a_terminated_run_stops_its_engine_and_cuts_its_output(engine, tmp_path):
+    """SIGTERM to the Python process running a case (snakemake stopping a job, SLURM's time
+    limit) while the engine runs: the process exits with 143, no process is left in the
+    case directory (the PyPI ``lmp`` is a Python wrapper that starts the binary as its
+    child: it used to run on), and the screen output and log are cut to their ends.
+    The case: 40 spheres on a quasi-static path of 10⁴ relaxation times, minutes long."""
+    case = check_case(
+        _case(0.005, 1000.0, n_particles=40, path="quasi-static", ramp_times=1e4, max_steps=10**9),
+        engine,
+    )
+    write_case(case, tmp_path, engine)
+    files = REGISTRY[engine].files
+    child = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            f"from analysis.dem.api import run_case; run_case({str(tmp_path)!r})",
+        ]
+    )
+    history, screen = tmp_path / files.history, tmp_path / files.screen
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline and child.poll() is None:
+        lines = history.read_text().count("\n") if history.exists() else 0
+        size = screen.stat().st_size if screen.exists() else 0
+        if lines >= 2 and (engine == "yade" or size > 3 * OUTPUT_KEEP_BYTES):
+            break
+        time.sleep(0.2)
+    assert child.poll() is None, "the run ended before it was stopped"
+    assert _engine_processes(tmp_path)  # the engine is running
+    child.send_signal(signal.SIGTERM)
+    assert child.wait(timeout=60) == 128 + signal.SIGTERM
+    assert _engine_processes(tmp_path) == []
+    assert not (tmp_path / files.result).exists()
+    _output_is_bounded(engine, tmp_path)
 
 
 def test_case_directory_reproduces_with_the_plain_executable(engine, chain_run, tmp_path):

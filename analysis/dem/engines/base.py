@@ -17,13 +17,16 @@ never an empty string.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.resources
 import json
 import math
 import os
 import shutil
+import signal
 import subprocess
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -874,6 +877,57 @@ def find_executable(name: str, override_env: str, hint: str, beside: Sequence[Pa
     return Path(found)
 
 
+def _compact_outputs(workdir: Path, files: CaseFiles) -> None:
+    """``compact_output`` on the screen output and the log of ``workdir`` that exist."""
+    for name in (files.screen, files.log):
+        if (workdir / name).exists():
+            compact_output(workdir / name)
+
+
+class _Termination:
+    """The SIGTERM handler of a launch (snakemake stopping a job, SLURM's time limit): while
+    the engine is being started the signal is noted and raised once its process exists, so
+    no engine starts unseen; while it runs, ``SystemExit(128 + 15)`` leaves through
+    ``launch``'s clean-up."""
+
+    def __init__(self) -> None:
+        self.running = False
+        self.pending = False
+
+    def __call__(self, signum: int, frame: object) -> None:
+        if not self.running:
+            self.pending = True
+            return
+        raise SystemExit(128 + signum)
+
+    def started(self) -> None:
+        """The engine's process exists: a noted SIGTERM is raised now."""
+        self.running = True
+        if self.pending:
+            raise SystemExit(128 + signal.SIGTERM)
+
+
+#: Longest wait [s] for a killed engine's process group to be gone (its members are
+#: SIGKILLed: this only covers their exit, and a zombie no one reaps ends the wait).
+STOP_WAIT_S = 2.0
+
+
+def _stop_engine(proc: subprocess.Popen[bytes]) -> None:
+    """Kill the engine's whole process group (the PyPI ``lmp`` is a Python wrapper that
+    starts the binary as its child; ``mpirun`` starts the ranks), reap it and wait (at most
+    ``STOP_WAIT_S``) until no member is left."""
+    with contextlib.suppress(ProcessLookupError):  # already gone
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + STOP_WAIT_S
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.01)
+
+
 def launch(
     cmd: list[str],
     workdir: Path,
@@ -889,8 +943,10 @@ def launch(
     MPI ranks and the SHA-256 of the ``case.json`` the run started from. ``watch``, if
     given, is called with the elapsed seconds every ``interval_s`` while the engine runs
     and once after it stops (``finished`` true), after the screen output and the log are
-    cut to their first and last lines (``compact_output``). An interrupted launch stops
-    the engine.
+    cut to their first and last lines (``compact_output``). The engine runs in a process
+    group of its own; an interrupted launch (an exception, Ctrl-C, or SIGTERM, which in
+    the main thread becomes ``SystemExit(143)`` while the engine runs) kills that group
+    and cuts the output before it raises, so no engine outlives its launch.
     """
     workdir = Path(workdir)
     if not (workdir / files.input).exists():
@@ -898,27 +954,38 @@ def launch(
     for name in files.outputs:
         (workdir / name).unlink(missing_ok=True)
     digest = case_digest(workdir)
+    main = threading.current_thread() is threading.main_thread()
+    termination = _Termination()
+    previous = signal.signal(signal.SIGTERM, termination) if main else None
     start = time.perf_counter()
-    with (workdir / files.screen).open("w") as screen:
-        proc = subprocess.Popen(
-            cmd, cwd=workdir, stdout=screen, stderr=subprocess.STDOUT, env=dict(env)
-        )
-        try:
-            while True:
-                try:
-                    proc.wait(timeout=interval_s)
-                    break
-                except subprocess.TimeoutExpired:
-                    if watch is not None:
-                        watch(time.perf_counter() - start, False)
-        except BaseException:
-            proc.kill()
-            proc.wait()
-            raise
+    try:
+        with (workdir / files.screen).open("w") as screen:
+            proc = subprocess.Popen(
+                cmd,
+                cwd=workdir,
+                stdout=screen,
+                stderr=subprocess.STDOUT,
+                env=dict(env),
+                start_new_session=True,
+            )
+            try:
+                termination.started()
+                while True:
+                    try:
+                        proc.wait(timeout=interval_s)
+                        break
+                    except subprocess.TimeoutExpired:
+                        if watch is not None:
+                            watch(time.perf_counter() - start, False)
+            except BaseException:
+                _stop_engine(proc)
+                _compact_outputs(workdir, files)
+                raise
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
     wall = time.perf_counter() - start
-    for name in (files.screen, files.log):
-        if (workdir / name).exists():
-            compact_output(workdir / name)
+    _compact_outputs(workdir, files)
     if watch is not None:
         watch(wall, True)
     record = {
