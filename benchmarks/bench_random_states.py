@@ -1,14 +1,15 @@
 """Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
 
 ``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S] [--tolerance X]
-[--heat-tolerance H] [--heating-step D] [--max-steps M]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
+[--heat-tolerance H] [--heating-step D] [--max-steps M] [--cases DIR]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
 (T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
 per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
 tolerance X, default 1e-9, the heat measures' H, default X, each run at most M steps, default 3·10⁶, σ matched to 1e-5; the network reference under the engine's conductance
 law inside), both along the constant-σ heating path in steps ≤ D K (default the
 pipeline's ``random.heating_step``, 50 K). One JSON line per method with its time, runs, engine steps, β/α and the DEM
 row's ``network_deviation``, then the times as ratios to the network solver's, all from this
-one run. Case directories go to a temporary directory.
+one run. Case directories go to a temporary directory, or under DIR/<engine> to be kept
+(with a mismatch's ``fork.json``).
 """
 
 import argparse
@@ -35,6 +36,7 @@ def main(
     heat_tolerance: float | None,
     heating_step: float,
     max_steps: int,
+    cases_dir: Path | None = None,
 ) -> None:
     spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
     t0 = time.perf_counter()
@@ -50,13 +52,14 @@ def main(
                       "error": row["error"]}), flush=True)  # fmt: skip
     for engine in engines:
         with tempfile.TemporaryDirectory(prefix=f"states-{engine}-") as tmp:
+            root = Path(tmp) if cases_dir is None else cases_dir / engine
             t0 = time.perf_counter()
             rows, cases = dem_states(
                 beds,
                 [T],
                 T_REF,
                 engine=engine,
-                root=Path(tmp),
+                root=root,
                 conductance=REGISTRY[engine].law,
                 control=RunControl(tolerance, max_steps=max_steps, heat_tolerance=heat_tolerance),
                 rtol=1e-4,
@@ -87,6 +90,7 @@ if __name__ == "__main__":
     parser.add_argument("--heat-tolerance", type=float, default=None)
     parser.add_argument("--heating-step", type=float, default=HEATING_STEP)
     parser.add_argument("--max-steps", type=int, default=3_000_000)
+    parser.add_argument("--cases", type=Path, default=None)
     args = parser.parse_args()
     main(
         args.n,
@@ -97,4 +101,5 @@ if __name__ == "__main__":
         args.heat_tolerance,
         args.heating_step,
         args.max_steps,
+        args.cases,
     )

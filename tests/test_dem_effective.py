@@ -4,6 +4,7 @@ its directory, and a DEM row beyond its tolerance stops the job."""
 
 from __future__ import annotations
 
+import math
 from functools import cache
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import pytest
 from random_beds import generated_bed
 
 from analysis.dem.case import Laws, RunControl
-from analysis.dem.effective import EngineSolver
+from analysis.dem.effective import EngineSolver, EngineState, Recorded, contact_energy, path_fork
 from analysis.geometry.generate import PackingSpec
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
@@ -93,6 +94,11 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     ) as refused:
         dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path / "strict", rtol=1e-8, **IN_LAMMPS)
     assert "the paths differ" not in str(refused.value)  # neither path halved a step
+    # every state of the two paths agrees to 1e-5: no fork, no fork.json
+    assert "every lammps state is the network solver's from its start within 1e-05" in str(
+        refused.value
+    )
+    assert not (tmp_path / "strict" / "sigma1e+06_T340" / "fork.json").exists()
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
 
 
@@ -160,3 +166,91 @@ def test_job_resources_grow_with_size_heating_and_engine():
     assert job_resources("packing", 100, 3, [0.0], 50.0, "state") == job_resources(
         "packing", 100, 3, [0.0], 50.0
     )
+
+
+@cache
+def fork_bed() -> Packing:
+    """A seeded n = 30 bed (strain 0.02) that has more than one steady state at 400 K."""
+    from analysis.geometry.generate import generate_packing
+
+    return generate_packing(PackingSpec(n=30, seed=4, strain=0.02)).packing
+
+
+def test_path_fork_finds_another_steady_state_of_the_model():
+    """Two relaxations of one call to different minima: the network solver from the bed at
+    400 K (its radii R(400 K)) and a stand-in engine, the same solver from that start with
+    every centre kicked (normal, 0.06/0.2/0.2 R in x/y/z: as a dynamics can carry the bed
+    over a barrier). ``path_fork`` finds them apart at the first call and, re-solving from
+    the stand-in's state, stays there: ``other-state``, with the contact energies of both
+    minima. Measured: 1231.5 N against 1328.9 N (21 pair contacts differ), the re-solve
+    not moving, contact energy 0.0663 J against 0.0831 J."""
+    hot = at_temperature(fork_bed(), STAINLESS_304, 400.0, T_REF)
+    solve = network_solver(STAINLESS_304)
+    kick = np.random.default_rng(0).normal(size=hot.positions.shape) * [0.06, 0.2, 0.2] * 1e-3
+
+    def kicked(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> object:
+        return solve(p.with_positions(p.wrap(p.positions + kick)), t_cold, t_hot, t_ref)
+
+    engine = Recorded(kicked)
+    other, own = engine(hot, 400.0, 400.0, 400.0), solve(hot, 400.0, 400.0, 400.0)
+    assert abs(other.force_N / own.force_N - 1.0) > 0.01
+    fork = path_fork(engine, solve, 1e-5)
+    assert fork is not None
+    assert (fork.state, fork.verdict) == (0, "other-state")
+    assert (fork.force_engine_N, fork.force_network_N) == (other.force_N, own.force_N)
+    assert fork.resolved_force_N == pytest.approx(other.force_N, rel=1e-8)
+    assert fork.resolved_move_m < 1e-9 * hot.gap
+    assert fork.energy_network_J == contact_energy(own)
+    assert fork.energy_resolved_J == pytest.approx(contact_energy(other), rel=1e-8)
+    assert fork.energy_resolved_J != pytest.approx(fork.energy_network_J, rel=1e-3)
+    assert fork.contacts == (len(other.pairs), len(own.pairs), len(other.pairs))
+    assert "another steady state of the network model" in fork.describe()
+
+
+def test_path_fork_tells_the_engines_settling_from_a_fork():
+    """The network solver as the engine: no fork. An 'engine' that reports the network
+    solver's state with its wall force 10⁻⁴ off (a settling error) forks at its first call,
+    and the re-solve from its positions is the network's own state: ``same-state``. One
+    that raises at its second call forks there with ``no-state``."""
+    bed = fork_bed()
+    solve = network_solver(STAINLESS_304)
+    calls = [(bed, T_REF, T_REF + 10.0, T_REF), (bed, T_REF + 10.0, T_REF + 10.0, T_REF)]
+    same = Recorded(solve)
+    for call in calls:
+        same(*call)
+    assert path_fork(same, solve, 1e-12) is None
+
+    def off(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> EngineState:
+        state = solve(p, t_cold, t_hot, t_ref)
+        return EngineState(
+            state.force_N * (1.0 + 1e-4), state.heat_W, t_cold, t_hot,
+            state.positions_m, state.pairs, state.overlaps_m, "state000",
+        )  # fmt: skip
+
+    engine = Recorded(off)
+    engine(*calls[0])
+    fork = path_fork(engine, solve, 1e-5)
+    assert fork is not None
+    assert (fork.state, fork.verdict, fork.workdir, fork.contacts_changed) == (
+        0,
+        "same-state",
+        "state000",
+        0,
+    )
+    assert fork.resolved_force_N == pytest.approx(fork.force_network_N, rel=1e-9)
+
+    def fails(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> object:
+        if t_cold > T_REF:
+            raise RuntimeError("no steady state")
+        return solve(p, t_cold, t_hot, t_ref)
+
+    failing = Recorded(fails)
+    failing(*calls[0])
+    with pytest.raises(RuntimeError):
+        failing(*calls[1])
+    fork = path_fork(failing, solve, 1e-5)
+    assert fork is not None
+    assert (fork.state, fork.verdict) == (1, "no-state")
+    assert math.isnan(fork.force_engine_N)
+    assert fork.error == "engine: RuntimeError: no steady state"
+    assert "found no steady state" in fork.describe()

@@ -8,10 +8,19 @@ directory keeps the exact input that ran). A state's closed pair contacts and th
 are read from the engine's final positions and radii (``ContactNetwork``), its wall force
 and heat from the engine's wall totals. The packing's positions are the start of each run,
 as for the network solver, so both follow the same path to the same state.
+
+Where they do not, ``path_fork`` says where and why: ``Recorded`` keeps every call of the
+engine's measurement, the network solver solves each call's start again, and the first
+call whose two steady states differ is re-solved by the network solver from the engine's
+final positions. That tells a state the network model would not hold (the
+network solver moves on from it) from another steady state of the same contact model (it
+stays: from the same start the engine's damped dynamics and the solver's Newton/L-BFGS
+relaxation reached different minima; docs/assumptions.md RB14).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +33,9 @@ from analysis.dem.case import DEMCase, Laws, Loads, PackingBed, RunControl
 from analysis.dem.result import DEMResult
 from analysis.geometry.network import ContactNetwork
 from analysis.geometry.packing import Packing
+from analysis.models.effective_properties import StateSolver, SteadyState, relaxed
+from analysis.models.network import NetworkResult
+from analysis.validation import ParameterError
 
 
 @dataclass(frozen=True)
@@ -96,3 +108,174 @@ class EngineSolver:
             }
         )
         return state
+
+
+class Recorded:
+    """A ``StateSolver`` that keeps each call: ``calls`` lists (packing, T1, T2, T_ref,
+    steady state) in call order, the state None where the solver raised (the error
+    propagates; ``errors`` maps the call's index to its message)."""
+
+    def __init__(self, solver: StateSolver) -> None:
+        self.solver = solver
+        self.calls: list[tuple[Packing, float, float, float, SteadyState | None]] = []
+        self.errors: dict[int, str] = {}
+
+    def __call__(self, packing: Packing, t_cold: float, t_hot: float, t_ref: float) -> SteadyState:
+        self.calls.append((packing, t_cold, t_hot, t_ref, None))
+        try:
+            state = self.solver(packing, t_cold, t_hot, t_ref)
+        except Exception as exc:
+            self.errors[len(self.calls) - 1] = f"{type(exc).__name__}: {exc}"
+            raise
+        self.calls[-1] = (packing, t_cold, t_hot, t_ref, state)
+        return state
+
+
+@dataclass(frozen=True)
+class PathFork:
+    """The first state of an engine's measurement that is not the network solver's.
+
+    ``state``: its call index (the engine's case directory ``workdir``); ``t_cold_K``,
+    ``t_hot_K``, ``gap_m``: the call; ``force_engine_N``, ``force_network_N``: the mean
+    wall forces of the engine's steady state and of the network solver's from the same
+    start; ``resolved_force_N``: the network solver's steady state started from the
+    engine's final positions (at the engine's gap and temperatures; the network solver
+    relaxes a start at T_ref first, so a state with a temperature difference is re-solved
+    from the engine's positions relaxed at T_ref = T1), ``resolved_move_m``:
+    the largest particle move of that re-solve (periodic images folded);
+    ``contacts``: closed pair contacts of the engine's, the network's and the re-solved
+    state, and ``contacts_changed``: pairs closed in one of the re-solved and the network
+    state only; ``energy_network_J``, ``energy_resolved_J``: the contact energy of both
+    (``contact_energy``). ``verdict``: ``same-state`` (the re-solve meets the network's
+    state within ``rtol`` and the same contacts: the fork is the engine's settling),
+    ``other-state`` (it stays at the engine's state within ``rtol`` but that is another
+    steady state), ``not-steady`` (it leaves the engine's state) or ``no-state`` (one of the
+    two solvers raised at this call: the other's numbers only, nothing re-solved; ``error``
+    the raising solver's message).
+    """
+
+    state: int
+    workdir: str
+    t_cold_K: float
+    t_hot_K: float
+    gap_m: float
+    force_engine_N: float
+    force_network_N: float
+    resolved_force_N: float
+    resolved_move_m: float
+    contacts: tuple[int, int, int]
+    contacts_changed: int
+    energy_network_J: float
+    energy_resolved_J: float
+    verdict: str
+    error: str = ""
+
+    def describe(self) -> str:
+        """One clause for an error message."""
+        meaning = {
+            "same-state": "the network solver's own state (the engine's settling differs)",
+            "other-state": "another steady state of the network model (a different minimum "
+            "from the same start)",
+            "not-steady": "no steady state of the network model (the network solver moves on)",
+        }
+        if self.verdict == "no-state":
+            return (
+                f"the states fork at {self.workdir} (T {self.t_cold_K:g}/{self.t_hot_K:g} K, "
+                f"gap {self.gap_m:.9g} m): one solver found no steady state there (wall force "
+                f"{self.force_engine_N:.7g} N engine, {self.force_network_N:.7g} N network: "
+                f"{self.error})"
+            )
+        return (
+            f"the states fork at {self.workdir} (T {self.t_cold_K:g}/{self.t_hot_K:g} K, gap "
+            f"{self.gap_m:.9g} m): wall force "
+            f"{self.force_engine_N:.7g} N against {self.force_network_N:.7g} N; the engine's "
+            f"state is {meaning[self.verdict]}: re-solved from it "
+            f"{self.resolved_force_N:.7g} N, largest move {self.resolved_move_m:.3g} m, pair "
+            f"contacts {self.contacts[0]} / {self.contacts[1]} / {self.contacts[2]} (engine / "
+            "network / re-solved, "
+            f"{self.contacts_changed} differ), contact energy {self.energy_resolved_J:.7g} J "
+            f"against the network's {self.energy_network_J:.7g} J"
+        )
+
+
+def contact_energy(state: NetworkResult) -> float:
+    """Hertz energy of a network steady state [J]: Σ (2/5) F γ over its closed pair and
+    wall contacts (U = (8/15) E* √R* γ^{5/2} with F = (4/3) E* √R* γ^{3/2}, Eq 3)."""
+    return 0.4 * float(
+        state.forces_N @ state.overlaps_m + state.wall_forces_N @ state.wall_overlaps_m
+    )
+
+
+def _pair_set(pairs: NDArray[np.int64]) -> set[tuple[int, int]]:
+    return {(int(i), int(j)) for i, j in np.sort(np.asarray(pairs), axis=1)}
+
+
+def _relative(a: float, b: float) -> float:
+    return abs(a - b) / max(abs(b), np.finfo(float).tiny)
+
+
+def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | None:
+    """The first of ``engine``'s calls whose steady state is not the one ``solver`` (the
+    network solver) reaches from the same start (wall forces apart by more than ``rtol``,
+    relative, or one of them without a state), as a ``PathFork``; None if every call agrees.
+    The engine's state there is re-solved by ``solver`` from its final positions."""
+    for k, (packing, t_cold, t_hot, t_ref, state) in enumerate(engine.calls):
+        try:
+            reference = solver(packing, t_cold, t_hot, t_ref)
+        except (RuntimeError, ParameterError) as exc:  # the network solver's refusals
+            reference, failed = None, f"network solver: {type(exc).__name__}: {exc}"
+        else:
+            failed = f"engine: {engine.errors.get(k, 'no state')}"
+        if state is None and reference is None:
+            continue  # neither has a state here: the paths still agree
+        call = {
+            "state": k,
+            "workdir": Path(getattr(state, "workdir", f"state{k:03d}")).name,
+            "t_cold_K": t_cold,
+            "t_hot_K": t_hot,
+            "gap_m": packing.gap,
+        }
+        if state is None or reference is None:
+            nan = math.nan
+            return PathFork(
+                **call,
+                force_engine_N=nan if state is None else state.force_N,
+                force_network_N=nan if reference is None else reference.force_N,
+                resolved_force_N=nan,
+                resolved_move_m=nan,
+                contacts=(-1, -1, -1),
+                contacts_changed=-1,
+                energy_network_J=nan,
+                energy_resolved_J=nan,
+                verdict="no-state",
+                error=failed,
+            )
+        if _relative(state.force_N, reference.force_N) <= rtol:
+            continue
+        again = solver(relaxed(packing, state), t_cold, t_hot, t_ref)
+        if not isinstance(reference, NetworkResult) or not isinstance(again, NetworkResult):
+            raise TypeError("path_fork compares with the network solver's states")
+        move = again.positions_m - state.positions_m
+        lengths, periodic = packing.lengths, np.array(packing.periodic)
+        move[:, periodic] -= lengths[periodic] * np.round(move[:, periodic] / lengths[periodic])
+        pairs = _pair_set(again.pairs)
+        changed = len(pairs ^ _pair_set(reference.pairs))
+        if _relative(again.force_N, reference.force_N) <= rtol and changed == 0:
+            verdict = "same-state"
+        elif _relative(again.force_N, state.force_N) <= rtol:
+            verdict = "other-state"
+        else:
+            verdict = "not-steady"
+        return PathFork(
+            **call,
+            force_engine_N=state.force_N,
+            force_network_N=reference.force_N,
+            resolved_force_N=again.force_N,
+            resolved_move_m=float(np.sqrt(np.max(np.einsum("ij,ij->i", move, move)))),
+            contacts=(len(state.pairs), len(reference.pairs), len(pairs)),
+            contacts_changed=changed,
+            energy_network_J=contact_energy(reference),
+            energy_resolved_J=contact_energy(again),
+            verdict=verdict,
+        )
+    return None

@@ -31,12 +31,17 @@ DEM engine (``analysis.dem.effective.EngineSolver``) along the DEM states' heati
 path and conductance law beside it:
 each DEM row's ``network_deviation`` is its largest relative difference from that network
 row over ``DEM_COMPARED``, and a DEM row beyond the tolerance stops the job
-(``DEMMismatchError``). The seed means, claims and figure means are the network rows'
+(``DEMMismatchError``, its message and the state directory's ``fork.json`` saying which
+engine state is not the network solver's from the same start, and whether it is another
+steady state of the network model: ``analysis.dem.effective.path_fork``).
+The seed means, claims and figure means are the network rows'
 (``method`` network); the DEM rows are shown beside them.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from itertools import pairwise
@@ -47,7 +52,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.dem.case import Laws, RunControl
-from analysis.dem.effective import EngineSolver
+from analysis.dem.effective import EngineSolver, PathFork, Recorded, path_fork
 from analysis.geometry.generate import (
     JAMMING_METHODS,
     GeneratedPacking,
@@ -215,6 +220,18 @@ DEM_RTOL = 1e-4
 
 class DEMMismatchError(ValueError):
     """A DEM row misses the network row of its packing, state and laws beyond tolerance."""
+
+
+#: The state directory's record of where a mismatched DEM measurement left the network
+#: solver's (``analysis.dem.effective.PathFork``), written before ``DEMMismatchError``, and
+#: the relative difference in wall force that counts as another state (one steady state in
+#: both agrees to ≤ 1.9·10⁻⁶ in wall force at n = 500, docs/random-packings.md).
+FORK_FILE, FORK_RTOL = "fork.json", 1e-5
+
+
+def _write_fork(path: Path, fork: PathFork) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(dataclasses.asdict(fork), indent=1) + "\n")
 
 
 #: Failures of a state that are recorded as such (the solver's own refusals and non-convergence).
@@ -631,13 +648,14 @@ def dem_states(
                 continue
             name = f"sigma{stress:g}_T{t:g}"
             solver = EngineSolver(engine, Path(root) / name, laws, control)
+            engine_calls = Recorded(solver)
             props = measure(
                 packing,
                 spec.material,
                 stress,
                 t,
                 t_ref,
-                solver=solver,
+                solver=engine_calls,
                 stress_rtol=stress_rtol,
                 **path,
             )
@@ -652,6 +670,15 @@ def dem_states(
                         f"{reference['path_splits']} heating steps, {engine} "
                         f"{measured['path_splits']}"
                     )
+                fork = path_fork(engine_calls, net, FORK_RTOL)
+                if fork is None:
+                    paths += (
+                        f"; every {engine} state is the network solver's from its start "
+                        f"within {FORK_RTOL:g}"
+                    )
+                else:
+                    _write_fork(Path(root) / name / FORK_FILE, fork)
+                    paths += f"; {fork.describe()} ({FORK_FILE})"
                 raise DEMMismatchError(
                     f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
                     f"sigma = {stress:g} Pa, T = {t:g} K: largest relative difference "
