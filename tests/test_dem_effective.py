@@ -4,6 +4,7 @@ its directory, and a DEM row beyond its tolerance stops the job."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from functools import cache
 from pathlib import Path
@@ -211,7 +212,8 @@ def test_path_fork_tells_the_engines_settling_from_a_fork():
     """The network solver as the engine: no fork. An 'engine' that reports the network
     solver's state with its wall force 10⁻⁴ off (a settling error) forks at its first call,
     and the re-solve from its positions is the network's own state: ``same-state``. One
-    that raises at its second call forks there with ``no-state``."""
+    whose state has a centre on a wall (no network state from there) is ``not-steady``;
+    one that raises at its second call forks there with ``no-state``."""
     bed = fork_bed()
     solve = network_solver(STAINLESS_304)
     calls = [(bed, T_REF, T_REF + 10.0, T_REF), (bed, T_REF + 10.0, T_REF + 10.0, T_REF)]
@@ -238,6 +240,20 @@ def test_path_fork_tells_the_engines_settling_from_a_fork():
         0,
     )
     assert fork.resolved_force_N == pytest.approx(fork.force_network_N, rel=1e-9)
+
+    def astray(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> EngineState:
+        state = off(p, t_cold, t_hot, t_ref)
+        x = state.positions_m.copy()
+        x[0, 0] = p.box_lo[0]  # a centre on the cold wall: no network state from there
+        return dataclasses.replace(state, force_N=1.1 * state.force_N, positions_m=x)
+
+    engine = Recorded(astray)
+    engine(*calls[0])
+    fork = path_fork(engine, solve, 1e-5)
+    assert fork is not None
+    assert (fork.verdict, fork.contacts[2]) == ("not-steady", -1)
+    assert fork.error.startswith("network solver from the engine's state: ")
+    assert "no steady state of the network model" in fork.describe()
 
     def fails(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> object:
         if t_cold > T_REF:

@@ -149,9 +149,9 @@ class PathFork:
     (``contact_energy``). ``verdict``: ``same-state`` (the re-solve meets the network's
     state within ``rtol`` and the same contacts: the fork is the engine's settling),
     ``other-state`` (it stays at the engine's state within ``rtol`` but that is another
-    steady state), ``not-steady`` (it leaves the engine's state) or ``no-state`` (one of the
-    two solvers raised at this call: the other's numbers only, nothing re-solved; ``error``
-    the raising solver's message).
+    steady state), ``not-steady`` (it leaves the engine's state, or finds none from it:
+    ``error`` its message) or ``no-state`` (one of the two solvers raised at this call: the
+    other's numbers only, nothing re-solved; ``error`` the raising solver's message).
     """
 
     state: int
@@ -178,6 +178,13 @@ class PathFork:
             "from the same start)",
             "not-steady": "no steady state of the network model (the network solver moves on)",
         }
+        if self.verdict == "not-steady" and self.error:
+            return (
+                f"the states fork at {self.workdir} (T {self.t_cold_K:g}/{self.t_hot_K:g} K, "
+                f"gap {self.gap_m:.9g} m): wall force {self.force_engine_N:.7g} N against "
+                f"{self.force_network_N:.7g} N, and the engine's state is no steady state of "
+                f"the network model ({self.error})"
+            )
         if self.verdict == "no-state":
             return (
                 f"the states fork at {self.workdir} (T {self.t_cold_K:g}/{self.t_hot_K:g} K, "
@@ -252,7 +259,23 @@ def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | 
             )
         if _relative(state.force_N, reference.force_N) <= rtol:
             continue
-        again = solver(relaxed(packing, state), t_cold, t_hot, t_ref)
+        try:
+            again = solver(relaxed(packing, state), t_cold, t_hot, t_ref)
+        except (RuntimeError, ParameterError) as exc:  # no steady state near the engine's
+            nan = math.nan
+            return PathFork(
+                **call,
+                force_engine_N=state.force_N,
+                force_network_N=reference.force_N,
+                resolved_force_N=nan,
+                resolved_move_m=nan,
+                contacts=(len(state.pairs), len(reference.pairs), -1),
+                contacts_changed=-1,
+                energy_network_J=nan,
+                energy_resolved_J=nan,
+                verdict="not-steady",
+                error=f"network solver from the engine's state: {type(exc).__name__}: {exc}",
+            )
         if not isinstance(reference, NetworkResult) or not isinstance(again, NetworkResult):
             raise TypeError("path_fork compares with the network solver's states")
         move = again.positions_m - state.positions_m
