@@ -1,15 +1,17 @@
 """Time per random-bed state by method: the network solver, LAMMPS and LIGGGHTS side by side.
 
 ``python benchmarks/bench_random_states.py N SEED [ENGINE ...] [--stress S] [--tolerance X]
-[--heat-tolerance H] [--heating-step D] [--max-steps M] [--cases DIR]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
+[--heat-tolerance H] [--heating-step D] [--max-steps M] [--cases DIR] [--compare C]`` generates the n = N bed of SEED at σ = S (default 1 MPa; 304SS, p = 0.1) and measures its effective properties at T = 340 K
 (T_ref = 300 K) through ``report.random_beds``: the network solver's ``random_states`` and,
 per engine (default lammps liggghts), ``dem_states`` (every steady state run in the engine,
 tolerance X, default 1e-9, the heat measures' H, default X, each run at most M steps, default 3·10⁶, σ matched to 1e-5; the network reference under the engine's conductance
 law inside), both along the constant-σ heating path in steps ≤ D K (default the
 pipeline's ``random.heating_step``, 50 K). One JSON line per method with its time, runs, engine steps, β/α and the DEM
 row's ``network_deviation``, then the times as ratios to the network solver's, all from this
-one run. Case directories go to a temporary directory, or under DIR/<engine> to be kept
-(with a mismatch's ``fork.json``).
+one run. The DEM rows are checked by C (``random.dem.compare``: ``measurement``, the default,
+or ``states``, with the row's ``state_deviation`` and ``path_fork`` printed). Case
+directories go to a temporary directory, or under DIR/<engine> to be kept (with a
+mismatch's ``fork.json``).
 """
 
 import argparse
@@ -22,7 +24,7 @@ from analysis.dem.case import RunControl
 from analysis.dem.engines import REGISTRY
 from analysis.geometry.generate import PackingSpec, generate_packing
 from analysis.models.effective_properties import HEATING_STEP
-from analysis.report.random_beds import dem_states, random_states
+from analysis.report.random_beds import DEM_COMPARISONS, dem_states, random_states
 
 T_REF, T = 300.0, 340.0
 
@@ -37,6 +39,7 @@ def main(
     heating_step: float,
     max_steps: int,
     cases_dir: Path | None = None,
+    compare: str = DEM_COMPARISONS[0],
 ) -> None:
     spec = PackingSpec(n=n, seed=seed, stress=stress, polydispersity=0.1)
     t0 = time.perf_counter()
@@ -65,6 +68,7 @@ def main(
                 rtol=1e-4,
                 stress_rtol=1e-5,
                 heating_step=heating_step,
+                compare=compare,
             )
             times[engine] = time.perf_counter() - t0
         (dem,) = rows
@@ -72,7 +76,9 @@ def main(
         print(json.dumps({"method": engine, "time_s": round(times[engine], 1),
                           "runs": len(records), "steps": sum(r["steps"] for r in records),
                           "beta/alpha": dem["beta_per_K"] / dem["expansion_per_K"],
-                          "network_deviation": dem["network_deviation"]}), flush=True)  # fmt: skip
+                          "network_deviation": dem["network_deviation"],
+                          "state_deviation": dem["state_deviation"],
+                          "path_fork": dem["path_fork"]}), flush=True)  # fmt: skip
     print(
         json.dumps(
             {"time_ratio_to_network": {k: round(v / times["network"], 1) for k, v in times.items()}}
@@ -91,6 +97,7 @@ if __name__ == "__main__":
     parser.add_argument("--heating-step", type=float, default=HEATING_STEP)
     parser.add_argument("--max-steps", type=int, default=3_000_000)
     parser.add_argument("--cases", type=Path, default=None)
+    parser.add_argument("--compare", choices=DEM_COMPARISONS, default=DEM_COMPARISONS[0])
     args = parser.parse_args()
     main(
         args.n,
@@ -102,4 +109,5 @@ if __name__ == "__main__":
         args.heating_step,
         args.max_steps,
         args.cases,
+        args.compare,
     )

@@ -69,6 +69,7 @@ random:
     heat_tolerance: null
     stress_rtol: 1.0e-5
     rtol: 1.0e-4
+    compare: measurement
     max_steps: 3000000
     heating_step: null
   friction:

@@ -14,7 +14,14 @@ import pytest
 from random_beds import generated_bed
 
 from analysis.dem.case import Laws, RunControl
-from analysis.dem.effective import EngineSolver, EngineState, Recorded, contact_energy, path_fork
+from analysis.dem.effective import (
+    EngineSolver,
+    EngineState,
+    Recorded,
+    contact_energy,
+    path_fork,
+    state_deviation,
+)
 from analysis.geometry.generate import PackingSpec
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
@@ -27,6 +34,7 @@ from analysis.report.random_beds import (
     largest_deviation,
     random_states,
 )
+from analysis.validation import ParameterError
 
 T_REF = 300.0
 #: Engine → the conductance law both it and the network solver use.
@@ -101,6 +109,23 @@ def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):
     )
     assert not (tmp_path / "strict" / "sigma1e+06_T340" / "fork.json").exists()
     assert (tmp_path / "strict" / "sigma1e+06_T340" / "state000" / "in.lammps").exists()
+
+
+def test_dem_row_checked_state_by_state(tmp_path):
+    """``compare="states"`` in LAMMPS: every engine state of the measurement (7 runs)
+    re-solved by the network solver from its positions (measured 6.1e-9 in force and heat
+    at most), and a row beyond rtol (1e-8 here; measured 2.6e-7) is kept with its deviation
+    where the paths do not fork."""
+    beds = {1e6: (bed(), spec())}
+    (row,), _ = dem_states(
+        beds, [T_REF + 40.0], T_REF, root=tmp_path, rtol=1e-8, compare="states", **IN_LAMMPS
+    )
+    assert 0.0 < row["state_deviation"] <= 1e-6
+    assert row["network_deviation"] > 1e-8
+    assert row["path_fork"] == ""
+    assert not (tmp_path / "sigma1e+06_T340" / "fork.json").exists()
+    with pytest.raises(ParameterError, match="compare"):
+        dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path, rtol=1e-4, compare="x", **IN_LAMMPS)
 
 
 def test_dem_row_with_tangents_at_the_heated_state(tmp_path):
@@ -240,6 +265,9 @@ def test_path_fork_tells_the_engines_settling_from_a_fork():
         0,
     )
     assert fork.resolved_force_N == pytest.approx(fork.force_network_N, rel=1e-9)
+    assert state_deviation(engine, solve) == (pytest.approx(1e-4, rel=1e-6), 0)
+    assert state_deviation(same, solve)[0] < 1e-12  # the network's own states
+    assert state_deviation(Recorded(solve), solve) == (0.0, -1)  # no states
 
     def astray(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> EngineState:
         state = off(p, t_cold, t_hot, t_ref)

@@ -15,7 +15,8 @@ call whose two steady states differ is re-solved by the network solver from the 
 final positions. That tells a state the network model would not hold (the
 network solver moves on from it) from another steady state of the same contact model (it
 stays: from the same start the engine's damped dynamics and the solver's Newton/L-BFGS
-relaxation reached different minima; docs/assumptions.md RB14).
+relaxation reached different minima; docs/assumptions.md RB14). ``state_deviation``
+re-solves every engine state so, the check of ``random.dem.compare: states``.
 """
 
 from __future__ import annotations
@@ -170,6 +171,10 @@ class PathFork:
     verdict: str
     error: str = ""
 
+    def summary(self) -> str:
+        """``<verdict> at <workdir> (T1/T2 K)``: the table's ``path_fork``."""
+        return f"{self.verdict} at {self.workdir} ({self.t_cold_K:g}/{self.t_hot_K:g} K)"
+
     def describe(self) -> str:
         """One clause for an error message."""
         meaning = {
@@ -302,3 +307,25 @@ def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | 
             verdict=verdict,
         )
     return None
+
+
+def state_deviation(engine: Recorded, solver: StateSolver) -> tuple[float, int]:
+    """How far ``engine``'s steady states are from steady states of the network model:
+    each recorded state re-solved by ``solver`` from the engine's final positions (at the
+    call's gap and temperatures), the largest relative difference in mean wall force and,
+    where the walls differ in temperature, in mean wall heat; with the index of the call it
+    occurs at (inf where a re-solve finds no state; 0.0 and -1 without states)."""
+    worst, at = 0.0, -1
+    for k, (packing, t_cold, t_hot, t_ref, state) in enumerate(engine.calls):
+        if state is None:
+            continue
+        try:
+            again = solver(relaxed(packing, state), t_cold, t_hot, t_ref)
+        except (RuntimeError, ParameterError):
+            return math.inf, k
+        off = _relative(state.force_N, again.force_N)
+        if t_cold != t_hot:
+            off = max(off, _relative(state.heat_W, again.heat_W))
+        if off > worst:
+            worst, at = off, k
+    return worst, at

@@ -28,6 +28,7 @@ from analysis.readings import DEFAULT_READINGS, Readings
 from analysis.report.friction import frictional_rows
 from analysis.report.random_beds import (
     DEM_RTOL,
+    STATE_RTOL,
     converged,
     dem_rows,
     network_rows,
@@ -752,7 +753,9 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
     the states beyond the elastic limit (the table's ``elastic``, ``max_pressure_to_yield_ratio``).
     These are judged on the network solver's rows; per DEM engine with rows,
     ``<engine>_equals_network`` (the largest ``network_deviation`` of its rows, within
-    ``dem_rtol``). Per n, ``sticking_friction_moves_beta``: the mean over the (seed, σ)
+    ``dem_rtol``; the rows whose paths fork named) and, where rows were checked state by
+    state (``random.dem.compare: states``), ``<engine>_states_are_network_states`` (the
+    largest ``state_deviation``, within ``STATE_RTOL``). Per n, ``sticking_friction_moves_beta``: the mean over the (seed, σ)
     packings of the sticking limit's pushed-wall β over the frictionless tangent β
     (``sticking_beta_ratio``) off 1 by more than ``FRICTION_EFFECT``.
     """
@@ -767,6 +770,12 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
             return ""
         worst = plastic["max_pressure_to_yield_ratio"].max()
         return f"; {len(plastic)} of {len(part)} states beyond the elastic limit (p0/p_y up to {worst:.3g})"
+
+    def forks(part: pd.DataFrame) -> str:
+        """``judged_on``'s note on rows whose path forks from the solver's (``path_fork``)."""
+        forked = part["path_fork"].fillna("").astype(str)
+        forked = forked[forked != ""]
+        return f"; paths fork in {len(forked)}: {', '.join(forked)}" if len(forked) else ""
 
     def held(part: pd.DataFrame) -> str:
         """``judged_on``'s note on how the states held σ (``stress_hold``, RB8)."""
@@ -872,9 +881,28 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
                 "holds": bool(found <= dem_rtol),
                 "n_particles": int(part["n"].max()),
                 "judged_on": f"{len(ok)} of {len(part)} states ({seed_count(part.groupby(['n', 'stress_Pa', 'temperature_K']).size())}), "
-                f"conductance {', '.join(sorted(set(part['conductance_law'])))}",
+                f"conductance {', '.join(sorted(set(part['conductance_law'])))}{forks(ok)}",
             }
         )
+        exact = ok["state_deviation"].dropna()
+        if not exact.empty:  # random.dem.compare: states
+            worst = float(exact.max())
+            rows.append(
+                {
+                    "claim": f"{engine}_states_are_network_states",
+                    "source": "issue 10; docs/assumptions.md RB14",
+                    "statement": f"every steady state {engine} reaches in the random beds is a "
+                    "steady state of the network model (re-solved from its final positions)",
+                    "measure": "max over states |F_DEM/F_network − 1| (and the heat where the "
+                    "walls differ in temperature)",
+                    "found": worst,
+                    "compared_to": float("nan"),
+                    "criterion": f"<= {STATE_RTOL:g}",
+                    "holds": bool(worst <= STATE_RTOL),
+                    "n_particles": int(part["n"].max()),
+                    "judged_on": f"{exact.size} of {len(part)} states",
+                }
+            )
     columns = [*ClaimResult.__dataclass_fields__]
     out = pd.DataFrame(rows)
     out["wall"], out["readings"] = "same", "default"

@@ -52,7 +52,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.dem.case import Laws, RunControl
-from analysis.dem.effective import EngineSolver, PathFork, Recorded, path_fork
+from analysis.dem.effective import EngineSolver, PathFork, Recorded, path_fork, state_deviation
 from analysis.geometry.generate import (
     JAMMING_METHODS,
     GeneratedPacking,
@@ -76,7 +76,7 @@ from analysis.models.effective_properties import (
 from analysis.models.network import NetworkResult, solve_network
 from analysis.models.sticking import tangent_pair
 from analysis.models.validity import network_validity
-from analysis.validation import ParameterError
+from analysis.validation import ParameterError, choice
 
 #: The sticking limit of the packing at T_ref (``analysis.models.sticking``, F5): with a
 #: Mindlin spring at every contact over without, the tangent β under a pushed wall,
@@ -131,6 +131,8 @@ COLUMNS = (
     "method",
     "conductance_law",
     "network_deviation",
+    "state_deviation",
+    "path_fork",
     "error",
 )
 #: A state is ``rearranged`` when its two constant-σ states (T_ref and T) differ in more than
@@ -224,9 +226,16 @@ class DEMMismatchError(ValueError):
 
 #: The state directory's record of where a mismatched DEM measurement left the network
 #: solver's (``analysis.dem.effective.PathFork``), written before ``DEMMismatchError``, and
-#: the relative difference in wall force that counts as another state (one steady state in
-#: both agrees to ≤ 1.9·10⁻⁶ in wall force at n = 500, docs/random-packings.md).
-FORK_FILE, FORK_RTOL = "fork.json", 1e-5
+#: the relative difference in wall force (and heat) that counts as another state (one
+#: steady state in both agrees to ≤ 1.9·10⁻⁶ in wall force at n = 500,
+#: docs/random-packings.md): the fork's test and the gate of ``compare`` ``states``.
+FORK_FILE, STATE_RTOL = "fork.json", 1e-5
+#: What a DEM row must meet (``random.dem.compare``, docs/assumptions.md RB14):
+#: ``measurement``, its properties those of the network solver's measurement within
+#: ``rtol``; ``states``, every engine steady state a steady state of the network model
+#: within ``STATE_RTOL`` (re-solved from the engine's positions), the properties' difference
+#: reported (``network_deviation``, with the fork in ``path_fork``).
+DEM_COMPARISONS = ("measurement", "states")
 
 
 def _write_fork(path: Path, fork: PathFork) -> None:
@@ -402,6 +411,8 @@ def _row(
         "method": METHOD,
         "conductance_law": NETWORK_CONDUCTANCE,
         "network_deviation": float("nan"),
+        "state_deviation": float("nan"),
+        "path_fork": "",
         "error": "",
         **dict.fromkeys(PROPERTY_COLUMNS, float("nan")),
         "tangent_temperature_K": float("nan"),
@@ -597,6 +608,36 @@ def largest_deviation(dem: Mapping[str, Any], network: Mapping[str, Any]) -> tup
     return column, values[column]
 
 
+def _mismatch(
+    where: str,
+    measured: Mapping[str, Any],
+    reference: Mapping[str, Any],
+    worst: str,
+    rtol: float,
+    fork: PathFork | None,
+) -> str:
+    """The ``DEMMismatchError`` message of a DEM row beyond ``rtol`` (without its closing
+    cases clause): the column, the halved heating steps where the paths differ, the fork."""
+    engine = measured["method"]
+    paths = ""
+    if measured["path_splits"] != reference["path_splits"]:
+        paths = (
+            f"; the paths differ: the network solver halved {reference['path_splits']} "
+            f"heating steps, {engine} {measured['path_splits']}"
+        )
+    if fork is None:
+        paths += (
+            f"; every {engine} state is the network solver's from its start within {STATE_RTOL:g}"
+        )
+    else:
+        paths += f"; {fork.describe()} ({FORK_FILE})"
+    return (
+        f"{where}: largest relative difference {measured['network_deviation']:.3g} from the "
+        f"network solver > {rtol:g}, in {worst} ({float(measured[worst]):.7g} against "
+        f"{float(reference[worst]):.7g}{paths}"
+    )
+
+
 def dem_states(
     beds: Mapping[float, tuple[Packing, PackingSpec]],
     temperatures: Sequence[float],
@@ -612,6 +653,7 @@ def dem_states(
     contact_mean: str = "force",
     tangents: str = TANGENT_STATES[0],
     box_expansion: float = 0.0,
+    compare: str = DEM_COMPARISONS[0],
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """The rows of ``random_states`` measured in ``engine`` (``method`` the engine's name),
     each beside the network solver's measurement with the same ``conductance`` law.
@@ -619,10 +661,15 @@ def dem_states(
     Every state's DEM cases go under ``root``/``sigma<σ>_T<T>`` (``EngineSolver``, ``laws``
     the material's with walls ``same``, ``control`` the run control; the wall stress matched
     to ``stress_rtol``). A state the network solver cannot reach gets a row with that error
-    and no DEM run. Raises ``DEMMismatchError`` when a DEM row's ``network_deviation``
-    exceeds ``rtol``; engine failures propagate. Returns the rows and, per state directory,
-    the records of its DEM cases (``EngineSolver.records``).
+    and no DEM run. ``compare`` (``DEM_COMPARISONS``): ``measurement`` raises
+    ``DEMMismatchError`` when a DEM row's ``network_deviation`` exceeds ``rtol``;
+    ``states`` when one of its steady states is further than ``STATE_RTOL`` from the network
+    model's from the same positions (``state_deviation``), and keeps a row beyond ``rtol``
+    with its fork (``path_fork``). A fork is written to the state directory's ``fork.json``
+    either way; engine failures propagate. Returns the rows and, per state directory, the
+    records of its DEM cases (``EngineSolver.records``).
     """
+    choice("compare", compare, DEM_COMPARISONS)
     rows, cases = [], {}
     for stress, (packing, spec) in beds.items():
         stats = packing_statistics(packing, spec.material)
@@ -662,30 +709,30 @@ def dem_states(
             measured = _measured(row, props)
             worst, measured["network_deviation"] = largest_deviation(measured, reference)
             cases[name] = solver.records
+            where = (
+                f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
+                f"sigma = {stress:g} Pa, T = {t:g} K"
+            )
+            if compare == "states":
+                off, at = state_deviation(engine_calls, net)
+                measured["state_deviation"] = off
+                if not off <= STATE_RTOL:
+                    raise DEMMismatchError(
+                        f"{where}: its steady state state{at:03d} is {off:.3g} (relative wall "
+                        f"force or heat) from the network model's steady state from the same "
+                        f"positions > {STATE_RTOL:g} (cases in {Path(root) / name})"
+                    )
             if not measured["network_deviation"] <= rtol:
-                paths = ""
-                if measured["path_splits"] != reference["path_splits"]:
-                    paths = (
-                        f"; the paths differ: the network solver halved "
-                        f"{reference['path_splits']} heating steps, {engine} "
-                        f"{measured['path_splits']}"
-                    )
-                fork = path_fork(engine_calls, net, FORK_RTOL)
-                if fork is None:
-                    paths += (
-                        f"; every {engine} state is the network solver's from its start "
-                        f"within {FORK_RTOL:g}"
-                    )
-                else:
+                fork = path_fork(engine_calls, net, STATE_RTOL)
+                if fork is not None:
                     _write_fork(Path(root) / name / FORK_FILE, fork)
-                    paths += f"; {fork.describe()} ({FORK_FILE})"
-                raise DEMMismatchError(
-                    f"{engine} on the random packing n = {spec.n}, seed {spec.seed} at "
-                    f"sigma = {stress:g} Pa, T = {t:g} K: largest relative difference "
-                    f"{measured['network_deviation']:.3g} from the network solver > {rtol:g}, "
-                    f"in {worst} ({float(measured[worst]):.7g} against "
-                    f"{float(reference[worst]):.7g}; cases in {Path(root) / name}{paths})"
-                )
+                if compare == "states":  # every state exact: the paths part, reported
+                    measured["path_fork"] = "" if fork is None else fork.summary()
+                else:
+                    raise DEMMismatchError(
+                        _mismatch(where, measured, reference, worst, rtol, fork)
+                        + f"; cases in {Path(root) / name})"
+                    )
             rows.append(measured)
     return rows, cases
 

@@ -231,6 +231,7 @@ def random_dem_params(wildcards):
         ),
         "stress_rtol": float(d["stress_rtol"]),
         "rtol": float(d["rtol"]),
+        "compare": str(d["compare"]),
         "max_steps": int(d["max_steps"]) or None,
         "heating_step": dem_heating_step(),
     }

@@ -627,11 +627,26 @@ properties:
           rtol:
             description: >-
               Largest relative difference of a DEM row's measured properties from the network
-              solver's row of the same packing, state and laws; beyond it the job fails.
+              solver's row of the same packing, state and laws; beyond it the job fails (under
+              compare measurement) or the row records the paths' fork (under states).
             type: number
             exclusiveMinimum: 0
             maximum: 0.1
             default: 1.0e-4
+          compare:
+            description: >-
+              What a DEM row must meet (docs/assumptions.md RB14): measurement, its measured
+              properties those of the network solver's measurement within rtol (else the job
+              fails, naming the first engine state that is not the solver's from its start);
+              states, every engine steady state a steady state of the network model within
+              1e-5 (re-solved from the engine's final positions; else the job fails), the
+              properties' difference reported in network_deviation and, beyond rtol, the
+              first fork of the two paths in path_fork (a bed with two steady states within
+              reach of one start, which the engine's dynamics and the solver's relaxation can
+              take apart).
+            type: string
+            enum: ["measurement", "states"]
+            default: measurement
           max_steps:
             description: >-
               Step limit of each DEM steady state; 0 for the automatic limit (200 slowest

@@ -31,6 +31,7 @@ with logged(snakemake.log[0]):
             d["tolerance"], max_steps=d["max_steps"], heat_tolerance=d["heat_tolerance"]
         ),
         rtol=d["rtol"],
+        compare=d["compare"],
         stress_rtol=d["stress_rtol"],
         heating_step=d["heating_step"],
         contact_mean=p.contact_mean,
