@@ -22,6 +22,7 @@ from analysis.dem.effective import (
     path_fork,
     state_deviation,
 )
+from analysis.dem.errors import UnconvergedError
 from analysis.geometry.generate import PackingSpec
 from analysis.geometry.packing import Packing
 from analysis.materials import STAINLESS_304
@@ -90,6 +91,21 @@ def test_engine_state_is_the_network_state(engine, tmp_path):
     assert record["workdir"] == "state000"
     assert record["steps"] > 0
     assert record["gap_m"] == hot.gap
+
+
+def test_a_failed_run_keeps_its_case_directory(tmp_path):
+    """A run that stops at its step limit (10 steps) raises and keeps ``state000``; the next
+    call runs in ``state001`` (it used to take the failed run's directory over)."""
+    hot = at_temperature(bed(), STAINLESS_304, T_REF + 1.0, T_REF)
+    law = Laws(STAINLESS_304, "same", LAWS["lammps"])
+    run = EngineSolver("lammps", tmp_path, law, RunControl(1e-9, max_steps=10))
+    for _ in range(2):
+        with pytest.raises(UnconvergedError):
+            run(hot, T_REF + 1.0, T_REF + 1.0, T_REF + 1.0)
+    assert (run.runs, run.records) == (2, [])
+    for k in (0, 1):
+        assert (tmp_path / f"state{k:03d}" / "in.lammps").exists()
+        assert (tmp_path / f"state{k:03d}" / "history.jsonl").exists()
 
 
 def test_dem_row_beyond_its_tolerance_stops_the_job(tmp_path):

@@ -4,8 +4,9 @@
 ``StateSolver``; ``EngineSolver`` is one that runs each state as a DEM case of a packing
 (``PackingBed``, lateral motion free) in one engine to its steady state, each in a case
 directory of its own under one root (``state000``, ``state001``, … in call order; every
-directory keeps the exact input that ran). A state's closed pair contacts and their overlaps
-are read from the engine's final positions and radii (``ContactNetwork``), its wall force
+directory keeps the exact input that ran, a failed run's too). A state's closed pair
+contacts and their overlaps are read from the engine's final positions and radii
+(``ContactNetwork``), its wall force
 and heat from the engine's wall totals. The packing's positions are the start of each run,
 as for the network solver, so both follow the same path to the same state.
 
@@ -76,8 +77,9 @@ def engine_state(packing: Packing, loads: Loads, result: DEMResult, workdir: Pat
 
 class EngineSolver:
     """``StateSolver`` running each state in ``engine`` under ``root`` with ``laws`` and
-    ``control``; ``records`` lists each call's case directory, temperatures, gap, wall
-    force, heat, steps and wall time."""
+    ``control``, call k in ``state<k>`` (``runs`` calls so far; a run that fails keeps its
+    directory); ``records`` lists each converged call's case directory, temperatures, gap,
+    wall force, heat, steps and wall time."""
 
     def __init__(
         self, engine: str, root: Path, laws: Laws, control: RunControl, *, np: int = 1
@@ -87,10 +89,12 @@ class EngineSolver:
         self.laws = laws
         self.control = control
         self.np = np
+        self.runs = 0
         self.records: list[dict[str, Any]] = []
 
     def __call__(self, packing: Packing, t_cold: float, t_hot: float, t_ref: float) -> EngineState:
-        workdir = self.root / f"state{len(self.records):03d}"
+        workdir = self.root / f"state{self.runs:03d}"
+        self.runs += 1  # a failed run keeps its directory: the next one takes a new one
         loads = Loads(t_cold, t_hot, t_ref=t_ref)
         case = DEMCase(PackingBed(packing), loads, self.laws, self.control)
         result = simulate(case, self.engine, workdir, np=self.np)
