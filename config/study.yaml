@@ -30,6 +30,12 @@ random:
     # machine's bed), with 10 K steps both engines within 4.4e-6 (seed 2) and 3.5e-5
     # (seed 3) of the network solver (bench_random_states.py --heating-step 10)
     heating_step: 10.0
+    # this machine's seed 2 bed has two steady states within reach of one start at 10 MPa
+    # (340 K) and 1 MPa (310 K): both engines take one, the network solver the other
+    # (network_deviation 8.2e-4 at 10 MPa), while every engine state is a steady state of
+    # the network model to 3.5e-9; so each state is checked, and the forks are reported
+    # (docs/assumptions.md RB14; bench_random_states.py 500 2 --stress 1e7 --compare states)
+    compare: states
   # the DEM-only friction study on the beds of benchmarks/bench_friction.py (n = 100)
   friction:
     sizes: [100]
