@@ -138,7 +138,7 @@ def test_dem_row_checked_state_by_state(tmp_path):
     )
     assert 0.0 < row["state_deviation"] <= 1e-6
     assert row["network_deviation"] > 1e-8
-    assert row["path_fork"] == ""
+    assert row["path_fork"] == "none beyond 1e-05"
     assert not (tmp_path / "sigma1e+06_T340" / "fork.json").exists()
     with pytest.raises(ParameterError, match="compare"):
         dem_states(beds, [T_REF + 40.0], T_REF, root=tmp_path, rtol=1e-4, compare="x", **IN_LAMMPS)
@@ -284,6 +284,9 @@ def test_path_fork_tells_the_engines_settling_from_a_fork():
     assert state_deviation(engine, solve) == (pytest.approx(1e-4, rel=1e-6), 0)
     assert state_deviation(same, solve)[0] < 1e-12  # the network's own states
     assert state_deviation(Recorded(solve), solve) == (0.0, -1)  # no states
+    not_finite = Recorded(lambda *call: dataclasses.replace(off(*call), force_N=math.nan))
+    not_finite(*calls[0])
+    assert state_deviation(not_finite, solve) == (math.inf, 0)
 
     def astray(p: Packing, t_cold: float, t_hot: float, t_ref: float) -> EngineState:
         state = off(p, t_cold, t_hot, t_ref)

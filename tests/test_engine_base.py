@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from analysis.dem.engines.base import (
     CaseFiles,
+    _Termination,
     check_ranks,
     compact_output,
     error_lines,
@@ -148,3 +149,20 @@ def test_compacted_output_is_a_prefix_a_count_and_a_suffix(tmp_path_factory, lin
         b"%s  [%d times]\n" % (ln, diagnostics.count(ln)) for ln in dict.fromkeys(diagnostics)
     )
     assert out[end + 1 : len(out) - len(tail)] == expected
+
+
+def test_sigterm_during_a_launch_is_raised_once():
+    """The launch's SIGTERM handler: noted while the engine starts and raised once it runs
+    (exit status 143); a second SIGTERM during the clean-up is ignored."""
+    starting = _Termination()
+    assert starting(15, None) is None
+    assert starting.pending
+    with pytest.raises(SystemExit) as stop:
+        starting.started()
+    assert stop.value.code == 143
+    assert starting(15, None) is None  # the clean-up goes on
+    running = _Termination()
+    running.started()
+    with pytest.raises(SystemExit):
+        running(15, None)
+    assert running(15, None) is None

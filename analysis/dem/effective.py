@@ -145,8 +145,9 @@ class PathFork:
     wall forces of the engine's steady state and of the network solver's from the same
     start; ``resolved_force_N``: the network solver's steady state started from the
     engine's final positions (at the engine's gap and temperatures; the network solver
-    relaxes a start at T_ref first, so a state with a temperature difference is re-solved
-    from the engine's positions relaxed at T_ref = T1), ``resolved_move_m``:
+    relaxes a start at the call's T_ref first, so a state with a temperature difference is
+    re-solved from the engine's positions relaxed at that T_ref, T1 in ``measure``),
+    ``resolved_move_m``:
     the largest particle move of that re-solve (periodic images folded);
     ``contacts``: closed pair contacts of the engine's, the network's and the re-solved
     state, and ``contacts_changed``: pairs closed in one of the re-solved and the network
@@ -222,6 +223,10 @@ def contact_energy(state: NetworkResult) -> float:
     )
 
 
+#: A network solve that finds no state (its refusals, non-convergence, a singular system).
+_NO_STATE = (RuntimeError, ParameterError, np.linalg.LinAlgError)
+
+
 def _pair_set(pairs: NDArray[np.int64]) -> set[tuple[int, int]]:
     return {(int(i), int(j)) for i, j in np.sort(np.asarray(pairs), axis=1)}
 
@@ -230,15 +235,25 @@ def _relative(a: float, b: float) -> float:
     return abs(a - b) / max(abs(b), np.finfo(float).tiny)
 
 
+def _apart(state: SteadyState, other: SteadyState) -> float:
+    """Relative difference of two states' mean wall force and, where the walls differ in
+    temperature, mean wall heat (NaN if either is not finite)."""
+    off = [_relative(state.force_N, other.force_N)]
+    if state.t_cold_K != state.t_hot_K:
+        off.append(_relative(state.heat_W, other.heat_W))
+    return math.nan if not all(math.isfinite(v) for v in off) else max(off)
+
+
 def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | None:
     """The first of ``engine``'s calls whose steady state is not the one ``solver`` (the
-    network solver) reaches from the same start (wall forces apart by more than ``rtol``,
-    relative, or one of them without a state), as a ``PathFork``; None if every call agrees.
+    network solver) reaches from the same start (mean wall forces, or heats where the walls
+    differ in temperature, apart by more than ``rtol``, relative, or one of them without a
+    state), as a ``PathFork``; None if every call agrees.
     The engine's state there is re-solved by ``solver`` from its final positions."""
     for k, (packing, t_cold, t_hot, t_ref, state) in enumerate(engine.calls):
         try:
             reference = solver(packing, t_cold, t_hot, t_ref)
-        except (RuntimeError, ParameterError) as exc:  # the network solver's refusals
+        except _NO_STATE as exc:  # the network solver's refusals
             reference, failed = None, f"network solver: {type(exc).__name__}: {exc}"
         else:
             failed = f"engine: {engine.errors.get(k, 'no state')}"
@@ -266,11 +281,11 @@ def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | 
                 verdict="no-state",
                 error=failed,
             )
-        if _relative(state.force_N, reference.force_N) <= rtol:
+        if _apart(state, reference) <= rtol:
             continue
         try:
             again = solver(relaxed(packing, state), t_cold, t_hot, t_ref)
-        except (RuntimeError, ParameterError) as exc:  # no steady state near the engine's
+        except _NO_STATE as exc:  # no steady state near the engine's
             nan = math.nan
             return PathFork(
                 **call,
@@ -292,9 +307,9 @@ def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | 
         move[:, periodic] -= lengths[periodic] * np.round(move[:, periodic] / lengths[periodic])
         pairs = _pair_set(again.pairs)
         changed = len(pairs ^ _pair_set(reference.pairs))
-        if _relative(again.force_N, reference.force_N) <= rtol and changed == 0:
+        if _apart(again, reference) <= rtol and changed == 0:
             verdict = "same-state"
-        elif _relative(again.force_N, state.force_N) <= rtol:
+        elif _apart(again, state) <= rtol:
             verdict = "other-state"
         else:
             verdict = "not-steady"
@@ -316,20 +331,22 @@ def path_fork(engine: Recorded, solver: StateSolver, rtol: float) -> PathFork | 
 def state_deviation(engine: Recorded, solver: StateSolver) -> tuple[float, int]:
     """How far ``engine``'s steady states are from steady states of the network model:
     each recorded state re-solved by ``solver`` from the engine's final positions (at the
-    call's gap and temperatures), the largest relative difference in mean wall force and,
-    where the walls differ in temperature, in mean wall heat; with the index of the call it
-    occurs at (inf where a re-solve finds no state; 0.0 and -1 without states)."""
+    call's gap and temperatures; relaxed at the call's T_ref first where the walls differ
+    in temperature), the largest relative difference in mean wall force and, where the
+    walls differ in temperature, in mean wall heat; with the index of the call it occurs at
+    (inf where a re-solve finds no state or a number is not finite; 0.0 and -1 without
+    states)."""
     worst, at = 0.0, -1
     for k, (packing, t_cold, t_hot, t_ref, state) in enumerate(engine.calls):
         if state is None:
             continue
         try:
             again = solver(relaxed(packing, state), t_cold, t_hot, t_ref)
-        except (RuntimeError, ParameterError):
+        except _NO_STATE:
             return math.inf, k
-        off = _relative(state.force_N, again.force_N)
-        if t_cold != t_hot:
-            off = max(off, _relative(state.heat_W, again.heat_W))
+        off = _apart(state, again)
+        if not math.isfinite(off):
+            return math.inf, k
         if off > worst:
             worst, at = off, k
     return worst, at

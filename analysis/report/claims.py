@@ -900,7 +900,8 @@ def random_bed_claims(table: pd.DataFrame, dem_rtol: float = DEM_RTOL) -> pd.Dat
                     "criterion": f"<= {STATE_RTOL:g}",
                     "holds": bool(worst <= STATE_RTOL),
                     "n_particles": int(part["n"].max()),
-                    "judged_on": f"{exact.size} of {len(part)} states",
+                    "judged_on": f"every engine state of {exact.size} of {len(part)} rows "
+                    "(dem_states stops at a miss: this restates its gate with the number)",
                 }
             )
     columns = [*ClaimResult.__dataclass_fields__]

@@ -694,6 +694,7 @@ def dem_states(
                 rows.append({**row, "error": f"network reference: {reference['error']}"})
                 continue
             name = f"sigma{stress:g}_T{t:g}"
+            (Path(root) / name / FORK_FILE).unlink(missing_ok=True)  # an earlier run's
             solver = EngineSolver(engine, Path(root) / name, laws, control)
             engine_calls = Recorded(solver)
             props = measure(
@@ -727,7 +728,9 @@ def dem_states(
                 if fork is not None:
                     _write_fork(Path(root) / name / FORK_FILE, fork)
                 if compare == "states":  # every state exact: the paths part, reported
-                    measured["path_fork"] = "" if fork is None else fork.summary()
+                    measured["path_fork"] = (
+                        f"none beyond {STATE_RTOL:g}" if fork is None else fork.summary()
+                    )
                 else:
                     raise DEMMismatchError(
                         _mismatch(where, measured, reference, worst, rtol, fork)

@@ -893,38 +893,60 @@ class _Termination:
     def __init__(self) -> None:
         self.running = False
         self.pending = False
+        self.raised = False
 
     def __call__(self, signum: int, frame: object) -> None:
+        if self.raised:  # a second SIGTERM must not interrupt the clean-up
+            return
         if not self.running:
             self.pending = True
             return
+        self.raised = True
         raise SystemExit(128 + signum)
 
     def started(self) -> None:
         """The engine's process exists: a noted SIGTERM is raised now."""
         self.running = True
-        if self.pending:
+        if self.pending and not self.raised:
+            self.raised = True
             raise SystemExit(128 + signal.SIGTERM)
 
 
-#: Longest wait [s] for a killed engine's process group to be gone (its members are
-#: SIGKILLed: this only covers their exit, and a zombie no one reaps ends the wait).
-STOP_WAIT_S = 2.0
+#: Grace [s] between SIGTERM to a stopped engine's process group (``mpirun`` and ``srun``
+#: pass it on to their ranks) and SIGKILL, and the longest wait after it for the group to
+#: be gone (a zombie no one reaps ends the wait).
+STOP_GRACE_S, STOP_WAIT_S = 2.0, 2.0
 
 
-def _stop_engine(proc: subprocess.Popen[bytes]) -> None:
-    """Kill the engine's whole process group (the PyPI ``lmp`` is a Python wrapper that
-    starts the binary as its child; ``mpirun`` starts the ranks), reap it and wait (at most
-    ``STOP_WAIT_S``) until no member is left."""
-    with contextlib.suppress(ProcessLookupError):  # already gone
-        os.killpg(proc.pid, signal.SIGKILL)
+def _signal_group(pgid: int, sig: int) -> bool:
+    """Send ``sig`` to the process group; False if it is gone."""
+    try:
+        os.killpg(pgid, sig)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def _stop_engine(proc: subprocess.Popen[bytes], group: bool) -> None:
+    """Stop the engine's whole process group (the PyPI ``lmp`` is a Python wrapper that
+    starts the binary as its child; ``mpirun`` and ``srun`` start the ranks): SIGTERM, at
+    most ``STOP_GRACE_S`` for the launcher to exit, SIGKILL to what is left, and at most
+    ``STOP_WAIT_S`` until no member is left. Without a group of its own (``group`` false)
+    only the engine's process is signalled."""
+    if not group:
+        proc.terminate()
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=STOP_GRACE_S)
+        proc.kill()
+        proc.wait()
+        return
+    _signal_group(proc.pid, signal.SIGTERM)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        proc.wait(timeout=STOP_GRACE_S)
+    _signal_group(proc.pid, signal.SIGKILL)
     proc.wait()
     deadline = time.monotonic() + STOP_WAIT_S
-    while time.monotonic() < deadline:
-        try:
-            os.killpg(proc.pid, 0)
-        except ProcessLookupError:
-            return
+    while time.monotonic() < deadline and _signal_group(proc.pid, 0):
         time.sleep(0.01)
 
 
@@ -943,10 +965,11 @@ def launch(
     MPI ranks and the SHA-256 of the ``case.json`` the run started from. ``watch``, if
     given, is called with the elapsed seconds every ``interval_s`` while the engine runs
     and once after it stops (``finished`` true), after the screen output and the log are
-    cut to their first and last lines (``compact_output``). The engine runs in a process
-    group of its own; an interrupted launch (an exception, Ctrl-C, or SIGTERM, which in
-    the main thread becomes ``SystemExit(143)`` while the engine runs) kills that group
-    and cuts the output before it raises, so no engine outlives its launch.
+    cut to their first and last lines (``compact_output``). From the main thread the
+    engine runs in a process group of its own and SIGTERM becomes ``SystemExit(143)``
+    while it runs (once; noted while it starts); an interrupted launch (an exception,
+    Ctrl-C, SIGTERM) stops that group (``_stop_engine``) and cuts the output before it
+    raises, so no engine outlives its launch.
     """
     workdir = Path(workdir)
     if not (workdir / files.input).exists():
@@ -966,7 +989,7 @@ def launch(
                 stdout=screen,
                 stderr=subprocess.STDOUT,
                 env=dict(env),
-                start_new_session=True,
+                start_new_session=main,  # elsewhere no handler: the caller's group
             )
             try:
                 termination.started()
@@ -978,12 +1001,15 @@ def launch(
                         if watch is not None:
                             watch(time.perf_counter() - start, False)
             except BaseException:
-                _stop_engine(proc)
-                _compact_outputs(workdir, files)
+                _stop_engine(proc, main)
+                with contextlib.suppress(OSError):  # the interruption is what goes on
+                    _compact_outputs(workdir, files)
                 raise
     finally:
         if main:
             signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+            if termination.pending and not termination.raised:  # noted, engine never ran
+                signal.raise_signal(signal.SIGTERM)
     wall = time.perf_counter() - start
     _compact_outputs(workdir, files)
     if watch is not None:
