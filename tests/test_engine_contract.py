@@ -14,11 +14,11 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import jinja2
 import numpy as np
 import pytest
+from processes import processes_in
 
 from analysis.dem.api import check_case, parse_case, run_case, simulate, write_case
 from analysis.dem.case import HEATING_PATHS, DEMCase, Laws, Loads, PackingBed, RunControl
@@ -180,18 +180,6 @@ def test_heat_measures_have_their_own_tolerance(engine, tmp_path):
     assert abs(res.force_N / one.force_N - 1.0) < 1e-8
 
 
-def _engine_processes(workdir):
-    """PIDs of the processes running in ``workdir`` (their working directory)."""
-    found = []
-    for proc in Path("/proc").iterdir():
-        try:
-            if proc.name.isdigit() and (proc / "cwd").resolve() == workdir.resolve():
-                found.append(int(proc.name))
-        except OSError:  # gone, or not ours to read
-            continue
-    return found
-
-
 def test_a_terminated_run_stops_its_engine_and_cuts_its_output(engine, tmp_path):
     """SIGTERM to the Python process running a case (snakemake stopping a job, SLURM's time
     limit) while the engine runs: the process exits with 143, no process is left in the
@@ -220,10 +208,10 @@ def test_a_terminated_run_stops_its_engine_and_cuts_its_output(engine, tmp_path)
             break
         time.sleep(0.2)
     assert child.poll() is None, "the run ended before it was stopped"
-    assert _engine_processes(tmp_path)  # the engine is running
+    assert processes_in(tmp_path)  # the engine is running
     child.send_signal(signal.SIGTERM)
     assert child.wait(timeout=60) == 128 + signal.SIGTERM
-    assert _engine_processes(tmp_path) == []
+    assert processes_in(tmp_path) == []
     assert not (tmp_path / files.result).exists()
     _output_is_bounded(engine, tmp_path)
 

@@ -26,6 +26,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from processes import processes_in
 
 from analysis.cli import main
 from analysis.dem.api import LOCK_FILE, locked, parse_case, simulate, write_case
@@ -374,17 +375,6 @@ def test_simulate_reports_progress_unless_quiet(tmp_path):
     assert json.loads(quiet.stdout)["force_N"] == json.loads(loud.stdout)["force_N"]
 
 
-def _processes_in(directory: Path) -> list[int]:
-    """Process ids whose working directory is ``directory``."""
-    found = []
-    for proc in Path("/proc").iterdir():
-        if proc.name.isdigit():
-            with contextlib.suppress(OSError):
-                if Path(os.readlink(proc / "cwd")) == directory.resolve():
-                    found.append(int(proc.name))
-    return found
-
-
 @pytest.mark.engine
 def test_a_terminated_simulate_stops_its_engine(tmp_path):
     """SIGTERM to ``alphatilde simulate`` while the engine runs: status 143 and no engine
@@ -394,7 +384,7 @@ def test_a_terminated_simulate_stops_its_engine(tmp_path):
     cmd[cmd.index("--particles") + 1] = "10"
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_cli_env())
     try:
-        while not _processes_in(workdir):
+        while not processes_in(workdir):
             with contextlib.suppress(subprocess.TimeoutExpired):
                 proc.wait(timeout=0.05)
                 pytest.fail("the run ended before its engine started")
@@ -403,7 +393,7 @@ def test_a_terminated_simulate_stops_its_engine(tmp_path):
     finally:
         proc.kill()
         proc.communicate()
-    assert _processes_in(workdir) == []
+    assert processes_in(workdir) == []
     assert not (workdir / "result.json").exists()
 
 
